@@ -76,12 +76,14 @@ impl IdentifierTable {
         self.make(letter_for_name(name), level)
     }
 
+    /// The identifier's record. `None` for a constant, and for an identifier from before the
+    /// last `init` (a literal identifier a user's rule wrote, say), which no longer exists.
     pub fn get(&self, symbol: Symbol) -> Option<&IdentifierData> {
-        symbol.identifier_index().map(|index| &self.data[index as usize])
+        symbol.identifier_index().and_then(|index| self.data.get(index as usize))
     }
 
     pub fn get_mut(&mut self, symbol: Symbol) -> Option<&mut IdentifierData> {
-        symbol.identifier_index().map(move |index| &mut self.data[index as usize])
+        symbol.identifier_index().and_then(move |index| self.data.get_mut(index as usize))
     }
 
     pub fn is_goal(&self, symbol: Symbol) -> bool {

@@ -658,6 +658,7 @@ impl Agent {
                     record.instantiation,
                     call,
                     namer,
+                    new_names,
                     identities,
                 ));
             }
@@ -734,6 +735,7 @@ impl Agent {
         instantiation: InstId,
         call: &tern_compiler::ir::FunctionCall,
         namer: &mut Namer,
+        new_names: &mut FxHashMap<Symbol, String>,
         identities: &mut super::backtrace::Identities,
     ) -> ast::FunctionCall {
         let bindings: Vec<Option<Symbol>> = self
@@ -745,9 +747,13 @@ impl Agent {
             .args
             .iter()
             .map(|arg| match arg {
-                RhsValue::Call(inner) => {
-                    ast::RhsValue::Call(self.chunk_call(instantiation, inner, namer, identities))
-                }
+                RhsValue::Call(inner) => ast::RhsValue::Call(self.chunk_call(
+                    instantiation,
+                    inner,
+                    namer,
+                    new_names,
+                    identities,
+                )),
                 RhsValue::Constant(symbol) => ast::RhsValue::Constant(self.ast_constant(*symbol)),
                 RhsValue::Variable(var) => {
                     let value = bindings.get(var.index()).copied().flatten();
@@ -757,8 +763,20 @@ impl Agent {
                             ast::RhsValue::Variable(ast::Variable { name, span: Span::SYNTHETIC })
                         }
                         Some(Term::Symbol(symbol)) => self.symbol_rhs(symbol),
-                        // An identifier the chunk does not test: only its value can be kept.
+                        // An identifier the chunk does not test (one the firing made for an
+                        // unbound variable, say) is made anew by each firing, as Soar's
+                        // unbound RHS variables are; a literal one would not outlive `init`.
                         None => match value {
+                            Some(symbol) if symbol.is_identifier() => {
+                                let name = new_names
+                                    .entry(symbol)
+                                    .or_insert_with(|| namer.fresh(self.hint_of(symbol)))
+                                    .clone();
+                                ast::RhsValue::Variable(ast::Variable {
+                                    name,
+                                    span: Span::SYNTHETIC,
+                                })
+                            }
                             Some(symbol) => self.symbol_rhs(symbol),
                             None => ast::RhsValue::Constant(ast::Constant {
                                 value: ast::ConstantValue::Symbol(String::new()),
