@@ -6,6 +6,7 @@
 //! WMEs and identifiers are made in Soar's order (which identifier numbers show), and a
 //! re-decided impasse of the same kind keeps its substate and updates its items in place.
 
+use rustc_hash::{FxHashMap, FxHashSet};
 use smallvec::SmallVec;
 use tern_compiler::ir::PreferenceKind;
 use tern_compiler::symbols::Symbol;
@@ -25,6 +26,54 @@ pub(crate) struct Semantics {
 
 /// Candidate values: few, so they live inline.
 pub(crate) type Candidates = SmallVec<[Symbol; 8]>;
+
+/// Past this many values a slot's bookkeeping uses hash sets instead of scanning lists.
+const WIDE_SLOT: usize = 16;
+
+/// Values in the order they were first inserted, each once. A slot usually holds one or two
+/// values, but it can hold thousands (an elaboration that counts, an operator proposed per
+/// item), so past [`WIDE_SLOT`] values membership is a hash set rather than a scan.
+#[derive(Default)]
+struct ValueSet {
+    list: Candidates,
+    set: FxHashSet<Symbol>,
+}
+
+impl ValueSet {
+    fn contains(&self, value: Symbol) -> bool {
+        if self.list.len() <= WIDE_SLOT {
+            self.list.contains(&value)
+        } else {
+            self.set.contains(&value)
+        }
+    }
+
+    /// Adds `value` unless it is there; says whether it was added.
+    fn insert(&mut self, value: Symbol) -> bool {
+        if self.contains(value) {
+            return false;
+        }
+        self.list.push(value);
+        if self.list.len() > WIDE_SLOT {
+            if self.set.is_empty() {
+                self.set.extend(self.list.iter().copied());
+            } else {
+                self.set.insert(value);
+            }
+        }
+        true
+    }
+}
+
+impl FromIterator<Symbol> for ValueSet {
+    fn from_iter<I: IntoIterator<Item = Symbol>>(values: I) -> Self {
+        let mut set = ValueSet::default();
+        for value in values {
+            set.insert(value);
+        }
+        set
+    }
+}
 
 impl Agent {
     // -----------------------------------------------------------------------------------------
@@ -46,15 +95,16 @@ impl Agent {
     /// Values in candidate order: the walk's order reversed, each value once, placed where
     /// it is first met in the walk.
     fn candidate_order(&self, walk: &[PrefId], keep: impl Fn(Symbol) -> bool) -> Candidates {
-        let mut seen = Candidates::new();
+        let mut seen = ValueSet::default();
         for &preference in walk {
             let value = self.pref(preference).value;
-            if keep(value) && !seen.contains(&value) {
-                seen.push(value);
+            if keep(value) {
+                seen.insert(value);
             }
         }
-        seen.reverse();
-        seen
+        let mut order = seen.list;
+        order.reverse();
+        order
     }
 
     fn values_of(&self, slot: SlotId, kind: PreferenceKind) -> SmallVec<[Symbol; 8]> {
@@ -322,25 +372,46 @@ impl Agent {
         let semantics = self.preference_semantics(slot, false);
         let winners = semantics.candidates;
         let (id, attr) = (self.slot_ref(slot).id, self.slot_ref(slot).attr);
+        let wide = winners.len() > WIDE_SLOT;
+        let winner_set: ValueSet = winners.iter().copied().collect();
         // Values that lost their place.
         let current: SmallVec<[(WmeId, PrefId); 2]> =
             SmallVec::from_slice(&self.slot_ref(slot).wmes);
-        for &(wme, _) in &current {
-            let value = self.memory.wme(wme).value;
-            if !winners.contains(&value) {
-                self.slot_mut(slot).wmes.retain(|&mut (w, _)| w != wme);
+        let losers: SmallVec<[WmeId; 2]> = current
+            .iter()
+            .map(|&(wme, _)| wme)
+            .filter(|&wme| !winner_set.contains(self.memory.wme(wme).value))
+            .collect();
+        if !losers.is_empty() {
+            if losers.len() > WIDE_SLOT {
+                let gone: FxHashSet<WmeId> = losers.iter().copied().collect();
+                self.slot_mut(slot).wmes.retain(|(wme, _)| !gone.contains(wme));
+            } else {
+                self.slot_mut(slot).wmes.retain(|(wme, _)| !losers.contains(wme));
+            }
+            for &wme in &losers {
                 self.remove_wme(wme);
                 self.check_dependency_set(wme);
             }
         }
         // New winners become WMEs; existing ones get their supporting preference refreshed.
-        for value in winners {
-            let support = self.winning_preference(slot, value);
-            let existing = self
-                .slot_ref(slot)
-                .wmes
-                .iter()
-                .position(|&(wme, _)| self.memory.wme(wme).value == value);
+        let supports = self.winning_preferences(slot, &winners);
+        let mut positions: FxHashMap<Symbol, usize> = FxHashMap::default();
+        if wide {
+            positions.reserve(self.slot_ref(slot).wmes.len());
+            for (position, &(wme, _)) in self.slot_ref(slot).wmes.iter().enumerate() {
+                positions.insert(self.memory.wme(wme).value, position);
+            }
+        }
+        for (&value, support) in winners.iter().zip(supports) {
+            let existing = if wide {
+                positions.get(&value).copied()
+            } else {
+                self.slot_ref(slot)
+                    .wmes
+                    .iter()
+                    .position(|&(wme, _)| self.memory.wme(wme).value == value)
+            };
             match existing {
                 Some(position) => {
                     let wme = self.slot_ref(slot).wmes[position].0;
@@ -359,14 +430,32 @@ impl Agent {
         self.drop_slot_if_empty(slot);
     }
 
-    /// The acceptable preference that puts a value in a slot (the oldest of the highest goal).
-    fn winning_preference(&self, slot: SlotId, value: Symbol) -> PrefId {
-        // With one acceptable preference, the walk below would find it whatever its value.
+    /// For each winner, the acceptable preference that puts it in the slot: the last of its
+    /// value in the walk (the oldest of the highest goal), or the walk's first if none has it.
+    fn winning_preferences(&self, slot: SlotId, winners: &[Symbol]) -> SmallVec<[PrefId; 8]> {
+        // With one acceptable preference, the walk below would find it whatever the value.
         if let [only] = self.slot_ref(slot).of_kind(PreferenceKind::Acceptable) {
-            return *only;
+            return winners.iter().map(|_| *only).collect();
         }
         let walk = self.walk(slot, PreferenceKind::Acceptable);
-        walk.iter().rev().copied().find(|&p| self.pref(p).value == value).unwrap_or(walk[0])
+        if winners.len() <= WIDE_SLOT {
+            return winners
+                .iter()
+                .map(|&value| {
+                    walk.iter()
+                        .rev()
+                        .copied()
+                        .find(|&p| self.pref(p).value == value)
+                        .unwrap_or(walk[0])
+                })
+                .collect();
+        }
+        let mut last: FxHashMap<Symbol, PrefId> = FxHashMap::default();
+        last.reserve(walk.len());
+        for &preference in &walk {
+            last.insert(self.pref(preference).value, preference);
+        }
+        winners.iter().map(|value| last.get(value).copied().unwrap_or(walk[0])).collect()
     }
 
     pub(crate) fn drop_slot_if_empty(&mut self, slot: SlotId) {
@@ -400,21 +489,19 @@ impl Agent {
                 continue;
             }
             self.slot_mut(slot).acceptables_changed = false;
-            let mut wanted = Candidates::new();
+            let mut wanted = ValueSet::default();
             for kind in [PreferenceKind::Require, PreferenceKind::Acceptable] {
                 for p in self.walk(slot, kind) {
-                    let value = self.pref(p).value;
-                    if !wanted.contains(&value) {
-                        wanted.push(value);
-                    }
+                    wanted.insert(self.pref(p).value);
                 }
             }
             let existing: SmallVec<[(Symbol, WmeId); 2]> =
                 SmallVec::from_slice(&self.slot_ref(slot).acceptable_wmes);
             let mut deselect = false;
+            let mut gone = ValueSet::default();
             for &(value, wme) in &existing {
-                if !wanted.contains(&value) {
-                    self.slot_mut(slot).acceptable_wmes.retain(|&mut (v, _)| v != value);
+                if !wanted.contains(value) {
+                    gone.insert(value);
                     self.remove_wme(wme);
                     if self.goals[level - 1].selected.is_some_and(|(selected, _)| selected == value)
                     {
@@ -422,9 +509,13 @@ impl Agent {
                     }
                 }
             }
+            if !gone.list.is_empty() {
+                self.slot_mut(slot).acceptable_wmes.retain(|&mut (v, _)| !gone.contains(v));
+            }
+            let had: ValueSet = existing.iter().map(|&(value, _)| value).collect();
             let (id, attr) = (self.slot_ref(slot).id, self.slot_ref(slot).attr);
-            for value in wanted {
-                if !existing.iter().any(|&(v, _)| v == value) {
+            for value in wanted.list {
+                if !had.contains(value) {
                     let wme = self.add_wme(id, attr, value, true, WmeOrigin::Acceptable(slot));
                     self.slot_mut(slot).acceptable_wmes.push((value, wme));
                 }
