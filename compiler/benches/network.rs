@@ -14,7 +14,9 @@
 //! directly. `add-one/...` times lowering and adding one more rule to a network of 100,000
 //! rules of the family (each sample's rule is excised again, outside the timing). Before the
 //! timings, the benchmark prints the memory the network takes per rule, counted by an
-//! instrumented global allocator.
+//! instrumented global allocator, and the time per rule of the first and of the last 1,000
+//! rules of one build of 100,000 (`growth/...`), which shows whether adding a rule costs more
+//! as the network grows.
 //!
 //! Targets: 50,000 rules build in under a second; the time per rule at 100,000 rules is
 //! within 1.5 times the time per rule at 1,000; adding one rule to 100,000 takes at most
@@ -142,6 +144,50 @@ fn report_memory(functions: &FunctionSignatures) {
     }
 }
 
+/// Prints, for one build of 100,000 rules of each family, the time per rule of its first
+/// and of its last 1,000 rules (the best of five builds each). A term that grows with the
+/// network's size shows as a last block slower than the first; the two are built in the
+/// same run, from inputs of the same size, so caches favour neither.
+fn report_growth(functions: &FunctionSignatures) {
+    let (count, block) = (100_000, 1_000);
+    for family in Family::ALL {
+        let rules = parse_rules(&family.source(0, count));
+        let (mut first, mut last) = (Duration::MAX, Duration::MAX);
+        for _ in 0..5 {
+            let mut built = Built { network: Network::new(), constants: ConstantTable::new() };
+            for (index, production) in rules.iter().enumerate() {
+                if index == 0 || index == count - block {
+                    let start = Instant::now();
+                    for production in &rules[index..index + block] {
+                        add_rule(&mut built, black_box(production), functions);
+                    }
+                    let elapsed = start.elapsed();
+                    if index == 0 {
+                        first = first.min(elapsed);
+                    } else {
+                        last = last.min(elapsed);
+                    }
+                } else if index < block || index > count - block {
+                    continue;
+                } else {
+                    add_rule(&mut built, production, functions);
+                }
+            }
+            drop(black_box(built));
+        }
+        let per_rule = |time: Duration| time.as_secs_f64() * 1e9 / block as f64;
+        println!(
+            "growth/{}: rules 1-{block}: {:.0} ns per rule; rules {}-{count}: {:.0} ns per \
+             rule ({:.2}x)",
+            family.name(),
+            per_rule(first),
+            count - block + 1,
+            per_rule(last),
+            per_rule(last) / per_rule(first),
+        );
+    }
+}
+
 fn bench_parse(criterion: &mut Criterion) {
     let mut group = criterion.benchmark_group("parse");
     group.sample_size(10);
@@ -254,6 +300,9 @@ fn main() {
     let functions = FunctionSignatures::new();
     if wanted("memory") {
         report_memory(&functions);
+    }
+    if wanted("growth") {
+        report_growth(&functions);
     }
     let mut criterion = Criterion::default().configure_from_args();
     bench_parse(&mut criterion);
