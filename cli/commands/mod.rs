@@ -127,7 +127,7 @@ pub const COMMANDS: &[CommandSpec] = &[
         aliases: &["st"],
         usage: "stats [--rete] [--memory] [--max] [--cycle] [--cycle-csv] [--track|--stop-track] [--reset]",
         summary: "counters of the run: decisions, firings, WME changes, working-memory size",
-        details: "  -r, --rete        the Rete network: nodes by kind, alpha memories, tokens\n  -m, --memory      memory in use: WMEs, preferences, instantiations, tokens\n  -M, --max         the largest single decision cycle: time, WME changes, firings\n  -c, --cycle       per-cycle statistics as a table\n  -C, --cycle-csv   per-cycle statistics as CSV\n  -T, --track       record per-cycle statistics (on by default)\n  -t, --stop-track  stop recording them\n  -R, --reset       forget the per-cycle statistics",
+        details: "  -r, --rete        the Rete network: nodes by kind, alpha memories, tokens\n  -m, --memory      memory in use: WMEs, preferences, instantiations, tokens\n  -M, --max         the largest single decision cycle: time, WME changes, firings\n  -c, --cycle       per-cycle statistics as a table\n  -C, --cycle-csv   per-cycle statistics as CSV\n  -T, --track       record per-cycle statistics (off until asked, as in Soar)\n  -t, --stop-track  stop recording them\n  -R, --reset       forget the per-cycle statistics",
     },
     CommandSpec {
         name: "soar",
