@@ -14,6 +14,10 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use proptest::prelude::*;
+
+#[path = "support/panics.rs"]
+mod panics;
+use panics::with_input_on_panic;
 use tern::session::Session;
 use tern::source_files::SourceText;
 use tern::trace_render::{OutputFormat, SharedOutput};
@@ -306,7 +310,8 @@ proptest! {
         // Most cases start from a run, so that there are substates, chunks and memories.
         let mut script = format!("run {first_run}\n");
         script.extend(lines.iter().map(|(command, words)| line(*command, words)));
-        let outcome = std::panic::catch_unwind(|| {
+        let input = format!("the commands that failed:\n{script}");
+        with_input_on_panic(&input, || {
             let (mut session, _buffer) = session();
             session.source_text(&SourceText { name: "<agent>".into(), text: AGENT.into() });
             for (index, text) in script.lines().enumerate() {
@@ -316,13 +321,5 @@ proptest! {
                 });
             }
         });
-        if let Err(panic) = outcome {
-            let message = panic
-                .downcast_ref::<String>()
-                .map(String::as_str)
-                .or_else(|| panic.downcast_ref::<&str>().copied())
-                .unwrap_or("a panic");
-            panic!("{message}\nthe commands that failed:\n{script}");
-        }
     }
 }

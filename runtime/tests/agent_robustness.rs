@@ -13,6 +13,10 @@
 //! `TERN_AGENT_CASES` sets the number of cases (default 200).
 
 use proptest::prelude::*;
+
+#[path = "../../tests/support/panics.rs"]
+mod panics;
+use panics::with_input_on_panic;
 use tern_grammar::ast::Item;
 use tern_runtime::agent::LearningMode;
 use tern_runtime::{Agent, RunUnit};
@@ -170,14 +174,7 @@ proptest! {
         setup in any::<u8>(),
     ) {
         let source = agent_source(&seeds, setup);
-        let outcome = std::panic::catch_unwind(|| run_agent(&source, setup));
-        if let Err(panic) = outcome {
-            let message = panic
-                .downcast_ref::<String>()
-                .map(String::as_str)
-                .or_else(|| panic.downcast_ref::<&str>().copied())
-                .unwrap_or("a panic");
-            panic!("{message}\nthe agent that failed (setup {setup}):\n{source}");
-        }
+        let input = format!("the agent that failed (setup {setup}):\n{source}");
+        with_input_on_panic(&input, || run_agent(&source, setup));
     }
 }
