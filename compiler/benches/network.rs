@@ -6,7 +6,10 @@
 //!   condition on a constant of its own, so all of them share one prefix of join nodes;
 //! * `distinct-attribute`: every rule tests an attribute of its own, so each has its own alpha
 //!   memory under a shared state join;
-//! * `relational`: every rule tests `^count { > K }` with a K of its own.
+//! * `relational`: every rule tests `^count { > K }` with a K of its own;
+//! * `same-conditions`: every rule has the same conditions and actions of its own, so all of
+//!   their production nodes hang from one node (telling a new rule from a duplicate there is
+//!   a hashed lookup, not a comparison with each of them).
 //!
 //! `build/...` times lowering and adding every rule to a new network (the rules are parsed
 //! beforehand; `parse/...` times the parse alone). Criterion reports the throughput in rules
@@ -45,16 +48,23 @@ enum Family {
     SharedPrefix,
     DistinctAttribute,
     Relational,
+    SameConditions,
 }
 
 impl Family {
-    const ALL: [Family; 3] = [Family::SharedPrefix, Family::DistinctAttribute, Family::Relational];
+    const ALL: [Family; 4] = [
+        Family::SharedPrefix,
+        Family::DistinctAttribute,
+        Family::Relational,
+        Family::SameConditions,
+    ];
 
     fn name(self) -> &'static str {
         match self {
             Family::SharedPrefix => "shared-prefix",
             Family::DistinctAttribute => "distinct-attribute",
             Family::Relational => "relational",
+            Family::SameConditions => "same-conditions",
         }
     }
 
@@ -72,6 +82,10 @@ impl Family {
             Family::Relational => writeln!(
                 out,
                 "sp {{relational*{index}\n   (state <s> ^name bench)\n   (<s> ^count {{ > {index} }})\n-->\n   (<s> ^above {index})\n}}"
+            ),
+            Family::SameConditions => writeln!(
+                out,
+                "sp {{same*{index}\n   (state <s> ^name bench ^item <i>)\n-->\n   (<s> ^out v{index})\n}}"
             ),
         };
     }

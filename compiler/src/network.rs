@@ -188,8 +188,8 @@ pub struct Node {
     pub parent: Option<NodeId>,
     /// The length of the tokens this node outputs (the root's is 0).
     pub level: u16,
-    /// Children in creation order.
-    pub children: Vec<NodeId>,
+    /// How many nodes have this one as their parent.
+    pub child_count: u32,
     /// How many productions use this node.
     pub users: u32,
     pub serial: u32,
@@ -327,6 +327,8 @@ pub struct Network {
     free_productions: Vec<ProductionId>,
     shared_nodes: HashIndex<NodeId>,
     shared_alpha: HashIndex<AlphaMemId>,
+    /// Productions by the hash of their parent node and action signature, to find duplicates.
+    production_signatures: HashIndex<ProductionId>,
     next_node_serial: u32,
     next_alpha_serial: u32,
     live_nodes: usize,
@@ -355,7 +357,7 @@ impl Network {
             kind: NodeKind::Root,
             parent: None,
             level: 0,
-            children: Vec::new(),
+            child_count: 0,
             users: 0,
             serial: 0,
         };
@@ -368,6 +370,7 @@ impl Network {
             free_productions: Vec::new(),
             shared_nodes: HashIndex::default(),
             shared_alpha: HashIndex::default(),
+            production_signatures: HashIndex::default(),
             next_node_serial: 1,
             next_alpha_serial: 1,
             live_nodes: 1,
@@ -471,20 +474,22 @@ impl Network {
                 _ => None,
             })
             .collect();
+        // A rule that made no node of its own may be a duplicate of one on the same node: one
+        // hash lookup on (node, actions), so loading many rules with equal conditions is linear.
+        let signature = ActionSignature::of(&rule, &locations);
+        let signature_hash = signature.hash_at(current);
         if build.new_nodes.is_empty() {
-            let signature = ActionSignature::of(&rule, &locations);
-            let existing = self.node(current).children.iter().find_map(|&child| {
-                let NodeKind::Production(other) = self.node(child).kind else { return None };
-                let other_production = self.production(other);
-                (ActionSignature::of(&other_production.rule, &other_production.bindings)
-                    == signature)
-                    .then_some(other)
+            let existing = self.production_signatures.find(signature_hash, |other| {
+                let other = self.production(other);
+                self.node(other.node).parent == Some(current)
+                    && ActionSignature::of(&other.rule, &other.bindings) == signature
             });
             if let Some(existing) = existing {
                 return Err(existing);
             }
         }
         let production = self.allocate_production();
+        self.production_signatures.insert(signature_hash, production);
         let node = self.create_node(
             NodeKind::Production(production),
             current,
@@ -778,8 +783,7 @@ impl Network {
     ) -> NodeId {
         let serial = self.next_node_serial;
         self.next_node_serial += 1;
-        let node =
-            Node { kind, parent: Some(parent), level, children: Vec::new(), users: 0, serial };
+        let node = Node { kind, parent: Some(parent), level, child_count: 0, users: 0, serial };
         let id = match self.free_nodes.pop() {
             Some(id) => {
                 self.nodes[id.index()] = Some(node);
@@ -792,7 +796,7 @@ impl Network {
             }
         };
         self.live_nodes += 1;
-        self.node_mut(parent).children.push(id);
+        self.node_mut(parent).child_count += 1;
         build.new_nodes.push(id);
         id
     }
@@ -823,6 +827,10 @@ impl Network {
     /// Removes a production and every node and alpha memory that no other production uses.
     pub fn excise(&mut self, production: ProductionId) -> Option<Excised> {
         let compiled = self.productions.get_mut(production.index())?.take()?;
+        if let Some(parent) = self.node(compiled.node).parent {
+            let signature = ActionSignature::of(&compiled.rule, &compiled.bindings);
+            self.production_signatures.remove(signature.hash_at(parent), production);
+        }
         self.live_productions -= 1;
         self.free_productions.push(production);
         let mut removed_nodes = Vec::new();
@@ -839,14 +847,11 @@ impl Network {
                 self.shared_nodes.remove(hash, id);
             }
             let node = self.nodes[id.index()].take().expect("a node is removed twice");
-            debug_assert!(node.children.is_empty(), "a node with children lost its last user");
+            debug_assert!(node.child_count == 0, "a node with children lost its last user");
             self.live_nodes -= 1;
             self.free_nodes.push(id);
             if let Some(parent) = node.parent {
-                let children = &mut self.node_mut(parent).children;
-                if let Some(position) = children.iter().position(|&child| child == id) {
-                    children.remove(position);
-                }
+                self.node_mut(parent).child_count -= 1;
             }
             if let NodeKind::Join(spec) | NodeKind::Negative(spec) = &node.kind {
                 let memory = self.alpha_mut(spec.alpha);
@@ -881,13 +886,13 @@ impl Network {
 /// A rule's actions with its variables replaced by what they stand for: a bound variable by
 /// where its value is in a token, a new identifier by the order in which it first appears. Two
 /// rules on the same node with equal signatures do the same thing.
-#[derive(Debug, PartialEq)]
+#[derive(Debug, PartialEq, Hash)]
 struct ActionSignature {
     support: crate::ir::DeclaredSupport,
     actions: Vec<SignatureAction>,
 }
 
-#[derive(Debug, PartialEq)]
+#[derive(Debug, PartialEq, Hash)]
 enum SignatureValue {
     Bound(Location),
     New(usize),
@@ -895,7 +900,7 @@ enum SignatureValue {
     Call(crate::functions::FunctionId, Vec<SignatureValue>),
 }
 
-#[derive(Debug, PartialEq)]
+#[derive(Debug, PartialEq, Hash)]
 enum SignatureAction {
     Make {
         id: SignatureValue,
@@ -908,6 +913,14 @@ enum SignatureAction {
 }
 
 impl ActionSignature {
+    /// The hash of this signature on the production node's parent `node`.
+    fn hash_at(&self, node: NodeId) -> u64 {
+        let mut hasher = FxHasher::default();
+        node.hash(&mut hasher);
+        self.hash(&mut hasher);
+        hasher.finish()
+    }
+
     fn of(rule: &Rule, locations: &[Option<Location>]) -> ActionSignature {
         use crate::ir::Action;
         let mut new_ids: Vec<VarId> = Vec::new();
