@@ -171,18 +171,18 @@ impl Session {
 
     /// Reports diagnostics: rendered to the error output, or as JSON lines on the output with
     /// `--error-format json`.
-    fn report(&mut self, diagnostics: &[tern_grammar::Diagnostic], source: &SourceText) {
+    fn report(
+        &mut self,
+        diagnostics: &[tern_grammar::Diagnostic],
+        source: &SourceText,
+        renderer: &mut tern_grammar::Renderer<'_>,
+    ) {
         if diagnostics.is_empty() {
             return;
         }
         match self.global.error_format {
             crate::ErrorFormat::Human => {
-                let text = tern_grammar::render(
-                    diagnostics,
-                    &source.name,
-                    &source.text,
-                    self.errors_color,
-                );
+                let text = renderer.render(diagnostics, self.errors_color);
                 let mut errors = self.errors.borrow_mut();
                 let _ = errors.write_all(text.as_bytes());
             }
@@ -242,14 +242,22 @@ impl Session {
         if diagnostics.iter().any(|d| d.is_error()) {
             self.had_errors = true;
         }
-        self.report(&diagnostics, source);
-        self.execute_file(&file, source);
+        let mut renderer = tern_grammar::Renderer::new(&source.name, &source.text);
+        self.report(&diagnostics, source, &mut renderer);
+        self.execute_file(&file, source, &mut renderer);
     }
 
-    fn execute_file(&mut self, file: &SourceFile, source: &SourceText) {
+    fn execute_file(
+        &mut self,
+        file: &SourceFile,
+        source: &SourceText,
+        renderer: &mut tern_grammar::Renderer<'_>,
+    ) {
         for item in &file.items {
             match item {
-                Item::Production(production) => self.load_production(production, source),
+                Item::Production(production) => {
+                    self.load_production(production, source, renderer);
+                }
                 Item::SmemAdd(add) => match crate::memory_cmd::smem_add(&mut self.agent, add) {
                     Ok(reply) => self.reply(&reply),
                     Err(error) => self.error(&error),
@@ -263,12 +271,17 @@ impl Session {
         }
     }
 
-    fn load_production(&mut self, production: &Production, source: &SourceText) {
+    fn load_production(
+        &mut self,
+        production: &Production,
+        source: &SourceText,
+        renderer: &mut tern_grammar::Renderer<'_>,
+    ) {
         let (loaded, diagnostics) = self.agent.add_production(production);
         if diagnostics.iter().any(|d| d.is_error()) {
             self.had_errors = true;
         }
-        self.report(&diagnostics, source);
+        self.report(&diagnostics, source, renderer);
         match loaded {
             Loaded::Added { .. } => self.counts.sourced += 1,
             Loaded::Duplicate { of } => {

@@ -3,7 +3,7 @@
 //! The productions vary in shape (conditions with tests, negations, dot paths; actions with
 //! preferences and function calls) so that the benchmark exercises the whole grammar, not
 //! one path through it. The target is under one second in release on the project's 2-core
-//! machine.
+//! machine. `render/10_000_errors` renders a diagnostic for each of 10,000 broken productions.
 
 use std::fmt::Write as _;
 use std::hint::black_box;
@@ -57,5 +57,27 @@ fn parse_50_000_productions(criterion: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, parse_50_000_productions);
+/// A file of 10,000 productions, each with its own syntax error, parsed and every error
+/// rendered: the render indexes the text once, so this grows linearly with the file.
+fn render_10_000_errors(criterion: &mut Criterion) {
+    let mut source = String::new();
+    for index in 0..10_000 {
+        let _ = writeln!(
+            source,
+            "sp {{broken*{index}\n   (state <s> ^count > )\n-->\n   (<s> ^n {index})\n}}"
+        );
+    }
+    let (_, diagnostics) = tern_grammar::parse(&source);
+    assert!(diagnostics.len() >= 10_000, "every production reports its error");
+    let mut group = criterion.benchmark_group("render");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(diagnostics.len() as u64));
+    group.bench_function("10_000_errors", |bencher| {
+        bencher
+            .iter(|| tern_grammar::render(black_box(&diagnostics), "broken.soar", &source, false));
+    });
+    group.finish();
+}
+
+criterion_group!(benches, parse_50_000_productions, render_10_000_errors);
 criterion_main!(benches);

@@ -25,7 +25,7 @@ mod syntax;
 pub use diagnostic::{Diagnostic, Label, Severity};
 pub use location::line_and_column;
 pub use printer::{format_float, format_symbol, print_production, print_source_file};
-pub use render::render;
+pub use render::{Renderer, render};
 pub use span::Span;
 
 use ast::{Item, Production, SmemObject, SourceFile};

@@ -13,11 +13,45 @@ use crate::span::Span;
 /// Renders every diagnostic, in order, as one text. `color` turns ANSI colours on; tests and
 /// output that is not a terminal leave it off.
 pub fn render(diagnostics: &[Diagnostic], file_name: &str, source: &str, color: bool) -> String {
-    let mut out = Vec::new();
-    for diagnostic in diagnostics {
-        render_one(&mut out, diagnostic, file_name, source, color);
+    Renderer::new(file_name, source).render(diagnostics, color)
+}
+
+/// Renders the diagnostics of one source text, a few at a time (a file being sourced reports
+/// each production's as it loads). The index of the source's lines that rendering needs
+/// costs a pass over the text, so it is made once, at the first diagnostic, and kept: a file
+/// with thousands of diagnostics renders in linear time.
+pub struct Renderer<'a> {
+    file_name: &'a str,
+    source: &'a str,
+    cache: Option<(&'a str, Source<&'a str>)>,
+}
+
+impl std::fmt::Debug for Renderer<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Renderer")
+            .field("file_name", &self.file_name)
+            .field("indexed", &self.cache.is_some())
+            .finish_non_exhaustive()
     }
-    String::from_utf8_lossy(&out).into_owned()
+}
+
+impl<'a> Renderer<'a> {
+    pub fn new(file_name: &'a str, source: &'a str) -> Renderer<'a> {
+        Renderer { file_name, source, cache: None }
+    }
+
+    pub fn render(&mut self, diagnostics: &[Diagnostic], color: bool) -> String {
+        if diagnostics.is_empty() {
+            return String::new();
+        }
+        let mut out = Vec::new();
+        let (file_name, source) = (self.file_name, self.source);
+        let cache = self.cache.get_or_insert_with(|| (file_name, Source::from(source)));
+        for diagnostic in diagnostics {
+            render_one(&mut out, diagnostic, cache, source, color);
+        }
+        String::from_utf8_lossy(&out).into_owned()
+    }
 }
 
 /// A span that ariadne can show: inside the source and on character boundaries. `None` for
@@ -40,10 +74,11 @@ fn visible_range(span: Span, source: &str) -> Option<std::ops::Range<usize>> {
 fn render_one(
     out: &mut Vec<u8>,
     diagnostic: &Diagnostic,
-    file_name: &str,
+    cache: &mut (&str, Source<&str>),
     source: &str,
     color: bool,
 ) {
+    let file_name = cache.0;
     let kind = match diagnostic.severity {
         Severity::Error => ReportKind::Error,
         Severity::Warning => ReportKind::Warning,
@@ -93,7 +128,7 @@ fn render_one(
     }
     // Writing into a Vec cannot fail; a failure could only come from ariadne itself, and
     // then the plain message is better than nothing.
-    if report.finish().write((file_name, Source::from(source)), &mut *out).is_err() {
+    if report.finish().write(&mut *cache, &mut *out).is_err() {
         out.extend_from_slice(
             format!(
                 "{}[{}]: {}\n",
