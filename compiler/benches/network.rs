@@ -148,11 +148,12 @@ fn report_memory(functions: &FunctionSignatures) {
         let live = change.bytes_allocated as isize - change.bytes_deallocated as isize;
         println!(
             "memory/{}: {count} rules, {} beta nodes, {} alpha memories: {} bytes per rule \
-             (network, rule IR and constants)",
+             (network, rule IR and constants), {:.1} allocations per rule",
             family.name(),
             built.network.node_count(),
             built.network.alpha_memory_count(),
             live / count as isize,
+            change.allocations as f64 / count as f64,
         );
         drop(black_box(built));
     }
