@@ -69,15 +69,19 @@ struct Occurrences {
     rhs: SmallVec<[Span; 2]>,
     /// First place it appears, for labels.
     first: Option<Span>,
+    /// Made by the lowering (for a dot path's step), so no written name refers to it.
+    generated: bool,
 }
 
 struct Lowerer<'c, 'a> {
     context: &'c mut LowerContext<'a>,
     diagnostics: Vec<Diagnostic>,
+    /// The rule's variables; found by name with a scan, since a rule has few of them (a
+    /// hash map would cost more allocations than the scan costs comparisons).
     variables: Vec<VariableInfo>,
-    by_name: FxHashMap<String, VarId>,
     occurrences: Vec<Occurrences>,
-    generated_counters: FxHashMap<char, u32>,
+    /// Per letter `a` to `z`, how many variables have been generated with it.
+    generated_counters: [u32; 26],
     /// The enclosing negation scopes while lowering conditions, innermost last.
     scopes: Vec<u32>,
     next_scope: u32,
@@ -91,9 +95,8 @@ impl<'c, 'a> Lowerer<'c, 'a> {
             context,
             diagnostics: Vec::new(),
             variables: Vec::new(),
-            by_name: FxHashMap::default(),
             occurrences: Vec::new(),
-            generated_counters: FxHashMap::default(),
+            generated_counters: [0; 26],
             scopes: Vec::new(),
             next_scope: 1,
             scope_parents: FxHashMap::default(),
@@ -173,24 +176,30 @@ impl<'c, 'a> Lowerer<'c, 'a> {
     // -----------------------------------------------------------------------------------------
 
     fn variable(&mut self, variable: &ast::Variable) -> VarId {
-        if let Some(&var) = self.by_name.get(&variable.name) {
+        if let Some(var) = self.named(&variable.name) {
             return var;
         }
         let var = self.new_variable(variable.name.clone());
         self.occurrences[var.index()].first = Some(variable.span);
-        self.by_name.insert(variable.name.clone(), var);
         var
+    }
+
+    fn named(&self, name: &str) -> Option<VarId> {
+        let index = self
+            .variables
+            .iter()
+            .zip(&self.occurrences)
+            .position(|(info, occurrences)| !occurrences.generated && info.name == name)?;
+        Some(VarId(u32::try_from(index).expect("too many variables")))
     }
 
     /// The variable standing for a literal identifier: one per identifier per rule.
     fn identifier_variable(&mut self, identifier: ast::IdentifierRef) -> VarId {
         let name = format!("{}{}*id", identifier.letter.to_ascii_lowercase(), identifier.number);
-        if let Some(&var) = self.by_name.get(&name) {
+        if let Some(var) = self.named(&name) {
             return var;
         }
-        let var = self.new_variable(name.clone());
-        self.by_name.insert(name, var);
-        var
+        self.new_variable(name)
     }
 
     fn new_variable(&mut self, name: String) -> VarId {
@@ -208,10 +217,12 @@ impl<'c, 'a> Lowerer<'c, 'a> {
             .filter(char::is_ascii_alphabetic)
             .map(|c| c.to_ascii_lowercase())
             .unwrap_or('v');
-        let counter = self.generated_counters.entry(letter).or_insert(0);
+        let counter = &mut self.generated_counters[usize::from(letter as u8 - b'a')];
         *counter += 1;
         let name = format!("{letter}*{counter}");
-        self.new_variable(name)
+        let var = self.new_variable(name);
+        self.occurrences[var.index()].generated = true;
+        var
     }
 
     fn scope(&self) -> u32 {
