@@ -6,7 +6,7 @@
 //! WMEs and identifiers are made in Soar's order (which identifier numbers show), and a
 //! re-decided impasse of the same kind keeps its substate and updates its items in place.
 
-use rustc_hash::{FxHashMap, FxHashSet};
+use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
 use tern_compiler::ir::PreferenceKind;
 use tern_compiler::symbols::Symbol;
@@ -27,49 +27,82 @@ pub(crate) struct Semantics {
 /// Candidate values: few, so they live inline.
 pub(crate) type Candidates = SmallVec<[Symbol; 8]>;
 
-/// Past this many values a slot's bookkeeping uses hash sets instead of scanning lists.
+/// Past this many values a [`ValueMap`] finds its keys by hash instead of scanning them.
 const WIDE_SLOT: usize = 16;
 
-/// Values in the order they were first inserted, each once. A slot usually holds one or two
-/// values, but it can hold thousands (an elaboration that counts, an operator proposed per
-/// item), so past [`WIDE_SLOT`] values membership is a hash set rather than a scan.
-#[derive(Default)]
-struct ValueSet {
-    list: Candidates,
-    set: FxHashSet<Symbol>,
+/// Values of a slot, each once, in the order they were first inserted, each with a datum.
+/// A slot usually holds one or two values, but it can hold thousands (an elaboration that
+/// counts, an operator proposed per item), so past [`WIDE_SLOT`] keys an index by hash
+/// joins the list, and no operation costs a scan of a wide slot.
+struct ValueMap<T> {
+    entries: SmallVec<[(Symbol, T); 8]>,
+    index: FxHashMap<Symbol, u32>,
 }
 
-impl ValueSet {
-    fn contains(&self, value: Symbol) -> bool {
-        if self.list.len() <= WIDE_SLOT {
-            self.list.contains(&value)
+/// Values only.
+type ValueSet = ValueMap<()>;
+
+/// A slot's WMEs with the preference behind each, as `Slot::wmes` holds them.
+type SlotWmes = SmallVec<[(WmeId, PrefId); 2]>;
+
+/// A context slot's acceptable-preference WMEs, as `Slot::acceptable_wmes` holds them.
+type AcceptableWmes = SmallVec<[(Symbol, WmeId); 2]>;
+
+impl<T: Copy> ValueMap<T> {
+    /// An empty map with room for `count` keys.
+    fn with_capacity(count: usize) -> Self {
+        let mut index = FxHashMap::default();
+        if count > WIDE_SLOT {
+            index.reserve(count);
+        }
+        ValueMap { entries: SmallVec::with_capacity(count), index }
+    }
+
+    fn position(&self, key: Symbol) -> Option<usize> {
+        if self.entries.len() <= WIDE_SLOT {
+            self.entries.iter().position(|&(k, _)| k == key)
         } else {
-            self.set.contains(&value)
+            self.index.get(&key).map(|&position| position as usize)
         }
     }
 
-    /// Adds `value` unless it is there; says whether it was added.
-    fn insert(&mut self, value: Symbol) -> bool {
-        if self.contains(value) {
+    fn get(&self, key: Symbol) -> Option<T> {
+        self.position(key).map(|position| self.entries[position].1)
+    }
+
+    fn contains(&self, key: Symbol) -> bool {
+        self.position(key).is_some()
+    }
+
+    /// Sets the datum of `key`, which keeps its place if it is there; says whether it is new.
+    fn insert(&mut self, key: Symbol, datum: T) -> bool {
+        if let Some(position) = self.position(key) {
+            self.entries[position].1 = datum;
             return false;
         }
-        self.list.push(value);
-        if self.list.len() > WIDE_SLOT {
-            if self.set.is_empty() {
-                self.set.extend(self.list.iter().copied());
-            } else {
-                self.set.insert(value);
-            }
+        self.entries.push((key, datum));
+        let count = self.entries.len();
+        let position = |index: usize| u32::try_from(index).expect("a slot holds fewer values");
+        if count == WIDE_SLOT + 1 {
+            let entries = self.entries.iter().enumerate();
+            self.index.extend(entries.map(|(index, &(key, _))| (key, position(index))));
+        } else if count > WIDE_SLOT {
+            self.index.insert(key, position(count - 1));
         }
         true
+    }
+
+    fn keys(&self) -> impl DoubleEndedIterator<Item = Symbol> + '_ {
+        self.entries.iter().map(|&(key, _)| key)
     }
 }
 
 impl FromIterator<Symbol> for ValueSet {
     fn from_iter<I: IntoIterator<Item = Symbol>>(values: I) -> Self {
-        let mut set = ValueSet::default();
+        let values = values.into_iter();
+        let mut set = ValueSet::with_capacity(values.size_hint().1.unwrap_or(0));
         for value in values {
-            set.insert(value);
+            set.insert(value, ());
         }
         set
     }
@@ -95,16 +128,23 @@ impl Agent {
     /// Values in candidate order: the walk's order reversed, each value once, placed where
     /// it is first met in the walk.
     fn candidate_order(&self, walk: &[PrefId], keep: impl Fn(Symbol) -> bool) -> Candidates {
-        let mut seen = ValueSet::default();
-        for &preference in walk {
-            let value = self.pref(preference).value;
-            if keep(value) {
-                seen.insert(value);
-            }
-        }
-        let mut order = seen.list;
-        order.reverse();
-        order
+        let seen: ValueSet = walk
+            .iter()
+            .map(|&preference| self.pref(preference).value)
+            .filter(|&v| keep(v))
+            .collect();
+        seen.keys().rev().collect()
+    }
+
+    /// The (value, referent) pairs of a slot's binary preferences of one kind.
+    fn pairs_of(&self, slot: SlotId, kind: PreferenceKind) -> SmallVec<[(Symbol, Symbol); 8]> {
+        let list = self.slot_ref(slot).of_kind(kind);
+        list.iter()
+            .filter_map(|&p| {
+                let record = self.pref(p);
+                Some((record.value, record.referent?))
+            })
+            .collect()
     }
 
     fn values_of(&self, slot: SlotId, kind: PreferenceKind) -> SmallVec<[Symbol; 8]> {
@@ -156,24 +196,8 @@ impl Agent {
             return Semantics { impasse: None, candidates };
         }
         // Better and worse.
-        let better: SmallVec<[(Symbol, Symbol); 8]> = self
-            .slot_ref(slot)
-            .of_kind(PreferenceKind::Better)
-            .iter()
-            .filter_map(|&p| {
-                let record = self.pref(p);
-                Some((record.value, record.referent?))
-            })
-            .collect();
-        let worse: SmallVec<[(Symbol, Symbol); 8]> = self
-            .slot_ref(slot)
-            .of_kind(PreferenceKind::Worse)
-            .iter()
-            .filter_map(|&p| {
-                let record = self.pref(p);
-                Some((record.value, record.referent?))
-            })
-            .collect();
+        let better = self.pairs_of(slot, PreferenceKind::Better);
+        let worse = self.pairs_of(slot, PreferenceKind::Worse);
         if !better.is_empty() || !worse.is_empty() {
             let mut conflicted: SmallVec<[Symbol; 8]> = SmallVec::new();
             let in_running = |value: Symbol, conflicted: &SmallVec<[Symbol; 8]>| {
@@ -182,17 +206,10 @@ impl Agent {
             let is_candidate = |value: Symbol, conflicted: &SmallVec<[Symbol; 8]>| {
                 candidates.contains(&value) && !conflicted.contains(&value)
             };
-            for &(winner, loser) in &better {
-                if winner != loser
-                    && in_running(winner, &conflicted)
-                    && in_running(loser, &conflicted)
-                    && (is_candidate(winner, &conflicted) || is_candidate(loser, &conflicted))
-                    && !conflicted.contains(&loser)
-                {
-                    conflicted.push(loser);
-                }
-            }
-            for &(loser, winner) in &worse {
+            // `A > B` and `B < A` say the same: B loses to A.
+            let losses =
+                better.iter().copied().chain(worse.iter().map(|&(loser, winner)| (winner, loser)));
+            for (winner, loser) in losses {
                 if winner != loser
                     && in_running(winner, &conflicted)
                     && in_running(loser, &conflicted)
@@ -230,15 +247,8 @@ impl Agent {
         // Indifferent.
         let unary = self.values_of(slot, PreferenceKind::UnaryIndifferent);
         let numeric = self.values_of(slot, PreferenceKind::NumericIndifferent);
-        let binary: SmallVec<[(Symbol, Symbol); 8]> = self
-            .slot_ref(slot)
-            .of_kind(PreferenceKind::BinaryIndifferent)
-            .iter()
-            .filter_map(|&p| {
-                let record = self.pref(p);
-                Some((record.value, record.referent?))
-            })
-            .collect();
+        let binary: SmallVec<[(Symbol, Symbol); 8]> =
+            self.pairs_of(slot, PreferenceKind::BinaryIndifferent);
         let all_indifferent = candidates.iter().all(|&c| {
             unary.contains(&c)
                 || numeric.contains(&c)
@@ -261,17 +271,8 @@ impl Agent {
     fn candidate_value(&self, slot: SlotId, candidate: Symbol) -> f64 {
         let mut total = 0.0;
         let mut count = 0u32;
-        for &p in self.slot_ref(slot).of_kind(PreferenceKind::NumericIndifferent) {
-            let record = self.pref(p);
-            if record.value == candidate {
-                total += record
-                    .referent
-                    .and_then(|r| self.symbols.number(r))
-                    .map_or(0.0, |n| n.as_f64());
-                count += 1;
-            }
-        }
-        for &p in self.slot_ref(slot).of_kind(PreferenceKind::BinaryIndifferent) {
+        let kinds = [PreferenceKind::NumericIndifferent, PreferenceKind::BinaryIndifferent];
+        for &p in kinds.iter().flat_map(|&kind| self.slot_ref(slot).of_kind(kind)) {
             let record = self.pref(p);
             if record.value == candidate {
                 total += record
@@ -372,47 +373,31 @@ impl Agent {
         let semantics = self.preference_semantics(slot, false);
         let winners = semantics.candidates;
         let (id, attr) = (self.slot_ref(slot).id, self.slot_ref(slot).attr);
-        let wide = winners.len() > WIDE_SLOT;
         let winner_set: ValueSet = winners.iter().copied().collect();
         // Values that lost their place.
-        let current: SmallVec<[(WmeId, PrefId); 2]> =
-            SmallVec::from_slice(&self.slot_ref(slot).wmes);
-        let losers: SmallVec<[WmeId; 2]> = current
+        let (kept, losers): (SlotWmes, SlotWmes) = self
+            .slot_ref(slot)
+            .wmes
             .iter()
-            .map(|&(wme, _)| wme)
-            .filter(|&wme| !winner_set.contains(self.memory.wme(wme).value))
-            .collect();
+            .copied()
+            .partition(|&(wme, _)| winner_set.contains(self.memory.wme(wme).value));
         if !losers.is_empty() {
-            if losers.len() > WIDE_SLOT {
-                let gone: FxHashSet<WmeId> = losers.iter().copied().collect();
-                self.slot_mut(slot).wmes.retain(|(wme, _)| !gone.contains(wme));
-            } else {
-                self.slot_mut(slot).wmes.retain(|(wme, _)| !losers.contains(wme));
-            }
-            for &wme in &losers {
+            self.slot_mut(slot).wmes = kept;
+            for &(wme, _) in &losers {
                 self.remove_wme(wme);
                 self.check_dependency_set(wme);
             }
         }
         // New winners become WMEs; existing ones get their supporting preference refreshed.
-        let supports = self.winning_preferences(slot, &winners);
-        let mut positions: FxHashMap<Symbol, usize> = FxHashMap::default();
-        if wide {
-            positions.reserve(self.slot_ref(slot).wmes.len());
-            for (position, &(wme, _)) in self.slot_ref(slot).wmes.iter().enumerate() {
-                positions.insert(self.memory.wme(wme).value, position);
-            }
+        let (supports, fallback) = self.winning_preferences(slot);
+        let mut positions = ValueMap::with_capacity(self.slot_ref(slot).wmes.len());
+        for (position, &(wme, _)) in self.slot_ref(slot).wmes.iter().enumerate() {
+            positions.insert(self.memory.wme(wme).value, position);
         }
-        for (&value, support) in winners.iter().zip(supports) {
-            let existing = if wide {
-                positions.get(&value).copied()
-            } else {
-                self.slot_ref(slot)
-                    .wmes
-                    .iter()
-                    .position(|&(wme, _)| self.memory.wme(wme).value == value)
-            };
-            match existing {
+        for &value in &winners {
+            // A winner has an acceptable or a require preference, so there is a support.
+            let Some(support) = supports.get(value).or(fallback) else { continue };
+            match positions.get(value) {
                 Some(position) => {
                     let wme = self.slot_ref(slot).wmes[position].0;
                     self.slot_mut(slot).wmes[position].1 = support;
@@ -430,32 +415,22 @@ impl Agent {
         self.drop_slot_if_empty(slot);
     }
 
-    /// For each winner, the acceptable preference that puts it in the slot: the last of its
-    /// value in the walk (the oldest of the highest goal), or the walk's first if none has it.
-    fn winning_preferences(&self, slot: SlotId, winners: &[Symbol]) -> SmallVec<[PrefId; 8]> {
+    /// The acceptable preference that puts each value in the slot, the last of its value in
+    /// the walk (the oldest of the highest goal), and the one for a value none has (the
+    /// walk's first, or a require preference when the slot has no acceptable one).
+    fn winning_preferences(&self, slot: SlotId) -> (ValueMap<PrefId>, Option<PrefId>) {
+        let record = self.slot_ref(slot);
         // With one acceptable preference, the walk below would find it whatever the value.
-        if let [only] = self.slot_ref(slot).of_kind(PreferenceKind::Acceptable) {
-            return winners.iter().map(|_| *only).collect();
+        if let [only] = record.of_kind(PreferenceKind::Acceptable) {
+            return (ValueMap::with_capacity(0), Some(*only));
         }
         let walk = self.walk(slot, PreferenceKind::Acceptable);
-        if winners.len() <= WIDE_SLOT {
-            return winners
-                .iter()
-                .map(|&value| {
-                    walk.iter()
-                        .rev()
-                        .copied()
-                        .find(|&p| self.pref(p).value == value)
-                        .unwrap_or(walk[0])
-                })
-                .collect();
-        }
-        let mut last: FxHashMap<Symbol, PrefId> = FxHashMap::default();
-        last.reserve(walk.len());
+        let mut last = ValueMap::with_capacity(walk.len());
         for &preference in &walk {
             last.insert(self.pref(preference).value, preference);
         }
-        winners.iter().map(|value| last.get(value).copied().unwrap_or(walk[0])).collect()
+        let fallback = walk.first().or(record.of_kind(PreferenceKind::Require).first());
+        (last, fallback.copied())
     }
 
     pub(crate) fn drop_slot_if_empty(&mut self, slot: SlotId) {
@@ -489,32 +464,29 @@ impl Agent {
                 continue;
             }
             self.slot_mut(slot).acceptables_changed = false;
-            let mut wanted = ValueSet::default();
-            for kind in [PreferenceKind::Require, PreferenceKind::Acceptable] {
-                for p in self.walk(slot, kind) {
-                    wanted.insert(self.pref(p).value);
-                }
-            }
-            let existing: SmallVec<[(Symbol, WmeId); 2]> =
-                SmallVec::from_slice(&self.slot_ref(slot).acceptable_wmes);
+            let wanted: ValueSet = [PreferenceKind::Require, PreferenceKind::Acceptable]
+                .into_iter()
+                .flat_map(|kind| self.walk(slot, kind))
+                .map(|p| self.pref(p).value)
+                .collect();
+            let (kept, gone): (AcceptableWmes, AcceptableWmes) = self
+                .slot_ref(slot)
+                .acceptable_wmes
+                .iter()
+                .copied()
+                .partition(|&(value, _)| wanted.contains(value));
             let mut deselect = false;
-            let mut gone = ValueSet::default();
-            for &(value, wme) in &existing {
-                if !wanted.contains(value) {
-                    gone.insert(value);
+            if !gone.is_empty() {
+                self.slot_mut(slot).acceptable_wmes = kept.clone();
+                for &(value, wme) in &gone {
                     self.remove_wme(wme);
-                    if self.goals[level - 1].selected.is_some_and(|(selected, _)| selected == value)
-                    {
-                        deselect = true;
-                    }
+                    let selected = self.goals[level - 1].selected;
+                    deselect |= selected.is_some_and(|(selected, _)| selected == value);
                 }
             }
-            if !gone.list.is_empty() {
-                self.slot_mut(slot).acceptable_wmes.retain(|&mut (v, _)| !gone.contains(v));
-            }
-            let had: ValueSet = existing.iter().map(|&(value, _)| value).collect();
+            let had: ValueSet = kept.iter().map(|&(value, _)| value).collect();
             let (id, attr) = (self.slot_ref(slot).id, self.slot_ref(slot).attr);
-            for value in wanted.list {
+            for value in wanted.keys() {
                 if !had.contains(value) {
                     let wme = self.add_wme(id, attr, value, true, WmeOrigin::Acceptable(slot));
                     self.slot_mut(slot).acceptable_wmes.push((value, wme));
