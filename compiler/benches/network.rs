@@ -38,6 +38,10 @@ use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 use tern_compiler::{ConstantTable, FunctionSignatures, LowerContext, Network, lower_production};
 use tern_grammar::ast::{Item, Production};
 
+#[path = "support/name_filter.rs"]
+mod name_filter;
+use name_filter::wanted;
+
 #[global_allocator]
 static ALLOCATOR: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
@@ -271,44 +275,6 @@ fn bench_add_one(criterion: &mut Criterion, functions: &FunctionSignatures) {
         });
     }
     group.finish();
-}
-
-/// The benchmark name filter given on the command line, if any (criterion's own options and
-/// their values skipped), so that a filtered run does not build the memory report's networks.
-fn name_filter() -> Option<String> {
-    const WITH_VALUE: [&str; 14] = [
-        "--warm-up-time",
-        "--measurement-time",
-        "--sample-size",
-        "--profile-time",
-        "--save-baseline",
-        "--baseline",
-        "--baseline-lenient",
-        "--load-baseline",
-        "--output-format",
-        "--color",
-        "--plotting-backend",
-        "--noise-threshold",
-        "--confidence-level",
-        "--significance-level",
-    ];
-    let mut args = std::env::args().skip(1);
-    while let Some(arg) = args.next() {
-        if WITH_VALUE.contains(&arg.as_str()) || arg == "--nresamples" {
-            args.next();
-        } else if !arg.starts_with('-') {
-            return Some(arg);
-        }
-    }
-    None
-}
-
-/// Whether a benchmark id passes the command line's filter, so that the setup of benchmarks
-/// that will not run is skipped. Criterion reads the filter as a regular expression; this
-/// reads it as alternatives separated by `|`, each a substring, which agrees for the filters
-/// people write (`churn`, `live-add|throughput`).
-fn wanted(id: &str) -> bool {
-    name_filter().is_none_or(|filter| filter.split('|').any(|part| id.contains(part)))
 }
 
 fn main() {

@@ -37,6 +37,10 @@ use tern_compiler::symbols::Symbol;
 use tern_compiler::{LowerContext, Network, ProductionId, lower_production};
 use tern_grammar::ast::{Item, Production};
 use tern_runtime::rete::{Context, Matcher};
+
+#[path = "../../compiler/benches/support/name_filter.rs"]
+mod name_filter;
+use name_filter::wanted;
 use tern_runtime::rhs::RhsFunctions;
 use tern_runtime::symbols::SymbolTable;
 use tern_runtime::wm::{WmeId, WorkingMemory};
@@ -378,44 +382,6 @@ fn bench_live_add(criterion: &mut Criterion) {
         });
     }
     group.finish();
-}
-
-/// The benchmark name filter given on the command line, if any (criterion's own options and
-/// their values skipped), so that a filtered run does not build the memory report's networks.
-fn name_filter() -> Option<String> {
-    const WITH_VALUE: [&str; 14] = [
-        "--warm-up-time",
-        "--measurement-time",
-        "--sample-size",
-        "--profile-time",
-        "--save-baseline",
-        "--baseline",
-        "--baseline-lenient",
-        "--load-baseline",
-        "--output-format",
-        "--color",
-        "--plotting-backend",
-        "--noise-threshold",
-        "--confidence-level",
-        "--significance-level",
-    ];
-    let mut args = std::env::args().skip(1);
-    while let Some(arg) = args.next() {
-        if WITH_VALUE.contains(&arg.as_str()) || arg == "--nresamples" {
-            args.next();
-        } else if !arg.starts_with('-') {
-            return Some(arg);
-        }
-    }
-    None
-}
-
-/// Whether a benchmark id passes the command line's filter, so that the setup of benchmarks
-/// that will not run is skipped. Criterion reads the filter as a regular expression; this
-/// reads it as alternatives separated by `|`, each a substring, which agrees for the filters
-/// people write (`churn`, `live-add|throughput`).
-fn wanted(id: &str) -> bool {
-    name_filter().is_none_or(|filter| filter.split('|').any(|part| id.contains(part)))
 }
 
 fn main() {
