@@ -36,11 +36,11 @@ use std::time::{Duration, Instant};
 use criterion::{BatchSize, Criterion, Throughput};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 use tern_compiler::{ConstantTable, FunctionSignatures, LowerContext, Network, lower_production};
-use tern_grammar::ast::{Item, Production};
+use tern_grammar::ast::Production;
 
-#[path = "support/name_filter.rs"]
-mod name_filter;
-use name_filter::wanted;
+#[path = "support/mod.rs"]
+mod support;
+use support::{parse_rules, wanted};
 
 #[global_allocator]
 static ALLOCATOR: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
@@ -101,18 +101,6 @@ impl Family {
         }
         source
     }
-}
-
-fn parse_rules(source: &str) -> Vec<Production> {
-    let (file, diagnostics) = tern_grammar::parse(source);
-    assert!(diagnostics.is_empty(), "the generated rules must parse cleanly");
-    file.items
-        .into_iter()
-        .map(|item| match item {
-            Item::Production(production) => production,
-            other => panic!("the generated file holds only productions, not {other:?}"),
-        })
-        .collect()
 }
 
 /// A network and the constants its rules interned.

@@ -31,29 +31,16 @@ use std::time::Duration;
 
 use criterion::{BatchSize, Criterion, Throughput};
 use tern_compiler::ir::RuleKind;
-use tern_grammar::ast::Item;
 use tern_runtime::agent::LearningMode;
-use tern_runtime::{Agent, Loaded, RunUnit, StopReason};
+use tern_runtime::{Agent, RunUnit, StopReason};
+
+#[path = "support/mod.rs"]
+mod support;
+use support::add_rules;
 
 const LEARN: &str = include_str!("../../rules/bench/learn.soar");
 const COUNT: &str = include_str!("../../rules/bench/count.soar");
 const EIGHT_PUZZLE: &str = include_str!("../../rules/examples/eight-puzzle.soar");
-
-/// Adds every production of `source` to `agent`.
-fn add_rules(agent: &mut Agent, name: &str, source: &str) {
-    let (file, diagnostics) = tern_grammar::parse(source);
-    assert!(diagnostics.iter().all(|d| !d.is_error()), "{name} parses: {diagnostics:?}");
-    for item in &file.items {
-        if let Item::Production(production) = item {
-            let (loaded, diagnostics) = agent.add_production(production);
-            assert!(
-                matches!(loaded, Loaded::Added { .. }),
-                "{name}: {} loads: {diagnostics:?}",
-                production.name.text
-            );
-        }
-    }
-}
 
 /// A quiet agent with `source` loaded and the given learning mode.
 fn agent_with(name: &str, source: &str, mode: LearningMode) -> Agent {

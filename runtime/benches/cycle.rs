@@ -16,28 +16,20 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BatchSize, Criterion, Throughput};
-use tern_grammar::ast::Item;
-use tern_runtime::{Agent, Loaded, RunUnit, StopReason};
+use tern_runtime::{Agent, RunUnit, StopReason};
+
+#[path = "support/mod.rs"]
+mod support;
+use support::add_rules;
 
 const COUNT: &str = include_str!("../../rules/bench/count.soar");
 const HANOI: &str = include_str!("../../rules/bench/hanoi.soar");
 
 /// A quiet agent with every production of `source` loaded.
 fn load(name: &str, source: &str) -> Agent {
-    let (file, diagnostics) = tern_grammar::parse(source);
-    assert!(diagnostics.iter().all(|d| !d.is_error()), "{name} parses: {diagnostics:?}");
     let mut agent = Agent::new();
     agent.settings_mut().watch_level = 0;
-    for item in &file.items {
-        if let Item::Production(production) = item {
-            let (loaded, diagnostics) = agent.add_production(production);
-            assert!(
-                matches!(loaded, Loaded::Added { .. }),
-                "{name}: {} loads: {diagnostics:?}",
-                production.name.text
-            );
-        }
-    }
+    add_rules(&mut agent, name, source);
     agent
 }
 

@@ -35,12 +35,12 @@ use criterion::{Criterion, Throughput};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 use tern_compiler::symbols::Symbol;
 use tern_compiler::{LowerContext, Network, ProductionId, lower_production};
-use tern_grammar::ast::{Item, Production};
+use tern_grammar::ast::Production;
 use tern_runtime::rete::{Context, Matcher};
 
-#[path = "../../compiler/benches/support/name_filter.rs"]
-mod name_filter;
-use name_filter::wanted;
+#[path = "../../compiler/benches/support/mod.rs"]
+mod support;
+use support::{parse_rules, wanted};
 use tern_runtime::rhs::RhsFunctions;
 use tern_runtime::symbols::SymbolTable;
 use tern_runtime::wm::{WmeId, WorkingMemory};
@@ -122,18 +122,6 @@ impl Family {
         }
         source
     }
-}
-
-fn parse_rules(source: &str) -> Vec<Production> {
-    let (file, diagnostics) = tern_grammar::parse(source);
-    assert!(diagnostics.is_empty(), "the generated rules must parse cleanly");
-    file.items
-        .into_iter()
-        .map(|item| match item {
-            Item::Production(production) => production,
-            other => panic!("the generated text holds only productions, not {other:?}"),
-        })
-        .collect()
 }
 
 /// The matcher and everything it reads.

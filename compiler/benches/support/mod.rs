@@ -1,6 +1,9 @@
-//! The benchmark name filter a `cargo bench -- FILTER` run was given, read before criterion
-//! runs, so that benchmarks which set up large networks can skip the setup of the ones that
-//! will not run. Shared by the compiler's and the runtime's benchmarks through `#[path]`.
+//! What the compiler's and the runtime's network benchmarks share (through `#[path]`): the
+//! name filter a `cargo bench -- FILTER` run was given, read before criterion runs so that
+//! the setup of large networks is skipped for benchmarks that will not run, and the parsing
+//! of generated rules.
+
+use tern_grammar::ast::{Item, Production};
 
 /// Criterion's options that take a value, which is not a filter.
 const WITH_VALUE: [&str; 15] = [
@@ -46,4 +49,17 @@ pub fn wanted(id: &str) -> bool {
             .split('|')
             .any(|part| id.contains(part.trim_start_matches('^').trim_end_matches('$')))
     })
+}
+
+/// The productions of generated rule text, which must parse cleanly and hold nothing else.
+pub fn parse_rules(source: &str) -> Vec<Production> {
+    let (file, diagnostics) = tern_grammar::parse(source);
+    assert!(diagnostics.is_empty(), "the generated rules must parse cleanly");
+    file.items
+        .into_iter()
+        .map(|item| match item {
+            Item::Production(production) => production,
+            other => panic!("the generated text holds only productions, not {other:?}"),
+        })
+        .collect()
 }
