@@ -188,8 +188,6 @@ pub struct Node {
     pub parent: Option<NodeId>,
     /// The length of the tokens this node outputs (the root's is 0).
     pub level: u16,
-    /// How many nodes have this one as their parent.
-    pub child_count: u32,
     /// How many productions use this node.
     pub users: u32,
     pub serial: u32,
@@ -353,14 +351,7 @@ struct Bindings {
 
 impl Network {
     pub fn new() -> Network {
-        let root = Node {
-            kind: NodeKind::Root,
-            parent: None,
-            level: 0,
-            child_count: 0,
-            users: 0,
-            serial: 0,
-        };
+        let root = Node { kind: NodeKind::Root, parent: None, level: 0, users: 0, serial: 0 };
         Network {
             nodes: vec![Some(root)],
             free_nodes: Vec::new(),
@@ -783,7 +774,7 @@ impl Network {
     ) -> NodeId {
         let serial = self.next_node_serial;
         self.next_node_serial += 1;
-        let node = Node { kind, parent: Some(parent), level, child_count: 0, users: 0, serial };
+        let node = Node { kind, parent: Some(parent), level, users: 0, serial };
         let id = match self.free_nodes.pop() {
             Some(id) => {
                 self.nodes[id.index()] = Some(node);
@@ -796,7 +787,6 @@ impl Network {
             }
         };
         self.live_nodes += 1;
-        self.node_mut(parent).child_count += 1;
         build.new_nodes.push(id);
         id
     }
@@ -847,12 +837,8 @@ impl Network {
                 self.shared_nodes.remove(hash, id);
             }
             let node = self.nodes[id.index()].take().expect("a node is removed twice");
-            debug_assert!(node.child_count == 0, "a node with children lost its last user");
             self.live_nodes -= 1;
             self.free_nodes.push(id);
-            if let Some(parent) = node.parent {
-                self.node_mut(parent).child_count -= 1;
-            }
             if let NodeKind::Join(spec) | NodeKind::Negative(spec) = &node.kind {
                 let memory = self.alpha_mut(spec.alpha);
                 memory.users -= 1;
