@@ -767,17 +767,15 @@ impl Agent {
                         // unbound variable, say) is made anew by each firing, as Soar's
                         // unbound RHS variables are; a literal one would not outlive `init`.
                         None => match value {
-                            Some(symbol) if symbol.is_identifier() => {
-                                let name = new_names
-                                    .entry(symbol)
-                                    .or_insert_with(|| namer.fresh(self.hint_of(symbol)))
-                                    .clone();
-                                ast::RhsValue::Variable(ast::Variable {
-                                    name,
-                                    span: Span::SYNTHETIC,
-                                })
-                            }
-                            Some(symbol) => self.symbol_rhs(symbol),
+                            Some(symbol) => self.chunk_rhs_symbol(
+                                instantiation,
+                                None,
+                                symbol,
+                                self.hint_of(symbol),
+                                namer,
+                                new_names,
+                                identities,
+                            ),
                             None => ast::RhsValue::Constant(ast::Constant {
                                 value: ast::ConstantValue::Symbol(String::new()),
                                 span: Span::SYNTHETIC,
