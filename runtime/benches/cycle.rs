@@ -1,4 +1,4 @@
-//! `cargo bench -p tern-runtime --bench cycle`: whole decision cycles of two agents, from a
+//! `cargo bench -p tern-runtime --bench cycle`: whole decision cycles of three agents, from a
 //! fresh agent to its `(halt)`.
 //!
 //! * `cycle/count`: rules/bench/count.soar counts to 100,000, one proposal and one application
@@ -6,6 +6,10 @@
 //!   9.6.3 does 70,000 to 180,000 on the machine the target was set on).
 //! * `cycle/hanoi`: rules/bench/hanoi.soar moves a tower of 11 disks, 2,047 moves (2,060
 //!   decisions).
+//! * `cycle/wide-slot`: one slot that grows to 5,000 values, one a wave: an elaboration adds
+//!   `^n (+ <n> 1)` for each value below the limit, all in the first phase (max-elaborations
+//!   is raised for it). Each wave re-decides the slot, so this shows what a wide slot costs;
+//!   criterion reports elaboration waves per second.
 //!
 //! Each agent is parsed with `tern_grammar::parse` and loaded production by production into a
 //! new `Agent` (its commands are ignored; the trace is off), outside the timing; a sample is
@@ -56,9 +60,42 @@ fn bench_agent(c: &mut Criterion, group_name: &str, source: &'static str, measur
     group.finish();
 }
 
+/// The wide-slot agent: `^n` counts to 5,000 in one phase, one value a wave, and stays.
+const WIDE_SLOT: &str = r#"
+sp {wide*propose*start (state <s> ^superstate nil -^n) --> (<s> ^operator <o> +) (<o> ^name start)}
+sp {wide*apply*start (state <s> ^operator.name start) --> (<s> ^n 1)}
+sp {wide*elaborate*next (state <s> ^n { <n> < 5000 }) --> (<s> ^n (+ <n> 1))}
+sp {wide*propose*stop (state <s> ^n 5000) --> (<s> ^operator <o> + !) (<o> ^name stop)}
+sp {wide*apply*stop (state <s> ^operator.name stop) --> (halt)}
+"#;
+
+fn bench_wide_slot(c: &mut Criterion) {
+    let load_wide = || {
+        let mut agent = load("wide-slot", WIDE_SLOT);
+        agent.settings_mut().max_elaborations = 10_000;
+        agent
+    };
+    let mut probe = load_wide();
+    run_to_halt(&mut probe);
+    let waves = probe.stats().elaboration_cycles;
+    assert!(waves >= 5_000, "the slot grows one value a wave");
+    let mut group = c.benchmark_group("cycle");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(waves));
+    group.bench_function("wide-slot", |b| {
+        b.iter_batched(
+            load_wide,
+            |mut agent| black_box(run_to_halt(&mut agent)),
+            BatchSize::PerIteration,
+        )
+    });
+    group.finish();
+}
+
 fn main() {
     let mut criterion = Criterion::default().configure_from_args();
     bench_agent(&mut criterion, "count", COUNT, Duration::from_secs(8));
     bench_agent(&mut criterion, "hanoi", HANOI, Duration::from_secs(4));
+    bench_wide_slot(&mut criterion);
     criterion.final_summary();
 }
