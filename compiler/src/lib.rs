@@ -14,6 +14,7 @@ pub mod codes;
 pub mod dump;
 pub mod equivalence;
 pub mod functions;
+mod hash_index;
 pub mod ir;
 pub mod lower;
 pub mod network;

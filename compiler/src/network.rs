@@ -21,11 +21,12 @@
 
 use std::hash::{Hash, Hasher};
 
-use rustc_hash::{FxHashMap, FxHashSet, FxHasher};
+use rustc_hash::{FxHashSet, FxHasher};
 use serde::Serialize;
 use smallvec::SmallVec;
 use tern_grammar::ast::Relation;
 
+use crate::hash_index::HashIndex;
 use crate::ir::{Condition, Field, FieldTest, Rule, Triple, VarId, VariableRole};
 use crate::order::{Placement, order_conditions};
 use crate::symbols::Symbol;
@@ -41,6 +42,42 @@ pub struct AlphaMemId(pub u32);
 /// A production in the network: an index into its production slots.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 pub struct ProductionId(pub u32);
+
+impl From<u32> for NodeId {
+    fn from(index: u32) -> NodeId {
+        NodeId(index)
+    }
+}
+
+impl From<NodeId> for u32 {
+    fn from(id: NodeId) -> u32 {
+        id.0
+    }
+}
+
+impl From<u32> for AlphaMemId {
+    fn from(index: u32) -> AlphaMemId {
+        AlphaMemId(index)
+    }
+}
+
+impl From<AlphaMemId> for u32 {
+    fn from(id: AlphaMemId) -> u32 {
+        id.0
+    }
+}
+
+impl From<u32> for ProductionId {
+    fn from(index: u32) -> ProductionId {
+        ProductionId(index)
+    }
+}
+
+impl From<ProductionId> for u32 {
+    fn from(id: ProductionId) -> u32 {
+        id.0
+    }
+}
 
 impl NodeId {
     pub fn index(self) -> usize {
@@ -271,39 +308,6 @@ impl ShareKey<'_> {
         let mut hasher = FxHasher::default();
         Hash::hash(self, &mut hasher);
         hasher.finish()
-    }
-}
-
-/// A hash index over things stored elsewhere (nodes, alpha memories): each hash leads to the
-/// ids whose contents have it, and the caller checks which of them is equal. It stores no
-/// copy of what it indexes, so sharing costs a few bytes per node.
-#[derive(Debug)]
-struct HashIndex<Id: Copy + PartialEq> {
-    buckets: FxHashMap<u64, SmallVec<[Id; 1]>>,
-}
-
-impl<Id: Copy + PartialEq> Default for HashIndex<Id> {
-    fn default() -> Self {
-        HashIndex { buckets: FxHashMap::default() }
-    }
-}
-
-impl<Id: Copy + PartialEq> HashIndex<Id> {
-    fn find(&self, hash: u64, mut is_equal: impl FnMut(Id) -> bool) -> Option<Id> {
-        self.buckets.get(&hash)?.iter().copied().find(|&id| is_equal(id))
-    }
-
-    fn insert(&mut self, hash: u64, id: Id) {
-        self.buckets.entry(hash).or_default().push(id);
-    }
-
-    fn remove(&mut self, hash: u64, id: Id) {
-        if let Some(ids) = self.buckets.get_mut(&hash) {
-            ids.retain(|other| *other != id);
-            if ids.is_empty() {
-                self.buckets.remove(&hash);
-            }
-        }
     }
 }
 

@@ -15,9 +15,12 @@
 
 use std::cmp::Ordering;
 use std::fmt;
+use std::hash::{Hash, Hasher};
 
-use rustc_hash::FxHashMap;
+use rustc_hash::FxHasher;
 use serde::Serialize;
+
+use crate::hash_index::HashIndex;
 
 /// A symbol handle: a constant in a [`ConstantTable`] or an identifier of the runtime.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
@@ -164,12 +167,21 @@ fn compare_int_float(int: i64, float: f64) -> Option<Ordering> {
 }
 
 /// Interned constants. Handles are never freed: a constant lives as long as the table.
+///
+/// Each constant is stored once, in `values`; the index finds it by a hash of its value (the
+/// kind included, so `3` and `"3"` differ) and checks equality against `values`.
 #[derive(Debug, Default)]
 pub struct ConstantTable {
     values: Vec<Constant>,
-    strings: FxHashMap<Box<str>, u32>,
-    integers: FxHashMap<i64, u32>,
-    floats: FxHashMap<u64, u32>,
+    index: HashIndex<u32>,
+}
+
+/// The hash a constant is found by: its kind, then its bytes, integer or float bits.
+fn constant_hash(kind: ConstantKind, bits: impl Hash) -> u64 {
+    let mut hasher = FxHasher::default();
+    kind.hash(&mut hasher);
+    bits.hash(&mut hasher);
+    hasher.finish()
 }
 
 impl ConstantTable {
@@ -184,34 +196,47 @@ impl ConstantTable {
         index
     }
 
-    pub fn symbol(&mut self, text: &str) -> Symbol {
-        if let Some(&index) = self.strings.get(text) {
+    /// Finds the constant whose hash is `hash` and which `is_it`, or adds `make()`.
+    fn intern_with(
+        &mut self,
+        hash: u64,
+        is_it: impl Fn(&Constant) -> bool,
+        make: impl FnOnce() -> Constant,
+    ) -> Symbol {
+        let values = &self.values;
+        if let Some(index) = self.index.find(hash, |index| is_it(&values[index as usize])) {
             return Symbol(index);
         }
-        let index = self.push(Constant::Str(text.into()));
-        self.strings.insert(text.into(), index);
+        let index = self.push(make());
+        self.index.insert(hash, index);
         Symbol(index)
     }
 
+    pub fn symbol(&mut self, text: &str) -> Symbol {
+        self.intern_with(
+            constant_hash(ConstantKind::Str, text),
+            |constant| constant.as_str() == Some(text),
+            || Constant::Str(text.into()),
+        )
+    }
+
     pub fn integer(&mut self, value: i64) -> Symbol {
-        if let Some(&index) = self.integers.get(&value) {
-            return Symbol(index);
-        }
-        let index = self.push(Constant::Int(value));
-        self.integers.insert(value, index);
-        Symbol(index)
+        self.intern_with(
+            constant_hash(ConstantKind::Int, value),
+            |constant| matches!(constant, Constant::Int(other) if *other == value),
+            || Constant::Int(value),
+        )
     }
 
     pub fn float(&mut self, value: f64) -> Symbol {
         // Minus zero is zero, so that `0.0` written either way is one symbol.
         let value = if value == 0.0 { 0.0 } else { value };
         let bits = value.to_bits();
-        if let Some(&index) = self.floats.get(&bits) {
-            return Symbol(index);
-        }
-        let index = self.push(Constant::Float(value));
-        self.floats.insert(bits, index);
-        Symbol(index)
+        self.intern_with(
+            constant_hash(ConstantKind::Float, bits),
+            |constant| matches!(constant, Constant::Float(other) if other.to_bits() == bits),
+            || Constant::Float(value),
+        )
     }
 
     pub fn number(&mut self, number: Number) -> Symbol {
@@ -231,7 +256,10 @@ impl ConstantTable {
 
     /// Looks a string constant up without interning it.
     pub fn find_symbol(&self, text: &str) -> Option<Symbol> {
-        self.strings.get(text).map(|&index| Symbol(index))
+        let hash = constant_hash(ConstantKind::Str, text);
+        self.index
+            .find(hash, |index| self.values[index as usize].as_str() == Some(text))
+            .map(Symbol)
     }
 
     /// The value of a constant symbol; `None` for identifiers.

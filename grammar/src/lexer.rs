@@ -219,7 +219,10 @@ pub struct Lexed {
 /// Lexes `text`, a piece of a file that starts at byte `base` of that file; spans are
 /// absolute.
 pub fn lex(text: &str, base: usize) -> Lexed {
-    let mut lexed = Lexed::default();
+    // A token takes at least two bytes of text with the space after it, so a quarter of the
+    // length is room for most productions' tokens without regrowing the vector.
+    let mut lexed =
+        Lexed { tokens: Vec::with_capacity(text.len() / 4 + 4), diagnostics: Vec::new() };
     let mut raw = RawToken::lexer(text);
     let bytes = text.as_bytes();
     // The previous token and where it ended, for the rule on `.` after symbols.
