@@ -256,7 +256,7 @@ impl Compilation {
         let lowered = lower_production(production, &mut context);
         diagnostics.extend(lowered.diagnostics);
         let Some(rule) = lowered.rule else { return ItemOutcome::Rejected };
-        let name = rule.name.clone();
+        let name = rule.name.to_string();
         let replaced = match self.by_name.remove(&name) {
             Some(earlier) => {
                 let mut warning = Diagnostic::warning(
@@ -300,7 +300,7 @@ impl Compilation {
                     .with_primary(production.name.span, "tests and does what a loaded rule does")
                     .with_help("Soar ignores such a rule too; remove one of the two"),
                 );
-                ItemOutcome::Duplicate { of }
+                ItemOutcome::Duplicate { of: of.to_string() }
             }
         }
     }

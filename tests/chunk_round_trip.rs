@@ -184,7 +184,7 @@ fn every_learned_chunk_printed_and_reloaded_is_the_same_rule() {
                 "{}: {name} reloaded compiles to the live chunk's network:\n{printed}",
                 case.name
             );
-            parsed.name.text = format!("reloaded*{name}");
+            parsed.name.text = format!("reloaded*{name}").into();
             let count = agent.productions().count();
             let (loaded, _) = agent.add_production(&parsed);
             assert_eq!(

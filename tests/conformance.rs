@@ -163,7 +163,7 @@ fn check_printed_justifications(name: &str, dir: &Path, ours: &str, session: &mu
         let (rule, diagnostics) = session.agent.lower(&production);
         let rule =
             rule.unwrap_or_else(|| panic!("{name}: {whose} justification checks: {diagnostics:?}"));
-        (production.name.text.clone(), rule)
+        (production.name.text.to_string(), rule)
     };
     let ours: Vec<(String, tern_compiler::ir::Rule, String)> = printed_rules(ours, "justify")
         .into_iter()

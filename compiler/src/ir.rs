@@ -6,6 +6,7 @@
 //! added to a network (see `order`), so the IR of a rule does not depend on what else is
 //! loaded.
 
+use compact_str::CompactString;
 use serde::Serialize;
 use smallvec::SmallVec;
 use tern_grammar::Span;
@@ -49,7 +50,7 @@ impl Field {
 pub struct VariableInfo {
     /// The name without angle brackets; generated variables have a `*` in their name, as
     /// Soar's do (`p*1`), so they can never clash with a variable a person wrote.
-    pub name: String,
+    pub name: CompactString,
     pub role: VariableRole,
 }
 
@@ -271,7 +272,7 @@ pub enum DeclaredSupport {
 /// A checked production.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Rule {
-    pub name: String,
+    pub name: CompactString,
     pub doc: Option<String>,
     pub kind: RuleKind,
     pub declared_support: DeclaredSupport,

@@ -6,6 +6,7 @@
 //! reported in one pass: the caller gets all diagnostics of a rule at once, and a rule with an
 //! error yields no IR.
 
+use compact_str::{CompactString, format_compact};
 use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
 use tern_grammar::ast::{self, Flag, GoalKind, Relation};
@@ -195,14 +196,15 @@ impl<'c, 'a> Lowerer<'c, 'a> {
 
     /// The variable standing for a literal identifier: one per identifier per rule.
     fn identifier_variable(&mut self, identifier: ast::IdentifierRef) -> VarId {
-        let name = format!("{}{}*id", identifier.letter.to_ascii_lowercase(), identifier.number);
+        let name =
+            format_compact!("{}{}*id", identifier.letter.to_ascii_lowercase(), identifier.number);
         if let Some(var) = self.named(&name) {
             return var;
         }
         self.new_variable(name)
     }
 
-    fn new_variable(&mut self, name: String) -> VarId {
+    fn new_variable(&mut self, name: CompactString) -> VarId {
         let var = VarId(u32::try_from(self.variables.len()).expect("too many variables"));
         self.variables.push(VariableInfo { name, role: VariableRole::Bound });
         self.occurrences.push(Occurrences::default());
@@ -219,7 +221,7 @@ impl<'c, 'a> Lowerer<'c, 'a> {
             .unwrap_or('v');
         let counter = &mut self.generated_counters[usize::from(letter as u8 - b'a')];
         *counter += 1;
-        let name = format!("{letter}*{counter}");
+        let name = format_compact!("{letter}*{counter}");
         let var = self.new_variable(name);
         self.occurrences[var.index()].generated = true;
         var
@@ -1087,7 +1089,7 @@ fn negation_of(mut conditions: Vec<Condition>, span: Span) -> Condition {
 }
 
 /// The text of a constant attribute test, for naming generated variables.
-fn constant_text(test: &ast::Test) -> Option<String> {
+fn constant_text(test: &ast::Test) -> Option<CompactString> {
     match test {
         ast::Test::Constant(ast::Constant { value: ast::ConstantValue::Symbol(text), .. }) => {
             Some(text.clone())

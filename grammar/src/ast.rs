@@ -12,6 +12,7 @@
 //! [`SourceFile::without_spans`] (and the same method on the other nodes) to compare shapes, as
 //! the round-trip tests do.
 
+use compact_str::CompactString;
 use serde::Serialize;
 
 use crate::span::Span;
@@ -48,7 +49,7 @@ pub struct Production {
 /// A production name or an RHS function name: a symbol as Soar spells it.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize)]
 pub struct Name {
-    pub text: String,
+    pub text: CompactString,
     pub span: Span,
 }
 
@@ -277,7 +278,7 @@ pub enum Operand {
 /// `<name>`; `name` is kept without the angle brackets.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize)]
 pub struct Variable {
-    pub name: String,
+    pub name: CompactString,
     pub span: Span,
 }
 
@@ -292,7 +293,7 @@ pub struct Constant {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub enum ConstantValue {
     /// A symbolic constant, already unquoted and unescaped.
-    Symbol(String),
+    Symbol(CompactString),
     Integer(i64),
     Float(f64),
 }

@@ -33,6 +33,7 @@
 
 use std::fmt;
 
+use compact_str::CompactString;
 use logos::Logos;
 
 use crate::codes;
@@ -78,13 +79,13 @@ pub enum Token {
     /// `&`: a preference of old Soar versions, reported as an error where it is used.
     Ampersand,
     /// `<name>`, with the name only.
-    Variable(String),
+    Variable(CompactString),
     Integer(i64),
     Float(f64),
     /// A symbol, bare or between bars, unescaped; never `state` or `impasse`.
-    Symbol(String),
+    Symbol(CompactString),
     /// A bare letter-and-digits token, already normalised (`e01` is `E1`).
-    Identifier(String),
+    Identifier(CompactString),
     /// `state`, bare or quoted.
     State,
     /// `impasse`, bare or quoted.
@@ -306,7 +307,7 @@ pub fn lex(text: &str, base: usize) -> Lexed {
                             ),
                     );
                 }
-                symbol_token(unescape(inner))
+                symbol_token(unescape(inner).into())
             }
             Ok(RawToken::Quotes(terminated)) => {
                 let whole = raw.slice();
@@ -445,7 +446,7 @@ fn classify_run(run: &str, span: Span, lexed: &mut Lexed) -> Token {
     }
     let bytes = run.as_bytes();
     if bytes.len() >= 3 && bytes[0] == b'<' && bytes[bytes.len() - 1] == b'>' {
-        return Token::Variable(run[1..run.len() - 1].to_string());
+        return Token::Variable(CompactString::from(&run[1..run.len() - 1]));
     }
     let digits = run.strip_prefix(['+', '-']).unwrap_or(run);
     if !digits.is_empty() && digits.bytes().all(|byte| byte.is_ascii_digit()) {
@@ -469,9 +470,10 @@ fn classify_run(run: &str, span: Span, lexed: &mut Lexed) -> Token {
         && bytes[1..].iter().all(u8::is_ascii_digit)
     {
         return match run[1..].parse::<u64>() {
-            Ok(number) => {
-                Token::Identifier(format!("{}{number}", bytes[0].to_ascii_uppercase() as char))
-            }
+            Ok(number) => Token::Identifier(compact_str::format_compact!(
+                "{}{number}",
+                bytes[0].to_ascii_uppercase() as char
+            )),
             Err(_) => {
                 lexed.diagnostics.push(
                     Diagnostic::error(
@@ -481,7 +483,7 @@ fn classify_run(run: &str, span: Span, lexed: &mut Lexed) -> Token {
                     .with_primary(span, "a letter and digits read as an identifier")
                     .with_help(format!("write `|{run}|` to make it a plain symbol")),
                 );
-                Token::Identifier(run.to_ascii_uppercase())
+                Token::Identifier(CompactString::from(run.to_ascii_uppercase()))
             }
         };
     }
@@ -494,10 +496,10 @@ fn classify_run(run: &str, span: Span, lexed: &mut Lexed) -> Token {
                 ),
         );
     }
-    symbol_token(run.to_string())
+    symbol_token(CompactString::from(run))
 }
 
-fn symbol_token(text: String) -> Token {
+fn symbol_token(text: CompactString) -> Token {
     match text.as_str() {
         "state" => Token::State,
         "impasse" => Token::Impasse,

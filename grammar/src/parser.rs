@@ -3,6 +3,7 @@
 
 use std::collections::HashSet;
 
+use compact_str::CompactString;
 use lalrpop_util::{ErrorRecovery, ParseError};
 
 use crate::ast::*;
@@ -483,7 +484,7 @@ fn has_omitted_identifier(condition: &Condition) -> bool {
     }
 }
 
-fn name_in_condition(condition: &mut Condition, used: &mut HashSet<String>) {
+fn name_in_condition(condition: &mut Condition, used: &mut HashSet<CompactString>) {
     match condition {
         Condition::Positive(block) | Condition::Negative { block, .. } => {
             if let Test::Variable(variable) = &mut block.id
@@ -491,10 +492,10 @@ fn name_in_condition(condition: &mut Condition, used: &mut HashSet<String>) {
             {
                 let letter = if block.goal_kind == Some(GoalKind::Impasse) { 'i' } else { 's' };
                 let mut number = 1;
-                while !used.insert(format!("{letter}*{number}")) {
+                while !used.insert(compact_str::format_compact!("{letter}*{number}")) {
                     number += 1;
                 }
-                variable.name = format!("{letter}*{number}");
+                variable.name = compact_str::format_compact!("{letter}*{number}");
             }
         }
         Condition::Group { conditions, .. } => {
@@ -505,7 +506,7 @@ fn name_in_condition(condition: &mut Condition, used: &mut HashSet<String>) {
     }
 }
 
-fn collect_condition_variables(condition: &Condition, used: &mut HashSet<String>) {
+fn collect_condition_variables(condition: &Condition, used: &mut HashSet<CompactString>) {
     match condition {
         Condition::Positive(block) | Condition::Negative { block, .. } => {
             collect_test_variables(&block.id, used);
@@ -521,7 +522,7 @@ fn collect_condition_variables(condition: &Condition, used: &mut HashSet<String>
     }
 }
 
-fn collect_attribute_variables(attribute: &AttributeTest, used: &mut HashSet<String>) {
+fn collect_attribute_variables(attribute: &AttributeTest, used: &mut HashSet<CompactString>) {
     for test in &attribute.path {
         collect_test_variables(test, used);
     }
@@ -537,7 +538,7 @@ fn collect_attribute_variables(attribute: &AttributeTest, used: &mut HashSet<Str
     }
 }
 
-fn collect_test_variables(test: &Test, used: &mut HashSet<String>) {
+fn collect_test_variables(test: &Test, used: &mut HashSet<CompactString>) {
     match test {
         Test::Variable(variable) => {
             used.insert(variable.name.clone());
@@ -554,7 +555,7 @@ fn collect_test_variables(test: &Test, used: &mut HashSet<String>) {
     }
 }
 
-fn collect_action_variables(action: &Action, used: &mut HashSet<String>) {
+fn collect_action_variables(action: &Action, used: &mut HashSet<CompactString>) {
     match action {
         Action::Make(make) => {
             collect_rhs_variables(&make.id, used);
@@ -583,7 +584,7 @@ fn collect_action_variables(action: &Action, used: &mut HashSet<String>) {
     }
 }
 
-fn collect_rhs_variables(value: &RhsValue, used: &mut HashSet<String>) {
+fn collect_rhs_variables(value: &RhsValue, used: &mut HashSet<CompactString>) {
     match value {
         RhsValue::Variable(variable) => {
             used.insert(variable.name.clone());

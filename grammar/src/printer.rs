@@ -312,7 +312,7 @@ pub fn format_rhs_value(value: &RhsValue) -> String {
 
 fn format_function_name(name: &Name) -> String {
     match name.text.as_str() {
-        "+" | "-" | "@" => name.text.clone(),
+        "+" | "-" | "@" => name.text.to_string(),
         text => format_symbol(text),
     }
 }
@@ -378,7 +378,7 @@ fn write_action(out: &mut String, indent: usize, action: &Action) {
                 RhsValue::Constant(Constant { value: ConstantValue::Symbol(text), .. })
                     if is_canonical_identifier(text) =>
                 {
-                    text.clone()
+                    text.to_string()
                 }
                 other => format_rhs_value(other),
             };

@@ -5,6 +5,8 @@
 //! Keeping these out of `production.lalrpop` keeps the grammar small (lalrpop is slow on big
 //! grammars) and keeps the decisions in plain, testable Rust.
 
+use compact_str::CompactString;
+
 use crate::ast::*;
 use crate::codes;
 use crate::diagnostic::Diagnostic;
@@ -29,7 +31,7 @@ pub struct Body {
 #[derive(Debug, Clone, PartialEq)]
 pub enum PreambleWord {
     Doc(DocString),
-    Flag(String, Span),
+    Flag(CompactString, Span),
 }
 
 /// A value, a preference sign or a comma after `^attr` in an action.
@@ -120,7 +122,13 @@ pub fn body(
     Body { name, doc, flags, conditions, actions }
 }
 
-pub fn bad_name(diagnostics: &mut Vec<Diagnostic>, text: String, what: &str, span: Span) -> Name {
+pub fn bad_name(
+    diagnostics: &mut Vec<Diagnostic>,
+    text: impl Into<CompactString>,
+    what: &str,
+    span: Span,
+) -> Name {
+    let text = text.into();
     diagnostics.push(
         Diagnostic::error(codes::BAD_NAME, format!("the production name `{text}` {what}"))
             .with_primary(span, "a production name must be a symbol")
@@ -130,7 +138,7 @@ pub fn bad_name(diagnostics: &mut Vec<Diagnostic>, text: String, what: &str, spa
 }
 
 pub fn symbol(text: &str, span: Span) -> Constant {
-    Constant { value: ConstantValue::Symbol(text.to_string()), span }
+    Constant { value: ConstantValue::Symbol(text.into()), span }
 }
 
 /// The head of a condition block: goal kind, identifier test, and where an omitted
@@ -163,7 +171,7 @@ pub fn condition_block(
         // The compiler sees a fresh variable, as Soar makes one; `parser` names it once the
         // whole production is known, so that it cannot clash with the rule's own variables.
         None => Test::Variable(Variable {
-            name: String::new(),
+            name: CompactString::default(),
             span: Span::new(omitted_at, omitted_at),
         }),
     };
@@ -204,7 +212,7 @@ pub fn nested_conjunction(diagnostics: &mut Vec<Diagnostic>, tests: Vec<Test>, s
 
 pub fn variable_in_disjunction(
     diagnostics: &mut Vec<Diagnostic>,
-    name: String,
+    name: CompactString,
     span: Span,
 ) -> Option<Constant> {
     diagnostics.push(
@@ -223,7 +231,11 @@ pub fn broken_condition(span: Span) -> Condition {
 }
 
 pub fn broken_action(span: Span) -> Action {
-    Action::Call(FunctionCall { name: Name { text: String::new(), span }, args: Vec::new(), span })
+    Action::Call(FunctionCall {
+        name: Name { text: CompactString::default(), span },
+        args: Vec::new(),
+        span,
+    })
 }
 
 /// Groups the values, preference signs and commas after `^attr` in an action into values
@@ -360,7 +372,7 @@ pub fn smem_lti(
 
 pub fn smem_variable_attribute(
     diagnostics: &mut Vec<Diagnostic>,
-    name: String,
+    name: CompactString,
     span: Span,
 ) -> Constant {
     diagnostics.push(
@@ -371,5 +383,5 @@ pub fn smem_variable_attribute(
         .with_primary(span, "attributes in semantic memory are constants")
         .with_help("write a symbol, such as `^name`"),
     );
-    Constant { value: ConstantValue::Symbol(format!("<{name}>")), span }
+    Constant { value: ConstantValue::Symbol(compact_str::format_compact!("<{name}>")), span }
 }

@@ -16,7 +16,7 @@ fn tokens(text: &str) -> Vec<Token> {
 }
 
 fn symbol(text: &str) -> Token {
-    Token::Symbol(text.to_string())
+    Token::Symbol(text.into())
 }
 
 #[test]

@@ -34,12 +34,12 @@ fn span() -> Span {
 }
 
 fn var(name: &str) -> ast::Variable {
-    ast::Variable { name: name.to_owned(), span: span() }
+    ast::Variable { name: name.into(), span: span() }
 }
 
 fn constant_value(choice: u32) -> ast::ConstantValue {
     match choice % 6 {
-        0..=2 => ast::ConstantValue::Symbol(SYMBOLS[(choice % 3) as usize].to_owned()),
+        0..=2 => ast::ConstantValue::Symbol(SYMBOLS[(choice % 3) as usize].into()),
         3 => ast::ConstantValue::Integer(i64::from(choice % 4)),
         4 => ast::ConstantValue::Integer(i64::from(choice % 3) + 1),
         _ => ast::ConstantValue::Float(f64::from(choice % 4) + 0.5),
@@ -147,7 +147,7 @@ impl RuleBuilder {
                 span: span(),
             },
             _ => ast::Test::Constant(ast::Constant {
-                value: ast::ConstantValue::Symbol(ATTRS[draw.below(3) as usize].to_owned()),
+                value: ast::ConstantValue::Symbol(ATTRS[draw.below(3) as usize].into()),
                 span: span(),
             }),
         }
@@ -241,7 +241,7 @@ fn random_rule(name: &str, draw: &mut Draw<'_>) -> ast::Production {
         }
     }
     ast::Production {
-        name: ast::Name { text: name.to_owned(), span: span() },
+        name: ast::Name { text: name.into(), span: span() },
         doc: None,
         flags: Vec::new(),
         conditions,

@@ -736,7 +736,7 @@ impl Agent {
         condition: &Condition,
         value_of: &dyn Fn(VarId) -> Option<Symbol>,
     ) -> ast::Condition {
-        let name_of = |var: VarId| rule.variable(var).name.clone();
+        let name_of = |var: VarId| rule.variable(var).name.to_string();
         self.condition_syntax(condition, &|var| match value_of(var) {
             Some(symbol) => Term::Symbol(symbol),
             None => Term::Variable(name_of(var)),
@@ -836,7 +836,7 @@ impl Agent {
         match term {
             Term::Symbol(symbol) => self.symbol_test(symbol),
             Term::Variable(name) => {
-                ast::Test::Variable(ast::Variable { name, span: Span::SYNTHETIC })
+                ast::Test::Variable(ast::Variable { name: name.into(), span: Span::SYNTHETIC })
             }
         }
     }
@@ -844,7 +844,7 @@ impl Agent {
     pub(crate) fn term_operand(&self, term: Term) -> ast::Operand {
         match term {
             Term::Variable(name) => {
-                ast::Operand::Variable(ast::Variable { name, span: Span::SYNTHETIC })
+                ast::Operand::Variable(ast::Variable { name: name.into(), span: Span::SYNTHETIC })
             }
             Term::Symbol(symbol) => match self.symbol_test(symbol) {
                 ast::Test::Identifier(identifier) => ast::Operand::Identifier(identifier),

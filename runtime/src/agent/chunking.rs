@@ -12,6 +12,7 @@
 //! from is refracted: it does not fire again, but the instantiation made for it holds a copy
 //! of each result and gives the result the chunk's support. Other matches fire as usual.
 
+use compact_str::CompactString;
 use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
 use tern_compiler::ProductionId;
@@ -162,7 +163,7 @@ impl Agent {
         self.stats.chunks_made += 1;
         self.rules_this_decision += 1;
         if self.watching(1) {
-            let rule = source.production.name.text.clone();
+            let rule = source.production.name.text.to_string();
             self.emit(TraceEvent::Learned { rule });
         }
         ChunkOutcome::Learned(self.learned_instantiation(production, firing, results, backtrace))
@@ -548,7 +549,7 @@ impl Agent {
         let (name, depth, original) = self.chunk_name(firing);
         Some(ChunkSource {
             production: ast::Production {
-                name: ast::Name { text: name, span: Span::SYNTHETIC },
+                name: ast::Name { text: name.into(), span: Span::SYNTHETIC },
                 doc: None,
                 flags: vec![ast::FlagItem { flag: ast::Flag::Chunk, span: Span::SYNTHETIC }],
                 conditions,
@@ -711,8 +712,9 @@ impl Agent {
         new_names: &mut FxHashMap<Symbol, String>,
         identities: &mut super::backtrace::Identities,
     ) -> ast::RhsValue {
-        let variable =
-            |name: String| ast::RhsValue::Variable(ast::Variable { name, span: Span::SYNTHETIC });
+        let variable = |name: String| {
+            ast::RhsValue::Variable(ast::Variable { name: name.into(), span: Span::SYNTHETIC })
+        };
         if symbol.is_identifier() {
             if let Some(name) = namer.by_symbol.get(&symbol) {
                 return variable(name.clone());
@@ -759,9 +761,10 @@ impl Agent {
                     let value = bindings.get(var.index()).copied().flatten();
                     let node = identities.root_of(IdentityKey::Variable(instantiation, *var));
                     match self.referent_term(node, value, namer, identities) {
-                        Some(Term::Variable(name)) => {
-                            ast::RhsValue::Variable(ast::Variable { name, span: Span::SYNTHETIC })
-                        }
+                        Some(Term::Variable(name)) => ast::RhsValue::Variable(ast::Variable {
+                            name: name.into(),
+                            span: Span::SYNTHETIC,
+                        }),
                         Some(Term::Symbol(symbol)) => self.symbol_rhs(symbol),
                         // An identifier the chunk does not test (one the firing made for an
                         // unbound variable, say) is made anew by each firing, as Soar's
@@ -777,7 +780,7 @@ impl Agent {
                                 identities,
                             ),
                             None => ast::RhsValue::Constant(ast::Constant {
-                                value: ast::ConstantValue::Symbol(String::new()),
+                                value: ast::ConstantValue::Symbol(CompactString::default()),
                                 span: Span::SYNTHETIC,
                             }),
                         },
@@ -786,7 +789,7 @@ impl Agent {
             })
             .collect();
         ast::FunctionCall {
-            name: ast::Name { text: call.name.to_string(), span: Span::SYNTHETIC },
+            name: ast::Name { text: call.name.as_ref().into(), span: Span::SYNTHETIC },
             args,
             span: Span::SYNTHETIC,
         }

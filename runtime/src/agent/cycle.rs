@@ -752,7 +752,7 @@ impl Agent {
             }
         }
         if applies && elaborates {
-            return (false, level, Some(rule.name.clone()));
+            return (false, level, Some(rule.name.to_string()));
         }
         (applies, level, None)
     }

@@ -459,7 +459,7 @@ impl Agent {
         if let Some(kind) = kind {
             rule.kind = kind;
         }
-        let name = rule.name.clone();
+        let name = rule.name.to_string();
         let replaced = match self.productions.by_name(&name) {
             Some(existing) => {
                 self.excise(existing);

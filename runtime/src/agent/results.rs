@@ -320,7 +320,7 @@ impl Agent {
             }
         }
         ast::Production {
-            name: ast::Name { text: name.to_owned(), span: Span::SYNTHETIC },
+            name: ast::Name { text: name.into(), span: Span::SYNTHETIC },
             doc: None,
             flags: vec![ast::FlagItem { flag: ast::Flag::Justification, span: Span::SYNTHETIC }],
             conditions,
@@ -363,10 +363,10 @@ impl Agent {
 
     pub(crate) fn ast_constant(&self, symbol: Symbol) -> ast::Constant {
         let value = match self.symbols.constant(symbol) {
-            Some(Constant::Str(text)) => ast::ConstantValue::Symbol(text.to_string()),
+            Some(Constant::Str(text)) => ast::ConstantValue::Symbol(text.as_ref().into()),
             Some(Constant::Int(value)) => ast::ConstantValue::Integer(*value),
             Some(Constant::Float(value)) => ast::ConstantValue::Float(*value),
-            None => ast::ConstantValue::Symbol(String::new()),
+            None => ast::ConstantValue::Symbol(Default::default()),
         };
         ast::Constant { value, span: Span::SYNTHETIC }
     }

@@ -15,6 +15,7 @@
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
+use compact_str::CompactString;
 use rustc_hash::FxHashMap;
 use tern_compiler::symbols::{Constant, ConstantTable, Symbol};
 use tern_grammar::ast;
@@ -426,11 +427,11 @@ impl SemanticMemory {
     /// Adds the clauses of `smem --add` in order, each committed before the next is read, with
     /// Soar's numbering of new LTIs (see the module header).
     pub fn add(&mut self, add: &ast::SmemAdd, constants: &mut ConstantTable) -> Result<(), String> {
-        let mut variables: FxHashMap<String, u64> = FxHashMap::default();
+        let mut variables: FxHashMap<CompactString, u64> = FxHashMap::default();
         for (index, object) in add.objects.iter().enumerate() {
             let clause = index + 1;
             // New LTIs for variables first met as values, left to right, then the clause's own.
-            let mut pending: Vec<String> = Vec::new();
+            let mut pending: Vec<CompactString> = Vec::new();
             for attribute in &object.attributes {
                 for value in &attribute.values {
                     if let ast::SmemValue::Node(ast::SmemNode::Variable(variable)) = value
