@@ -43,59 +43,31 @@ pub struct AlphaMemId(pub u32);
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 pub struct ProductionId(pub u32);
 
-impl From<u32> for NodeId {
-    fn from(index: u32) -> NodeId {
-        NodeId(index)
-    }
+/// The conversions every id type has: its index, and to and from the `u32` it wraps (which is
+/// how the hash indexes store it).
+macro_rules! id_conversions {
+    ($($id:ident),*) => {$(
+        impl $id {
+            pub fn index(self) -> usize {
+                self.0 as usize
+            }
+        }
+
+        impl From<u32> for $id {
+            fn from(index: u32) -> $id {
+                $id(index)
+            }
+        }
+
+        impl From<$id> for u32 {
+            fn from(id: $id) -> u32 {
+                id.0
+            }
+        }
+    )*};
 }
 
-impl From<NodeId> for u32 {
-    fn from(id: NodeId) -> u32 {
-        id.0
-    }
-}
-
-impl From<u32> for AlphaMemId {
-    fn from(index: u32) -> AlphaMemId {
-        AlphaMemId(index)
-    }
-}
-
-impl From<AlphaMemId> for u32 {
-    fn from(id: AlphaMemId) -> u32 {
-        id.0
-    }
-}
-
-impl From<u32> for ProductionId {
-    fn from(index: u32) -> ProductionId {
-        ProductionId(index)
-    }
-}
-
-impl From<ProductionId> for u32 {
-    fn from(id: ProductionId) -> u32 {
-        id.0
-    }
-}
-
-impl NodeId {
-    pub fn index(self) -> usize {
-        self.0 as usize
-    }
-}
-
-impl AlphaMemId {
-    pub fn index(self) -> usize {
-        self.0 as usize
-    }
-}
-
-impl ProductionId {
-    pub fn index(self) -> usize {
-        self.0 as usize
-    }
-}
+id_conversions!(NodeId, AlphaMemId, ProductionId);
 
 /// The root node: the parent of every rule's first condition. It holds one empty token.
 pub const ROOT: NodeId = NodeId(0);
