@@ -19,9 +19,17 @@ impl<Id: Copy + PartialEq + Into<u32> + From<u32>> Default for HashIndex<Id> {
     }
 }
 
+/// The part of an entry that comes from the hash: its high 32 bits.
+const HASH_BITS: u64 = 0xffff_ffff_0000_0000;
+
 /// An entry: the high 32 bits of the content hash above the id.
 fn index_entry(hash: u64, id: u32) -> u64 {
-    (hash & 0xffff_ffff_0000_0000) | u64::from(id)
+    (hash & HASH_BITS) | u64::from(id)
+}
+
+/// The id an entry holds.
+fn entry_id<Id: From<u32>>(entry: u64) -> Id {
+    Id::from((entry & !HASH_BITS) as u32)
 }
 
 /// The hash the table files an entry under, from the entry alone (so the table can grow
@@ -33,22 +41,13 @@ fn entry_hash(entry: u64) -> u64 {
 }
 
 impl<Id: Copy + PartialEq + Into<u32> + From<u32>> HashIndex<Id> {
+    /// The first id filed under `hash` whose contents `is_equal`: several may share the 32
+    /// bits kept, so each candidate is checked.
     pub(crate) fn find(&self, hash: u64, mut is_equal: impl FnMut(Id) -> bool) -> Option<Id> {
-        let key = hash & 0xffff_ffff_0000_0000;
-        let mut found = None;
-        // Several entries may share the 32 bits; `find` stops at the first that is equal.
-        self.entries.find(entry_hash(key), |&entry| {
-            if entry & 0xffff_ffff_0000_0000 != key {
-                return false;
-            }
-            let id = Id::from(entry as u32);
-            let equal = is_equal(id);
-            if equal {
-                found = Some(id);
-            }
-            equal
-        });
-        found
+        let key = hash & HASH_BITS;
+        self.entries
+            .find(entry_hash(key), |&entry| entry & HASH_BITS == key && is_equal(entry_id(entry)))
+            .map(|&entry| entry_id(entry))
     }
 
     pub(crate) fn insert(&mut self, hash: u64, id: Id) {
@@ -61,5 +60,50 @@ impl<Id: Copy + PartialEq + Into<u32> + From<u32>> HashIndex<Id> {
         if let Ok(occupied) = self.entries.find_entry(entry_hash(entry), |&other| other == entry) {
             occupied.remove();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::HashIndex;
+
+    #[test]
+    fn ids_with_the_same_hash_are_told_apart_by_their_contents() {
+        let contents = ["alpha", "beta", "gamma"];
+        let mut index: HashIndex<u32> = HashIndex::default();
+        // The same hash for all three, and one that differs only in the bits not kept.
+        let hash = 0xdead_beef_0000_0000;
+        for id in 0..3 {
+            index.insert(hash | u64::from(id), id);
+        }
+        let find = |index: &HashIndex<u32>, text: &str| {
+            index.find(hash, |id| contents[id as usize] == text)
+        };
+        assert_eq!(find(&index, "beta"), Some(1));
+        assert_eq!(find(&index, "gamma"), Some(2));
+        assert_eq!(find(&index, "delta"), None);
+        index.remove(hash | 1, 1);
+        assert_eq!(find(&index, "beta"), None);
+        assert_eq!(find(&index, "alpha"), Some(0));
+        assert_eq!(find(&index, "gamma"), Some(2));
+        // Another hash finds nothing, even when the contents would match.
+        assert_eq!(index.find(0x1234_5678_0000_0000, |id| contents[id as usize] == "alpha"), None);
+    }
+
+    #[test]
+    fn an_index_grows_past_many_entries_and_keeps_finding_them() {
+        let mut index: HashIndex<u32> = HashIndex::default();
+        let hash_of = |id: u32| u64::from(id).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        for id in 0..50_000 {
+            index.insert(hash_of(id), id);
+        }
+        for id in (0..50_000).step_by(7) {
+            assert_eq!(index.find(hash_of(id), |other| other == id), Some(id));
+        }
+        for id in (0..50_000).step_by(2) {
+            index.remove(hash_of(id), id);
+        }
+        assert_eq!(index.find(hash_of(10), |other| other == 10), None);
+        assert_eq!(index.find(hash_of(11), |other| other == 11), Some(11));
     }
 }
