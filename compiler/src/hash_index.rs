@@ -22,9 +22,17 @@ impl<Id: Copy + PartialEq + Into<u32> + From<u32>> Default for HashIndex<Id> {
 /// The part of an entry that comes from the hash: its high 32 bits.
 const HASH_BITS: u64 = 0xffff_ffff_0000_0000;
 
-/// An entry: the high 32 bits of the content hash above the id.
+/// The 32 bits of a content hash an entry keeps, in the entry's high half. They are the top of
+/// a multiplication of the whole hash, so they depend on all of its bits: `FxHasher` leaves
+/// inputs that differ only in their high bits (the floats `1.0`, `2.0`, ...) differing in few
+/// bits of its output, and keeping any 32 of them as they are would file such keys together.
+fn hash_key(hash: u64) -> u64 {
+    hash.wrapping_mul(0x9e37_79b9_7f4a_7c15) & HASH_BITS
+}
+
+/// An entry: the kept bits of the content hash above the id.
 fn index_entry(hash: u64, id: u32) -> u64 {
-    (hash & HASH_BITS) | u64::from(id)
+    hash_key(hash) | u64::from(id)
 }
 
 /// The id an entry holds.
@@ -44,7 +52,7 @@ impl<Id: Copy + PartialEq + Into<u32> + From<u32>> HashIndex<Id> {
     /// The first id filed under `hash` whose contents `is_equal`: several may share the 32
     /// bits kept, so each candidate is checked.
     pub(crate) fn find(&self, hash: u64, mut is_equal: impl FnMut(Id) -> bool) -> Option<Id> {
-        let key = hash & HASH_BITS;
+        let key = hash_key(hash);
         self.entries
             .find(entry_hash(key), |&entry| entry & HASH_BITS == key && is_equal(entry_id(entry)))
             .map(|&entry| entry_id(entry))
@@ -71,10 +79,10 @@ mod tests {
     fn ids_with_the_same_hash_are_told_apart_by_their_contents() {
         let contents = ["alpha", "beta", "gamma"];
         let mut index: HashIndex<u32> = HashIndex::default();
-        // The same hash for all three, and one that differs only in the bits not kept.
+        // The same hash for all three.
         let hash = 0xdead_beef_0000_0000;
         for id in 0..3 {
-            index.insert(hash | u64::from(id), id);
+            index.insert(hash, id);
         }
         let find = |index: &HashIndex<u32>, text: &str| {
             index.find(hash, |id| contents[id as usize] == text)
@@ -82,12 +90,27 @@ mod tests {
         assert_eq!(find(&index, "beta"), Some(1));
         assert_eq!(find(&index, "gamma"), Some(2));
         assert_eq!(find(&index, "delta"), None);
-        index.remove(hash | 1, 1);
+        index.remove(hash, 1);
         assert_eq!(find(&index, "beta"), None);
         assert_eq!(find(&index, "alpha"), Some(0));
         assert_eq!(find(&index, "gamma"), Some(2));
         // Another hash finds nothing, even when the contents would match.
         assert_eq!(index.find(0x1234_5678_0000_0000, |id| contents[id as usize] == "alpha"), None);
+    }
+
+    #[test]
+    fn fx_hashes_of_whole_floats_are_kept_apart() {
+        use std::hash::{Hash, Hasher};
+        // The bits of 1.0, 2.0, ... differ only high up, and so do FxHasher's outputs for
+        // them in all but their low bits.
+        let kept: std::collections::HashSet<u64> = (0..1_000u32)
+            .map(|n| {
+                let mut hasher = rustc_hash::FxHasher::default();
+                f64::from(n).to_bits().hash(&mut hasher);
+                super::hash_key(hasher.finish())
+            })
+            .collect();
+        assert!(kept.len() > 990, "only {} of 1,000 kept hashes differ", kept.len());
     }
 
     #[test]

@@ -311,6 +311,26 @@ mod tests {
     }
 
     #[test]
+    fn many_constants_of_every_kind_stay_distinct_and_found() {
+        let mut table = ConstantTable::new();
+        let count = 20_000;
+        let strings: Vec<Symbol> = (0..count).map(|n| table.symbol(&n.to_string())).collect();
+        let integers: Vec<Symbol> = (0..count).map(|n| table.integer(n)).collect();
+        let floats: Vec<Symbol> = (0..count).map(|n| table.float(n as f64)).collect();
+        assert_eq!(table.len(), 3 * count as usize, "`7`, 7 and 7.0 are three constants");
+        for n in (0..count).step_by(13) {
+            let index = n as usize;
+            assert_eq!(table.symbol(&n.to_string()), strings[index]);
+            assert_eq!(table.integer(n), integers[index]);
+            assert_eq!(table.float(n as f64), floats[index]);
+            assert_eq!(table.find_symbol(&n.to_string()), Some(strings[index]));
+            assert_eq!(table.get(integers[index]), Some(&Constant::Int(n)));
+        }
+        assert_eq!(table.find_symbol("absent"), None);
+        assert_eq!(table.len(), 3 * count as usize, "looking up adds nothing");
+    }
+
+    #[test]
     fn identifiers_and_constants_are_told_apart() {
         let id = Symbol::identifier(7);
         assert!(id.is_identifier());
