@@ -6,14 +6,14 @@ use hashbrown::HashTable;
 /// A hash index over things stored elsewhere (nodes, alpha memories, productions): each entry
 /// is 32 bits of a content hash and an id, 8 bytes, and the caller checks which of the ids with
 /// a matching hash is equal. It stores no copy of what it indexes, and a table of 100,000
-/// entries stays under a megabyte, so lookups in a large network stay in cache.
+/// entries takes about a megabyte, so lookups in a large network mostly stay in cache.
 #[derive(Debug)]
-pub(crate) struct HashIndex<Id: Copy + PartialEq + Into<u32> + From<u32>> {
+pub(crate) struct HashIndex<Id: Copy + Into<u32> + From<u32>> {
     entries: HashTable<u64>,
     id: std::marker::PhantomData<Id>,
 }
 
-impl<Id: Copy + PartialEq + Into<u32> + From<u32>> Default for HashIndex<Id> {
+impl<Id: Copy + Into<u32> + From<u32>> Default for HashIndex<Id> {
     fn default() -> Self {
         HashIndex { entries: HashTable::new(), id: std::marker::PhantomData }
     }
@@ -48,7 +48,7 @@ fn entry_hash(entry: u64) -> u64 {
     (high << 32) | high
 }
 
-impl<Id: Copy + PartialEq + Into<u32> + From<u32>> HashIndex<Id> {
+impl<Id: Copy + Into<u32> + From<u32>> HashIndex<Id> {
     /// The first id filed under `hash` whose contents `is_equal`: several may share the 32
     /// bits kept, so each candidate is checked.
     pub(crate) fn find(&self, hash: u64, mut is_equal: impl FnMut(Id) -> bool) -> Option<Id> {

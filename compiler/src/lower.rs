@@ -434,7 +434,7 @@ impl<'c, 'a> Lowerer<'c, 'a> {
             let attr = self.field_tests(step);
             if index < last {
                 let hint = constant_text(step);
-                let next = self.generated_variable(hint.as_deref());
+                let next = self.generated_variable(hint);
                 self.note_equality(next, step.span());
                 expanded.push(Condition::Positive(Triple {
                     id: std::mem::take(&mut id),
@@ -454,7 +454,7 @@ impl<'c, 'a> Lowerer<'c, 'a> {
             });
             if attribute.values.is_empty() {
                 let hint = constant_text(step);
-                let value = self.generated_variable(hint.as_deref());
+                let value = self.generated_variable(hint);
                 self.note_equality(value, attribute.span);
                 expanded.push(Condition::Positive(Triple {
                     id: std::mem::take(&mut id),
@@ -477,7 +477,7 @@ impl<'c, 'a> Lowerer<'c, 'a> {
                     ast::Value::Test(test) => self.field_tests(test),
                     ast::Value::Structured { attributes, span } => {
                         let hint = constant_text(step);
-                        let object = self.generated_variable(hint.as_deref());
+                        let object = self.generated_variable(hint);
                         self.note_equality(object, *span);
                         let mut nested = Vec::new();
                         for nested_attribute in attributes {
@@ -1089,10 +1089,10 @@ fn negation_of(mut conditions: Vec<Condition>, span: Span) -> Condition {
 }
 
 /// The text of a constant attribute test, for naming generated variables.
-fn constant_text(test: &ast::Test) -> Option<CompactString> {
+fn constant_text(test: &ast::Test) -> Option<&str> {
     match test {
         ast::Test::Constant(ast::Constant { value: ast::ConstantValue::Symbol(text), .. }) => {
-            Some(text.clone())
+            Some(text)
         }
         _ => None,
     }

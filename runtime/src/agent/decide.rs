@@ -247,8 +247,7 @@ impl Agent {
         // Indifferent.
         let unary = self.values_of(slot, PreferenceKind::UnaryIndifferent);
         let numeric = self.values_of(slot, PreferenceKind::NumericIndifferent);
-        let binary: SmallVec<[(Symbol, Symbol); 8]> =
-            self.pairs_of(slot, PreferenceKind::BinaryIndifferent);
+        let binary = self.pairs_of(slot, PreferenceKind::BinaryIndifferent);
         let all_indifferent = candidates.iter().all(|&c| {
             unary.contains(&c)
                 || numeric.contains(&c)
@@ -475,16 +474,16 @@ impl Agent {
                 .iter()
                 .copied()
                 .partition(|&(value, _)| wanted.contains(value));
+            let had: ValueSet = kept.iter().map(|&(value, _)| value).collect();
             let mut deselect = false;
             if !gone.is_empty() {
-                self.slot_mut(slot).acceptable_wmes = kept.clone();
+                self.slot_mut(slot).acceptable_wmes = kept;
                 for &(value, wme) in &gone {
                     self.remove_wme(wme);
                     let selected = self.goals[level - 1].selected;
                     deselect |= selected.is_some_and(|(selected, _)| selected == value);
                 }
             }
-            let had: ValueSet = kept.iter().map(|&(value, _)| value).collect();
             let (id, attr) = (self.slot_ref(slot).id, self.slot_ref(slot).attr);
             for value in wanted.keys() {
                 if !had.contains(value) {

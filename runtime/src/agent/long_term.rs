@@ -440,20 +440,15 @@ impl Agent {
         self.memory.of_id(id).filter(|&wme| !self.is_being_removed(wme)).collect()
     }
 
-    /// (newest time tag, count) of the WMEs under a command: its own WMEs (those `include`
-    /// keeps), then, breadth first, what hangs from the values `descend` names.
-    fn command_signature(
-        &self,
-        command: Symbol,
-        include: impl Fn(Symbol) -> bool,
-        descend: impl Fn(Symbol) -> bool,
-    ) -> (u64, usize) {
-        let wmes = self.command_wmes(command, include, descend);
+    /// (newest time tag, count) of a command's WMEs (as [`Agent::command_wmes`] finds them):
+    /// what tells a new command from one already answered.
+    fn command_signature(&self, wmes: &[WmeId]) -> (u64, usize) {
         let newest = wmes.iter().map(|&wme| self.memory.wme(wme).timetag).max().unwrap_or(0);
         (newest, wmes.len())
     }
 
-    /// The WMEs under a command, as [`Agent::command_signature`] counts them.
+    /// The WMEs under a command: its own WMEs (those `include` keeps), then, breadth first,
+    /// what hangs from the values `descend` names.
     fn command_wmes(
         &self,
         command: Symbol,
@@ -514,7 +509,8 @@ impl Agent {
             if seen.1 == 0 && self.memory.of_id(command).next().is_none() {
                 continue;
             }
-            let signature = self.command_signature(command, |_| true, |_| true);
+            let cue = self.command_wmes(command, |_| true, |_| true);
+            let signature = self.command_signature(&cue);
             let record = self.long_term.states.entry(state).or_default();
             if signature.0 <= record.epmem_seen.0 && signature.1 == record.epmem_seen.1 {
                 continue;
@@ -522,7 +518,6 @@ impl Agent {
             record.epmem_seen = signature;
             changed |= self.clear_memory_results(state, false);
             if signature.1 > 0 {
-                let cue = self.command_wmes(command, |_| true, |_| true);
                 self.begin_memory_results(state, level, false, &cue);
                 self.epmem_command(names, state, command, result, level);
                 self.end_memory_results();
@@ -1061,8 +1056,8 @@ impl Agent {
                 continue;
             }
             // The store pass: only ^store, and what hangs from it.
-            let signature =
-                self.command_signature(command, |a| a == names.store, |a| a == names.store);
+            let store = self.command_wmes(command, |a| a == names.store, |a| a == names.store);
+            let signature = self.command_signature(&store);
             let record = self.long_term.states.entry(state).or_default();
             if signature.0 > record.smem_store_seen.0 || signature.1 != record.smem_store_seen.1 {
                 record.smem_store_seen = signature;
@@ -1075,7 +1070,8 @@ impl Agent {
             // The retrieval pass: everything but ^store.
             let descend =
                 |a: Symbol| a == names.query || a == names.neg_query || a == names.math_query;
-            let signature = self.command_signature(command, |a| a != names.store, descend);
+            let cue = self.command_wmes(command, |a| a != names.store, descend);
+            let signature = self.command_signature(&cue);
             let record = self.long_term.states.entry(state).or_default();
             if signature.0 > record.smem_retrieval_seen.0
                 || signature.1 != record.smem_retrieval_seen.1
@@ -1083,7 +1079,6 @@ impl Agent {
                 record.smem_retrieval_seen = signature;
                 changed |= self.clear_memory_results(state, true);
                 if signature.1 > 0 {
-                    let cue = self.command_wmes(command, |a| a != names.store, descend);
                     self.begin_memory_results(state, level, true, &cue);
                     self.smem_retrieval_command(names, state, command, result, level);
                     self.end_memory_results();
