@@ -427,7 +427,9 @@ impl<'c, 'a> Lowerer<'c, 'a> {
         into: &mut Vec<Condition>,
     ) {
         let scope = if attribute.negated { Some(self.enter_scope()) } else { None };
-        let mut expanded = Vec::new();
+        // A negated attribute's conditions become one negation; the others go straight in.
+        let mut negated = Vec::new();
+        let expanded = if attribute.negated { &mut negated } else { &mut *into };
         let mut id = id;
         let last = attribute.path.len().saturating_sub(1);
         for (index, step) in attribute.path.iter().enumerate() {
@@ -479,14 +481,6 @@ impl<'c, 'a> Lowerer<'c, 'a> {
                         let hint = constant_text(step);
                         let object = self.generated_variable(hint);
                         self.note_equality(object, *span);
-                        let mut nested = Vec::new();
-                        for nested_attribute in attributes {
-                            self.attribute(
-                                SmallVec::from_elem(FieldTest::Variable(object), 1),
-                                nested_attribute,
-                                &mut nested,
-                            );
-                        }
                         // The link to the structured object comes before its own tests.
                         expanded.push(Condition::Positive(Triple {
                             id: triple_id,
@@ -495,7 +489,13 @@ impl<'c, 'a> Lowerer<'c, 'a> {
                             acceptable: value_test.acceptable,
                             span: value_test.span,
                         }));
-                        expanded.extend(nested);
+                        for nested_attribute in attributes {
+                            self.attribute(
+                                SmallVec::from_elem(FieldTest::Variable(object), 1),
+                                nested_attribute,
+                                expanded,
+                            );
+                        }
                         continue;
                     }
                 };
@@ -508,12 +508,9 @@ impl<'c, 'a> Lowerer<'c, 'a> {
                 }));
             }
         }
-        match scope {
-            Some(scope) => {
-                self.leave_scope(scope);
-                into.push(negation_of(expanded, attribute.span));
-            }
-            None => into.extend(expanded),
+        if let Some(scope) = scope {
+            self.leave_scope(scope);
+            into.push(negation_of(negated, attribute.span));
         }
     }
 

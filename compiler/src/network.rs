@@ -21,14 +21,14 @@
 
 use std::hash::{Hash, Hasher};
 
-use rustc_hash::{FxHashSet, FxHasher};
+use rustc_hash::FxHasher;
 use serde::Serialize;
 use smallvec::SmallVec;
 use tern_grammar::ast::Relation;
 
 use crate::hash_index::HashIndex;
 use crate::ir::{Condition, Field, FieldTest, Rule, Triple, VarId, VariableRole};
-use crate::order::{Placement, order_conditions};
+use crate::order::{Placement, VarSet, order_conditions};
 use crate::symbols::Symbol;
 
 /// A beta node: an index into the network's node slots.
@@ -418,10 +418,15 @@ impl Network {
     /// exactly what it does, up to the names of variables, is not added: the live duplicate is
     /// returned instead, and the network is as it was.
     pub fn add(&mut self, rule: Rule) -> Result<Added, ProductionId> {
-        let order = order_conditions(&rule.conditions, &FxHashSet::default());
+        let order = order_conditions(&rule.conditions, &VarSet::default());
         let mut bindings =
             Bindings { locations: vec![None; rule.variables.len()], pending: Vec::new() };
-        let mut build = Build { nodes: Vec::new(), new_nodes: Vec::new(), new_alpha: Vec::new() };
+        // One node per condition and the production node, unless a negation is conjunctive.
+        let mut build = Build {
+            nodes: Vec::with_capacity(order.len() + 1),
+            new_nodes: Vec::new(),
+            new_alpha: Vec::new(),
+        };
         let mut current = ROOT;
         let mut placed = Vec::with_capacity(order.len());
         for placement in &order {
@@ -435,12 +440,14 @@ impl Network {
             current = node;
             placed.push(condition);
         }
-        let locations: Vec<Option<Location>> = (0..rule.variables.len())
-            .map(|index| match rule.variables[index].role {
-                VariableRole::Bound => bindings.locations[index],
-                _ => None,
-            })
-            .collect();
+        // Only bound variables keep a location: a negation's own variables were placed in a
+        // scratch copy, and the others have none.
+        let mut locations = std::mem::take(&mut bindings.locations);
+        for (location, info) in locations.iter_mut().zip(&rule.variables) {
+            if info.role != VariableRole::Bound {
+                *location = None;
+            }
+        }
         // A rule that made no node of its own may be a duplicate of one on the same node: one
         // hash lookup on (node, actions), so loading many rules with equal conditions is linear.
         let signature = ActionSignature::of(&rule, &locations);
@@ -851,7 +858,7 @@ impl Network {
 #[derive(Debug, PartialEq, Hash)]
 struct ActionSignature {
     support: crate::ir::DeclaredSupport,
-    actions: Vec<SignatureAction>,
+    actions: SmallVec<[SignatureAction; 2]>,
 }
 
 #[derive(Debug, PartialEq, Hash)]

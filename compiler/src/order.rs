@@ -7,7 +7,7 @@
 //! it shares with the rest of the rule is bound, so it prunes partial matches early. The
 //! chosen order is shown in the network dump.
 
-use rustc_hash::FxHashSet;
+use smallvec::SmallVec;
 
 use crate::ir::{Condition, Field, FieldTest, Triple, VarId};
 
@@ -19,50 +19,75 @@ pub struct Placement {
     pub inner: Vec<Placement>,
 }
 
+/// A set of a rule's variables, one bit per variable number: ordering runs once per rule
+/// added, and a rule has few variables, so a hash set's allocations would cost more than the
+/// ordering itself.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct VarSet {
+    words: SmallVec<[u64; 2]>,
+}
+
+impl VarSet {
+    pub fn contains(&self, var: VarId) -> bool {
+        let index = var.index();
+        self.words.get(index / 64).is_some_and(|word| word & (1 << (index % 64)) != 0)
+    }
+
+    pub fn insert(&mut self, var: VarId) {
+        let index = var.index();
+        if self.words.len() <= index / 64 {
+            self.words.resize(index / 64 + 1, 0);
+        }
+        self.words[index / 64] |= 1 << (index % 64);
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.words.iter().all(|&word| word == 0)
+    }
+}
+
+impl Extend<VarId> for VarSet {
+    fn extend<I: IntoIterator<Item = VarId>>(&mut self, vars: I) {
+        for var in vars {
+            self.insert(var);
+        }
+    }
+}
+
 /// Orders a list of conditions, given the variables bound before it.
-pub fn order_conditions(
-    conditions: &[Condition],
-    bound_before: &FxHashSet<VarId>,
-) -> Vec<Placement> {
+pub fn order_conditions(conditions: &[Condition], bound_before: &VarSet) -> Vec<Placement> {
     let mut bound = bound_before.clone();
-    let mut placed = vec![false; conditions.len()];
+    let mut placed: SmallVec<[bool; 8]> = SmallVec::from_elem(false, conditions.len());
     let mut order = Vec::with_capacity(conditions.len());
-    // Variables of each condition, and for negations the ones shared with the rest of the
-    // list (a negation may go in once those are bound).
-    let variables: Vec<Vec<VarId>> = conditions
-        .iter()
-        .map(|condition| {
-            let mut vars = Vec::new();
-            condition.variables(&mut vars);
-            vars
-        })
-        .collect();
-    let needed: Vec<Vec<VarId>> = conditions
+    // For each negation, the variables it shares with the rest of the list: it may go in
+    // once those are bound. Positive conditions need nothing here.
+    let needed: SmallVec<[Vec<VarId>; 8]> = conditions
         .iter()
         .enumerate()
         .map(|(index, condition)| match condition {
             Condition::Positive(_) => Vec::new(),
-            _ => variables[index]
-                .iter()
-                .copied()
-                .filter(|var| {
-                    bound_before.contains(var)
+            _ => {
+                let mut vars = Vec::new();
+                condition.variables(&mut vars);
+                vars.retain(|var| {
+                    bound_before.contains(*var)
                         || conditions.iter().enumerate().any(|(other, c)| {
                             other != index
                                 && matches!(c, Condition::Positive(t) if t.equality_variables().any(|v| v == *var))
                         })
-                })
-                .collect(),
+                });
+                vars
+            }
         })
         .collect();
 
     let place_ready_negations =
-        |bound: &FxHashSet<VarId>, placed: &mut Vec<bool>, order: &mut Vec<Placement>| {
+        |bound: &VarSet, placed: &mut SmallVec<[bool; 8]>, order: &mut Vec<Placement>| {
             for (index, condition) in conditions.iter().enumerate() {
                 if placed[index] || matches!(condition, Condition::Positive(_)) {
                     continue;
                 }
-                if needed[index].iter().all(|var| bound.contains(var)) {
+                if needed[index].iter().all(|&var| bound.contains(var)) {
                     placed[index] = true;
                     order.push(placement_of(condition, index, bound));
                 }
@@ -109,7 +134,7 @@ pub fn order_conditions(
     order
 }
 
-fn placement_of(condition: &Condition, index: usize, bound: &FxHashSet<VarId>) -> Placement {
+fn placement_of(condition: &Condition, index: usize, bound: &VarSet) -> Placement {
     match condition {
         Condition::Conjunctive { conditions, .. } => {
             Placement { index, inner: order_conditions(conditions, bound) }
@@ -120,9 +145,9 @@ fn placement_of(condition: &Condition, index: usize, bound: &FxHashSet<VarId>) -
 
 /// The cost of joining a triple next, or `None` when its identifier is not yet bound and it
 /// is not a state condition.
-fn cost(triple: &Triple, bound: &FxHashSet<VarId>) -> Option<u32> {
+fn cost(triple: &Triple, bound: &VarSet) -> Option<u32> {
     let is_goal = triple.id.iter().any(|test| matches!(test, FieldTest::Goal | FieldTest::Impasse));
-    let id_bound = triple.variable_in(Field::Id).is_some_and(|var| bound.contains(&var))
+    let id_bound = triple.variable_in(Field::Id).is_some_and(|var| bound.contains(var))
         || triple.id.iter().any(|test| matches!(test, FieldTest::Constant(_)));
     if !id_bound && !is_goal {
         return None;
@@ -137,7 +162,7 @@ fn cost(triple: &Triple, bound: &FxHashSet<VarId>) -> Option<u32> {
     for field in Field::ALL {
         for test in triple.field(field) {
             if let FieldTest::RelationToVariable(_, var) = test
-                && !bound.contains(var)
+                && !bound.contains(*var)
             {
                 cost += 1;
             }
@@ -146,11 +171,32 @@ fn cost(triple: &Triple, bound: &FxHashSet<VarId>) -> Option<u32> {
     Some(cost)
 }
 
-fn field_cost(tests: &[FieldTest], bound: &FxHashSet<VarId>, unbound_cost: u32) -> u32 {
+fn field_cost(tests: &[FieldTest], bound: &VarSet, unbound_cost: u32) -> u32 {
     let constrained = tests.iter().any(|test| match test {
         FieldTest::Constant(_) | FieldTest::Disjunction(_) => true,
-        FieldTest::Variable(var) => bound.contains(var),
+        FieldTest::Variable(var) => bound.contains(*var),
         _ => false,
     });
     if constrained { 0 } else { unbound_cost }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::VarSet;
+    use crate::ir::VarId;
+
+    #[test]
+    fn a_variable_set_holds_variables_past_the_first_words() {
+        let mut set = VarSet::default();
+        assert!(set.is_empty());
+        assert!(!set.contains(VarId(1_000)), "a number past the words is not in the set");
+        set.extend([VarId(3), VarId(64), VarId(130)]);
+        assert!(!set.is_empty());
+        for present in [3, 64, 130] {
+            assert!(set.contains(VarId(present)), "{present} was inserted");
+        }
+        for absent in [0, 2, 4, 63, 65, 129, 131, 1_000] {
+            assert!(!set.contains(VarId(absent)), "{absent} was not inserted");
+        }
+    }
 }
