@@ -22,7 +22,7 @@ pub struct Placement {
 /// A set of a rule's variables, one bit per variable number: ordering runs once per rule
 /// added, and a rule has few variables, so a hash set's allocations would cost more than the
 /// ordering itself.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default)]
 pub struct VarSet {
     words: SmallVec<[u64; 2]>,
 }

@@ -491,11 +491,13 @@ fn name_in_condition(condition: &mut Condition, used: &mut HashSet<CompactString
                 && variable.name.is_empty()
             {
                 let letter = if block.goal_kind == Some(GoalKind::Impasse) { 'i' } else { 's' };
-                let mut number = 1;
-                while !used.insert(compact_str::format_compact!("{letter}*{number}")) {
-                    number += 1;
-                }
-                variable.name = compact_str::format_compact!("{letter}*{number}");
+                // The first `s*N` (or `i*N`) the production does not use yet.
+                let name = (1..)
+                    .map(|number| compact_str::format_compact!("{letter}*{number}"))
+                    .find(|name| !used.contains(name))
+                    .expect("a production uses finitely many names");
+                used.insert(name.clone());
+                variable.name = name;
             }
         }
         Condition::Group { conditions, .. } => {
