@@ -14,6 +14,7 @@
 
 use compact_str::CompactString;
 use serde::Serialize;
+use smallvec::SmallVec;
 
 use crate::span::Span;
 
@@ -146,15 +147,28 @@ pub enum GoalKind {
     Impasse,
 }
 
+/// The tests of an attribute path. Most paths have one element and most attributes one value,
+/// so these lists keep one element inline, in the attribute itself. A file's syntax trees are
+/// lowered after the whole file is parsed, so for a large file each tree is out of cache by
+/// then, and every separate allocation lowering follows costs a cache miss: inline, a rule of
+/// two conditions and one action is 6 allocations instead of 12.
+pub type TestPath = SmallVec<[Test; 1]>;
+/// The value tests after one attribute.
+pub type ValueTests = SmallVec<[ValueTest; 1]>;
+/// The attribute path of an action (`^a.b.c`).
+pub type RhsPath = SmallVec<[RhsValue; 1]>;
+/// The values (with their preferences) after one attribute of an action.
+pub type RhsValues = SmallVec<[RhsValueItem; 1]>;
+
 /// `^attr value...`, `^a.b.c value`, `-^attr value`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AttributeTest {
     /// `-^attr`: no WME with this attribute (and value, if given) may exist.
     pub negated: bool,
     /// The attribute path: one element for `^attr`, several for `^a.b.c`.
-    pub path: Vec<Test>,
+    pub path: TestPath,
     /// The value tests; empty when only the attribute is tested (`^attr`, `-^attr`).
-    pub values: Vec<ValueTest>,
+    pub values: ValueTests,
     /// From `^` (or `-^`) to the end of the last value.
     pub span: Span,
 }
@@ -341,8 +355,8 @@ pub struct MakeAction {
 /// `^attr value [prefs], value [prefs] ...` in an action; `^a.b.c value` keeps its path.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RhsAttribute {
-    pub path: Vec<RhsValue>,
-    pub values: Vec<RhsValueItem>,
+    pub path: RhsPath,
+    pub values: RhsValues,
     pub span: Span,
 }
 

@@ -18,6 +18,14 @@ impl<T: StripSpans> StripSpans for Vec<T> {
     }
 }
 
+impl<T: StripSpans, const N: usize> StripSpans for smallvec::SmallVec<[T; N]> {
+    fn strip_spans(&mut self) {
+        for node in self {
+            node.strip_spans();
+        }
+    }
+}
+
 impl<T: StripSpans> StripSpans for Option<T> {
     fn strip_spans(&mut self) {
         if let Some(node) = self {

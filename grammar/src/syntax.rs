@@ -247,11 +247,11 @@ pub fn broken_action(span: Span) -> Action {
 /// * one comma may follow a value or a preference; it separates values.
 pub fn rhs_attribute(
     diagnostics: &mut Vec<Diagnostic>,
-    path: Vec<RhsValue>,
+    path: RhsPath,
     elements: Vec<RhsElement>,
     span: Span,
 ) -> RhsAttribute {
-    let mut values: Vec<RhsValueItem> = Vec::new();
+    let mut values = RhsValues::new();
     let mut elements = elements.into_iter().peekable();
     while let Some(element) = elements.next() {
         let value = match element {

@@ -4,6 +4,7 @@
 // The library does no IO; its tests read their data from disk.
 #![allow(clippy::disallowed_methods, reason = "tests read the documentation from disk")]
 
+use smallvec::smallvec;
 use tern_grammar::ast::*;
 use tern_grammar::lexer::{Token, lex};
 use tern_grammar::span::Span;
@@ -149,11 +150,11 @@ fn justifications_print_identifiers_bare_and_say_they_cannot_be_loaded() {
             id: Test::Identifier(s1),
             attributes: vec![AttributeTest {
                 negated: false,
-                path: vec![Test::Constant(synthetic(|span| Constant {
+                path: smallvec![Test::Constant(synthetic(|span| Constant {
                     value: ConstantValue::Symbol("superstate".into()),
                     span,
                 }))],
-                values: vec![ValueTest {
+                values: smallvec![ValueTest {
                     value: Value::Test(Test::Constant(synthetic(|span| Constant {
                         value: ConstantValue::Symbol("nil".into()),
                         span,
@@ -168,11 +169,11 @@ fn justifications_print_identifiers_bare_and_say_they_cannot_be_loaded() {
         actions: vec![Action::Make(MakeAction {
             id: RhsValue::Identifier(s1),
             attributes: vec![RhsAttribute {
-                path: vec![RhsValue::Constant(synthetic(|span| Constant {
+                path: smallvec![RhsValue::Constant(synthetic(|span| Constant {
                     value: ConstantValue::Symbol("x".into()),
                     span,
                 }))],
-                values: vec![RhsValueItem {
+                values: smallvec![RhsValueItem {
                     value: RhsValue::Constant(synthetic(|span| Constant {
                         value: ConstantValue::Float(0.5),
                         span,

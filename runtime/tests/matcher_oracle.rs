@@ -10,6 +10,7 @@
 use std::collections::BTreeMap;
 
 use proptest::prelude::*;
+use smallvec::smallvec;
 use tern_compiler::ir::{Condition, Field, FieldTest, Rule, Triple, VarId};
 use tern_compiler::network::ProductionId;
 use tern_compiler::symbols::Symbol;
@@ -161,8 +162,8 @@ impl RuleBuilder {
             id: ast::Test::Variable(var(id)),
             attributes: vec![ast::AttributeTest {
                 negated: false,
-                path: vec![attr],
-                values: vec![ast::ValueTest {
+                path: smallvec![attr],
+                values: smallvec![ast::ValueTest {
                     value: ast::Value::Test(value),
                     acceptable: false,
                     span: span(),
@@ -209,8 +210,8 @@ fn random_rule(name: &str, draw: &mut Draw<'_>) -> ast::Production {
                     id: ast::Test::Variable(var(&id)),
                     attributes: vec![ast::AttributeTest {
                         negated: false,
-                        path: vec![builder.attr_test(draw)],
-                        values: vec![ast::ValueTest {
+                        path: smallvec![builder.attr_test(draw)],
+                        values: smallvec![ast::ValueTest {
                             value: ast::Value::Test(ast::Test::Variable(var(&link))),
                             acceptable: false,
                             span: span(),
@@ -248,8 +249,8 @@ fn random_rule(name: &str, draw: &mut Draw<'_>) -> ast::Production {
         actions: vec![ast::Action::Make(ast::MakeAction {
             id: ast::RhsValue::Variable(var("s")),
             attributes: vec![ast::RhsAttribute {
-                path: vec![ast::RhsValue::Constant(constant(0))],
-                values: vec![ast::RhsValueItem {
+                path: smallvec![ast::RhsValue::Constant(constant(0))],
+                values: smallvec![ast::RhsValueItem {
                     value: ast::RhsValue::Constant(constant(1)),
                     preferences: Vec::new(),
                     span: span(),

@@ -16,6 +16,7 @@
 //! constraints on their identities, to be attached to the grounds that carry them.
 
 use rustc_hash::{FxHashMap, FxHashSet};
+use smallvec::smallvec;
 use tern_compiler::ir::{Action, Condition, Field, FieldTest, RhsValue, Rule, Triple, VarId};
 use tern_compiler::symbols::Symbol;
 use tern_grammar::Span;
@@ -788,8 +789,8 @@ impl Agent {
             id: self.field_syntax(&triple.id, term_of),
             attributes: vec![ast::AttributeTest {
                 negated: false,
-                path: vec![self.field_syntax(&triple.attr, term_of)],
-                values: vec![value],
+                path: smallvec![self.field_syntax(&triple.attr, term_of)],
+                values: smallvec![value],
                 span: Span::SYNTHETIC,
             }],
             span: Span::SYNTHETIC,

@@ -14,7 +14,7 @@
 
 use compact_str::CompactString;
 use rustc_hash::FxHashMap;
-use smallvec::SmallVec;
+use smallvec::{SmallVec, smallvec};
 use tern_compiler::ProductionId;
 use tern_compiler::ir::{Action, Field, RhsValue, RuleKind, VarId};
 use tern_compiler::symbols::{Constant, Symbol};
@@ -443,8 +443,8 @@ impl Agent {
             };
             let attribute = ast::AttributeTest {
                 negated: false,
-                path: vec![with_extra(&row[1], &extra[index][1])],
-                values: vec![ast::ValueTest {
+                path: smallvec![with_extra(&row[1], &extra[index][1])],
+                values: smallvec![ast::ValueTest {
                     value: ast::Value::Test(with_extra(&row[2], &extra[index][2])),
                     acceptable: ground.acceptable,
                     span: Span::SYNTHETIC,
@@ -692,8 +692,8 @@ impl Agent {
         ast::MakeAction {
             id,
             attributes: vec![ast::RhsAttribute {
-                path: vec![attr],
-                values: vec![ast::RhsValueItem { value, preferences, span: Span::SYNTHETIC }],
+                path: smallvec![attr],
+                values: smallvec![ast::RhsValueItem { value, preferences, span: Span::SYNTHETIC }],
                 span: Span::SYNTHETIC,
             }],
             span: Span::SYNTHETIC,

@@ -12,6 +12,7 @@
 //! The goal dependency set of a substate collects the superstate WMEs its persistent WMEs
 //! were derived from; when one of them leaves working memory, the substate is removed.
 
+use smallvec::smallvec;
 use tern_compiler::ProductionId;
 use tern_compiler::ir::{PreferenceKind, RuleKind};
 use tern_compiler::symbols::{Constant, Symbol};
@@ -253,8 +254,8 @@ impl Agent {
             };
             let attribute = ast::AttributeTest {
                 negated: false,
-                path: vec![self.symbol_test(data.attr)],
-                values: vec![value_test],
+                path: smallvec![self.symbol_test(data.attr)],
+                values: smallvec![value_test],
                 span: Span::SYNTHETIC,
             };
             if let Some(block) =
@@ -305,8 +306,8 @@ impl Agent {
                 span: Span::SYNTHETIC,
             };
             let attribute = ast::RhsAttribute {
-                path: vec![self.symbol_rhs(record.attr)],
-                values: vec![item],
+                path: smallvec![self.symbol_rhs(record.attr)],
+                values: smallvec![item],
                 span: Span::SYNTHETIC,
             };
             let id = self.symbol_rhs(record.id);
