@@ -7,7 +7,8 @@
 //!
 //! Exit code: 0 when everything loaded and ran; 1 when a file or command had an error (the
 //! good parts still ran); 3 when there was no error but a run was stopped by the goal stack
-//! growing past `max-goal-depth` (a runaway agent). A phase cut short at `max-elaborations` is
+//! growing past `max-goal-depth`, or working memory past `max-wm-size` (a runaway agent). A
+//! phase cut short at `max-elaborations` is
 //! a warning, as in Soar: the run goes on and the exit code is not changed. (2 is `tern`'s
 //! own: a bad command line or an internal error.)
 
@@ -53,7 +54,10 @@ pub fn run(
         let message = format!("--save-chunks: cannot write `{}`: {error}", path.display());
         session.error(&CommandError::Usage(message));
     }
-    let runaway = session.runs.iter().any(|run| run.stop == StopReason::GoalDepth);
+    let runaway = session
+        .runs
+        .iter()
+        .any(|run| matches!(run.stop, StopReason::GoalDepth | StopReason::WorkingMemory));
     Ok(if session.had_errors {
         ExitCode::FAILURE
     } else if runaway {
@@ -63,5 +67,5 @@ pub fn run(
     })
 }
 
-/// The exit code of a run stopped at `max-goal-depth`.
+/// The exit code of a run stopped at `max-goal-depth` or `max-wm-size`.
 pub const RUNAWAY: u8 = 3;

@@ -1,6 +1,6 @@
 //! Bad input to `tern run`, end to end through the binary: each case gives a clear message, a
 //! defined exit code (cli/run_cmd.rs: 0 ran, 1 an error, 2 a bad command line, 3 a run stopped
-//! at max-goal-depth), and never a panic. The agents are under tests/fixtures/bad_input/.
+//! at max-goal-depth or max-wm-size), and never a panic. The agents are under tests/fixtures/bad_input/.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -131,5 +131,26 @@ fn endless_substates_stop_at_max_goal_depth_with_a_message() {
     // Two decisions per level (dive is selected, then it impasses), so the eleventh state
     // appears at decision 20, and the run stops there instead of going on to 100.
     assert!(run.stdout.contains("--> 20 decision cycles executed."), "stdout: {}", run.stdout);
+    assert!(run.stdout.contains("still here"), "stdout: {}", run.stdout);
+}
+
+#[test]
+fn doubling_working_memory_stops_at_max_wm_size_with_a_message() {
+    let run = outcome(tern_run(&[&fixture("doubling-memory.soar")]));
+    assert_eq!(run.code, Some(3), "stderr: {}", run.stderr);
+    // 1 + 2 + 4 + ... items: the wave that passes 2,000 leaves 2,047 of them, beside the
+    // WMEs the architecture makes for the state.
+    assert!(
+        run.stdout.contains("Warning: working memory holds ")
+            && run.stdout.contains(" elements, more than max-wm-size (2000); the run stops."),
+        "stdout: {}",
+        run.stdout
+    );
+    assert!(
+        run.stdout.contains("The run stopped: working memory is larger than max-wm-size."),
+        "stdout: {}",
+        run.stdout
+    );
+    assert!(run.stdout.contains("--> 1 decision cycle executed."), "stdout: {}", run.stdout);
     assert!(run.stdout.contains("still here"), "stdout: {}", run.stdout);
 }

@@ -154,6 +154,10 @@ impl Session {
                 text.push_str("\nThe run stopped: the goal stack is too deep.");
                 "goal-depth"
             }
+            StopReason::WorkingMemory => {
+                text.push_str("\nThe run stopped: working memory is larger than max-wm-size.");
+                "working-memory"
+            }
             StopReason::Completed => "completed",
         };
         text.push('\n');
@@ -410,6 +414,15 @@ impl Session {
                 self.agent.settings_mut().max_goal_depth = parse_count(value, "max-goal-depth")?;
                 Ok(())
             }
+            ["max-wm-size"] => {
+                let value = self.agent.settings().max_wm_size;
+                self.reply(&format!("{value}\n"));
+                Ok(())
+            }
+            ["max-wm-size", value] => {
+                self.agent.settings_mut().max_wm_size = parse_count(value, "max-wm-size")?;
+                Ok(())
+            }
             ["stop-phase"] => {
                 let phase = self.agent.settings().stop_phase.name();
                 self.reply(&format!("{phase}\n"));
@@ -432,7 +445,7 @@ impl Session {
                 Ok(())
             }
             _ => Err(CommandError::Usage(
-                "usage: soar init | stop | max-elaborations [N] | max-goal-depth [N] | stop-phase [PHASE]".into(),
+                "usage: soar init | stop | max-elaborations [N] | max-goal-depth [N] | max-wm-size [N] | stop-phase [PHASE]".into(),
             )),
         }
     }

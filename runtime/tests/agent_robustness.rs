@@ -130,6 +130,10 @@ fn run_agent(source: &str, setup: u8) {
     // Lower limits than Soar's defaults keep a runaway case short; they are still reached.
     agent.settings_mut().max_goal_depth = 12;
     agent.settings_mut().max_elaborations = 30;
+    // Rules that multiply their own matches (an application that makes, for each `^b`, a new
+    // `^b` that it matches again) double working memory each wave; stopped only by
+    // max-elaborations, such a case ran until memory ran out.
+    agent.settings_mut().max_wm_size = 5_000;
     let learning = match setup % 3 {
         0 => LearningMode::Always,
         1 => LearningMode::Never,
@@ -177,4 +181,24 @@ proptest! {
         let input = format!("the agent that failed (setup {setup}):\n{source}");
         with_input_on_panic(&input, || run_agent(&source, setup));
     }
+}
+
+/// A case the random agents once generated that never finished: `r3*apply` and `r4*apply`
+/// each make, for every `^b`, a new `^b` that both match again, so the application phase
+/// doubled working memory every wave (and its persistent rejects scanned the growing `^c`
+/// slot each time). max-wm-size now ends it.
+#[test]
+fn an_application_that_doubles_working_memory_every_wave_stops_at_the_limit() {
+    let source = r#"
+sp {init*propose (state <s> ^superstate nil -^a) --> (<s> ^operator <o> + ^d 1) (<o> ^name init)}
+sp {init*apply (state <s> ^operator.name init) --> (<s> ^a x ^b 1 ^c <c>) (<c> ^name y)}
+sp {r0*propose (state <s> ^superstate nil) -{(<s> ^a <w>) (<w> ^a <v>)} --> (<s> ^operator <o> + <) (<o> ^name c)}
+sp {r1*elaborate (state <s> ^d <v>) -{(<s> ^c <w>) (<w> ^a <v>)} --> (<s> ^b (concat <v> |-|))}
+sp {r2*propose (state <s> ^superstate nil) -{(<s> ^a <w>) (<w> ^d <v>)} --> (<s> ^operator <o> + !) (<o> ^name b)}
+sp {r3*apply (state <s> ^operator <o>) (<o> ^name b) (<s> ^b <v>) --> (<s> ^c <v> ^b <n>) (<n> ^c x) (<s> ^c <v> -)}
+sp {r4*apply (state <s> ^operator <o>) (<o> ^name b) (<s> ^b <v>) --> (<s> ^c x ^b <n>) (<n> ^a 2.5) (<s> ^c <v> -) (write |v=| <v> (crlf))}
+sp {r5*substate (state <ss> ^superstate <s>) (<s> ^b { <v> > 1 }) (<ss> ^operator <op>) (<op> ^name d) --> (<s> ^a y) (<ss> ^a x)}
+sp {r6*memory (state <ss> ^superstate <s>) (<s> ^d <v>) (<ss> ^epmem.command <c>) --> (<c> ^query <q>) (<q> ^d <v>)}
+"#;
+    run_agent(source, 51);
 }

@@ -690,6 +690,34 @@ fn a_no_change_deeper_than_max_goal_depth_stops_the_run() {
     );
 }
 
+#[test]
+fn working_memory_that_grows_past_max_wm_size_stops_the_run() {
+    // Each ^item fires the rule once and makes two more: working memory doubles every wave
+    // of the first proposal phase, which max-elaborations alone would let run 100 waves.
+    let mut h = harness(
+        r#"sp {seed (state <s> ^superstate nil) --> (<s> ^item <i>)}
+           sp {double (state <s> ^item <i>) --> (<s> ^item <a> <b>)}"#,
+    );
+    h.agent.settings_mut().max_wm_size = 1_000;
+    let outcome = h.run(10);
+    assert_eq!(outcome.stop, StopReason::WorkingMemory);
+    let size = h.agent.memory().len();
+    assert!((1_000..4_000).contains(&size), "stopped one wave past the limit, at {size}");
+    assert!(h.agent.stats().elaboration_cycles < 15, "the phase ended at the limit");
+    assert_eq!(h.warnings().len(), 1);
+    assert!(
+        h.warnings()[0].starts_with(&format!("working memory holds {size} elements")),
+        "{:?}",
+        h.warnings()
+    );
+    // A later run stops again at its first wave, until the limit is raised.
+    assert_eq!(h.run(2).stop, StopReason::WorkingMemory);
+    h.agent.settings_mut().max_wm_size = 100_000;
+    let outcome = h.run(2);
+    assert_eq!(outcome.stop, StopReason::WorkingMemory, "and then at the new limit");
+    assert!(h.agent.memory().len() > 100_000);
+}
+
 // =============================================================================================
 // Preferences for ordinary attributes, and the selection policies
 // =============================================================================================

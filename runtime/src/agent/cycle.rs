@@ -77,6 +77,8 @@ pub enum StopReason {
     Interrupted,
     /// A no-change impasse went deeper than max-goal-depth.
     GoalDepth,
+    /// Working memory grew past max-wm-size.
+    WorkingMemory,
     /// The agent had halted before the run began.
     AlreadyHalted,
 }
@@ -382,6 +384,27 @@ impl Agent {
         }
     }
 
+    /// Whether working memory has grown past max-wm-size, checked before each wave of the
+    /// propose and apply phases. When it has, the phase ends there, as at max-elaborations,
+    /// and the run stops at the end of the phase with a warning.
+    fn working_memory_overflowed(&mut self) -> bool {
+        let size = self.memory.len();
+        let limit = self.settings.max_wm_size;
+        if size <= limit as usize {
+            return false;
+        }
+        if self.cycle.stop_reason != Some(StopReason::WorkingMemory) {
+            self.emit(TraceEvent::Warning {
+                message: format!(
+                    "working memory holds {size} elements, more than max-wm-size ({limit}); the run stops."
+                ),
+            });
+        }
+        self.stop_requested = true;
+        self.cycle.stop_reason = Some(StopReason::WorkingMemory);
+        true
+    }
+
     fn decide_level_propose(&mut self) {
         let any = self.goals.iter().any(|goal| goal.pending.has_i_activity())
             || !self.nil_goal_retractions.is_empty();
@@ -393,6 +416,10 @@ impl Agent {
         }
         if self.cycle.e_cycles_this_d_cycle >= self.settings.max_elaborations {
             self.warn_max_elaborations("decision");
+            self.phase = Phase::Decide;
+            return;
+        }
+        if self.working_memory_overflowed() {
             self.phase = Phase::Decide;
             return;
         }
@@ -440,6 +467,10 @@ impl Agent {
         }
         if self.cycle.e_cycles_this_d_cycle >= self.settings.max_elaborations {
             self.warn_max_elaborations("output");
+            self.phase = Phase::Output;
+            return;
+        }
+        if self.working_memory_overflowed() {
             self.phase = Phase::Output;
             return;
         }

@@ -78,6 +78,11 @@ pub struct Settings {
     pub max_elaborations: u32,
     /// Deepest goal level before a no-change impasse stops the run (Soar: 100).
     pub max_goal_depth: u32,
+    /// Working-memory elements past which a run stops (Tern only; Soar has no such limit).
+    /// Rules that multiply their own matches grow working memory exponentially within one
+    /// phase, which max-elaborations does not bound: this limit ends such a run with a
+    /// message instead of exhausting memory.
+    pub max_wm_size: u32,
     /// Decisions that `run N` stop before.
     pub stop_phase: Phase,
     pub selection: SelectionPolicy,
@@ -96,6 +101,7 @@ impl Default for Settings {
         Settings {
             max_elaborations: 100,
             max_goal_depth: 100,
+            max_wm_size: 1_000_000,
             stop_phase: Phase::Apply,
             selection: SelectionPolicy::Softmax,
             epsilon: 0.1,
