@@ -23,7 +23,7 @@ use std::hash::{Hash, Hasher};
 
 use rustc_hash::FxHasher;
 use serde::Serialize;
-use smallvec::SmallVec;
+use smallvec::{SmallVec, smallvec};
 use tern_grammar::ast::Relation;
 
 use crate::hash_index::HashIndex;
@@ -221,10 +221,18 @@ pub struct CompiledProduction {
     /// The rule's top-level conditions in match order; the i-th is at level i + 1.
     pub order: Vec<PlacedCondition>,
     /// For each variable bound on the left-hand side, where its value is in a token.
-    pub bindings: Vec<Option<Location>>,
+    pub bindings: Locations,
     /// Every node the production uses, in the order its path was built.
-    pub nodes: Vec<NodeId>,
+    pub nodes: NodeList,
 }
+
+/// Where each of a rule's variables is in a token. Up to four are kept inline, in the same
+/// 24 bytes a `Vec` takes, so most rules need no allocation for them (nor for their
+/// [`NodeList`]).
+pub type Locations = SmallVec<[Option<Location>; 4]>;
+
+/// Nodes of one rule: its path, or those a change made. Up to four are kept inline.
+pub type NodeList = SmallVec<[NodeId; 4]>;
 
 impl CompiledProduction {
     pub fn binding(&self, var: VarId) -> Option<Location> {
@@ -237,9 +245,9 @@ impl CompiledProduction {
 pub struct Added {
     pub production: ProductionId,
     /// Alpha memories created for the rule.
-    pub new_alpha_memories: Vec<AlphaMemId>,
+    pub new_alpha_memories: SmallVec<[AlphaMemId; 4]>,
     /// Beta nodes created for the rule, parents before children (the production node last).
-    pub new_nodes: Vec<NodeId>,
+    pub new_nodes: NodeList,
 }
 
 /// What excising a rule removed; the runtime drops their memories.
@@ -319,7 +327,7 @@ impl Default for Network {
 /// Where a variable stands while a rule's path is built.
 #[derive(Debug, Clone, Default)]
 struct Bindings {
-    locations: Vec<Option<Location>>,
+    locations: Locations,
     /// Relational tests on variables not bound when their condition was joined: they are
     /// checked, turned around, where the variable gets bound.
     pending: Vec<(VarId, Relation, Location)>,
@@ -420,12 +428,12 @@ impl Network {
     pub fn add(&mut self, rule: Rule) -> Result<Added, ProductionId> {
         let order = order_conditions(&rule.conditions, &VarSet::default());
         let mut bindings =
-            Bindings { locations: vec![None; rule.variables.len()], pending: Vec::new() };
+            Bindings { locations: smallvec![None; rule.variables.len()], pending: Vec::new() };
         // One node per condition and the production node, unless a negation is conjunctive.
         let mut build = Build {
-            nodes: Vec::with_capacity(order.len() + 1),
-            new_nodes: Vec::new(),
-            new_alpha: Vec::new(),
+            nodes: NodeList::with_capacity(order.len() + 1),
+            new_nodes: NodeList::new(),
+            new_alpha: SmallVec::new(),
         };
         let mut current = ROOT;
         let mut placed = Vec::with_capacity(order.len());
@@ -949,9 +957,9 @@ fn signature_value(
 #[derive(Debug)]
 struct Build {
     /// Every node on the path (shared or new), once per use.
-    nodes: Vec<NodeId>,
-    new_nodes: Vec<NodeId>,
-    new_alpha: Vec<AlphaMemId>,
+    nodes: NodeList,
+    new_nodes: NodeList,
+    new_alpha: SmallVec<[AlphaMemId; 4]>,
 }
 
 /// The relation with its sides swapped: `a < b` is `b > a`.
