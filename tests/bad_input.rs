@@ -26,6 +26,15 @@ struct Outcome {
     stderr: String,
 }
 
+impl Outcome {
+    /// Asserts that stdout holds each of the texts.
+    fn assert_says(&self, texts: &[&str]) {
+        for text in texts {
+            assert!(self.stdout.contains(text), "stdout lacks {text:?}:\n{}", self.stdout);
+        }
+    }
+}
+
 fn outcome(output: Output) -> Outcome {
     let outcome = Outcome {
         code: output.status.code(),
@@ -116,22 +125,14 @@ fn endless_elaboration_is_cut_at_max_elaborations_in_every_phase_and_the_run_end
 fn endless_substates_stop_at_max_goal_depth_with_a_message() {
     let run = outcome(tern_run(&[&fixture("endless-substates.soar")]));
     assert_eq!(run.code, Some(3), "stderr: {}", run.stderr);
-    assert!(
-        run.stdout.contains(
-            "Goal stack depth exceeded 10 on a no-change impasse.\nSoar appears to be in an infinite loop."
-        ),
-        "stdout: {}",
-        run.stdout
-    );
-    assert!(
-        run.stdout.contains("The run stopped: the goal stack is too deep."),
-        "stdout: {}",
-        run.stdout
-    );
     // Two decisions per level (dive is selected, then it impasses), so the eleventh state
     // appears at decision 20, and the run stops there instead of going on to 100.
-    assert!(run.stdout.contains("--> 20 decision cycles executed."), "stdout: {}", run.stdout);
-    assert!(run.stdout.contains("still here"), "stdout: {}", run.stdout);
+    run.assert_says(&[
+        "Goal stack depth exceeded 10 on a no-change impasse.\nSoar appears to be in an infinite loop.",
+        "The run stopped: the goal stack is too deep.",
+        "--> 20 decision cycles executed.",
+        "still here",
+    ]);
 }
 
 #[test]
@@ -139,18 +140,12 @@ fn doubling_working_memory_stops_at_max_wm_size_with_a_message() {
     let run = outcome(tern_run(&[&fixture("doubling-memory.soar")]));
     assert_eq!(run.code, Some(3), "stderr: {}", run.stderr);
     // 1 + 2 + 4 + ... items: the wave that passes 2,000 leaves 2,047 of them, beside the
-    // WMEs the architecture makes for the state.
-    assert!(
-        run.stdout.contains("Warning: working memory holds ")
-            && run.stdout.contains(" elements, more than max-wm-size (2000); the run stops."),
-        "stdout: {}",
-        run.stdout
-    );
-    assert!(
-        run.stdout.contains("The run stopped: working memory is larger than max-wm-size."),
-        "stdout: {}",
-        run.stdout
-    );
-    assert!(run.stdout.contains("--> 1 decision cycle executed."), "stdout: {}", run.stdout);
-    assert!(run.stdout.contains("still here"), "stdout: {}", run.stdout);
+    // WMEs the architecture makes for the state; all of it in the first decision.
+    run.assert_says(&[
+        "Warning: working memory holds ",
+        " elements, more than max-wm-size (2000); the run stops.",
+        "The run stopped: working memory is larger than max-wm-size.",
+        "--> 1 decision cycle executed.",
+        "still here",
+    ]);
 }

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use tern_runtime::agent::SelectionPolicy;
 use tern_runtime::trace::Phase;
-use tern_runtime::{RunOutcome, RunUnit, StopReason};
+use tern_runtime::{RunOutcome, RunUnit, Settings, StopReason};
 
 use super::stats::CycleSample;
 use super::{flag, parse_options, valued};
@@ -396,31 +396,14 @@ impl Session {
                 self.agent.request_stop();
                 Ok(())
             }
-            ["max-elaborations"] => {
-                let value = self.agent.settings().max_elaborations;
+            [name @ ("max-elaborations" | "max-goal-depth" | "max-wm-size")] => {
+                let value = *limit(self.agent.settings_mut(), name);
                 self.reply(&format!("{value}\n"));
                 Ok(())
             }
-            ["max-elaborations", value] => {
-                self.agent.settings_mut().max_elaborations = parse_count(value, "max-elaborations")?;
-                Ok(())
-            }
-            ["max-goal-depth"] => {
-                let value = self.agent.settings().max_goal_depth;
-                self.reply(&format!("{value}\n"));
-                Ok(())
-            }
-            ["max-goal-depth", value] => {
-                self.agent.settings_mut().max_goal_depth = parse_count(value, "max-goal-depth")?;
-                Ok(())
-            }
-            ["max-wm-size"] => {
-                let value = self.agent.settings().max_wm_size;
-                self.reply(&format!("{value}\n"));
-                Ok(())
-            }
-            ["max-wm-size", value] => {
-                self.agent.settings_mut().max_wm_size = parse_count(value, "max-wm-size")?;
+            [name @ ("max-elaborations" | "max-goal-depth" | "max-wm-size"), value] => {
+                let value = parse_count(value, name)?;
+                *limit(self.agent.settings_mut(), name) = value;
                 Ok(())
             }
             ["stop-phase"] => {
@@ -455,6 +438,16 @@ impl Session {
             crate::chunk_cmd::chunk_command(&mut self.agent, args).map_err(CommandError::Usage)?;
         self.reply(&reply);
         Ok(())
+    }
+}
+
+/// The setting behind one of `soar`'s limits, by its name.
+fn limit<'a>(settings: &'a mut Settings, name: &str) -> &'a mut u32 {
+    match name {
+        "max-elaborations" => &mut settings.max_elaborations,
+        "max-goal-depth" => &mut settings.max_goal_depth,
+        // "max-wm-size": the callers match the three names.
+        _ => &mut settings.max_wm_size,
     }
 }
 
