@@ -797,8 +797,28 @@ fn ordinary_attributes_take_acceptable_and_reject_preferences_only() {
     let sizes: Vec<String> =
         h.object("S1").into_iter().filter(|wme| wme.contains("^size")).collect();
     assert_eq!(sizes, ["(S1 ^size small)"]);
+    // A reject and a new value for one slot in one wave: the reject removes only its value.
+    let shrunk: Vec<String> =
+        h.object("S1").into_iter().filter(|wme| wme.contains("^shrunk")).collect();
+    assert_eq!(shrunk, ["(S1 ^shrunk yes)"]);
     assert_eq!(h.o_supported("(S1 ^size small)"), Some(true));
     assert_eq!(h.o_supported("(S1 ^colour red)"), Some(false));
+}
+
+#[test]
+fn persistent_rejects_of_several_values_of_one_slot_remove_exactly_those_values() {
+    let mut h = harness(
+        r#"sp {fill*propose (state <s> ^superstate nil -^v) --> (<s> ^operator <o> +) (<o> ^name fill)}
+           sp {fill*apply (state <s> ^operator.name fill) --> (<s> ^v 1 ^v 2 ^v 3 ^v 4)}
+           sp {thin*propose (state <s> ^superstate nil ^v 4) --> (<s> ^operator <o> +) (<o> ^name thin)}
+           sp {thin*apply*odd (state <s> ^operator.name thin) --> (<s> ^v 1 - ^v 3 -)}
+           sp {thin*apply*four (state <s> ^operator.name thin) --> (<s> ^v 4 - ^v 5 -)}"#,
+    );
+    // Decision 2 selects thin; the third decision's run applies it.
+    h.run(3);
+    let values: Vec<String> =
+        h.object("S1").into_iter().filter(|wme| wme.contains("^v ")).collect();
+    assert_eq!(values, ["(S1 ^v 2)"], "four rejects in one wave, one for a value never there");
 }
 
 /// Three mutually indifferent operators, proposed anew every decision.

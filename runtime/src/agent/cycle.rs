@@ -9,12 +9,13 @@
 //! each goal. A match is classified IE or PE once, when it appears, by Soar 9.6's rule; what a
 //! PE firing makes is o-supported.
 
+use rustc_hash::{FxHashMap, FxHashSet};
 use smallvec::SmallVec;
 use tern_compiler::ir::{Action, DeclaredSupport, PreferenceKind, RhsValue, RuleKind};
 use tern_compiler::symbols::Symbol;
 
 use super::Agent;
-use super::state::{InstId, PrefId};
+use super::state::{InstId, PrefId, SlotId};
 use crate::rete::MatchId;
 use crate::trace::{FiringType, Phase, TraceEvent};
 
@@ -646,23 +647,37 @@ impl Agent {
                 }
             }
         }
-        for reject in rejects {
-            let (id, attr, value) = {
+        if rejects.is_empty() {
+            return;
+        }
+        // Each reject removes its slot's preferences for its value, of every kind. A slot is
+        // read once for all the rejects on it, not once per reject: a wave that rejects many
+        // values of one wide slot was quadratic in the slot's size.
+        let targets: SmallVec<[(SlotId, Symbol); 4]> = rejects
+            .iter()
+            .filter_map(|&reject| {
                 let record = self.pref(reject);
-                (record.id, record.attr, record.value)
-            };
-            if let Some(slot) = self.find_slot(id, attr) {
-                let victims: SmallVec<[PrefId; 4]> = self
-                    .slot_ref(slot)
-                    .preferences
-                    .iter()
-                    .flatten()
-                    .copied()
-                    .filter(|&p| self.pref(p).value == value)
-                    .collect();
-                for victim in victims {
-                    self.remove_preference(victim);
+                Some((self.find_slot(record.id, record.attr)?, record.value))
+            })
+            .collect();
+        let mut victims: FxHashMap<(SlotId, Symbol), SmallVec<[PrefId; 2]>> =
+            targets.iter().map(|&target| (target, SmallVec::new())).collect();
+        let mut read: FxHashSet<SlotId> = FxHashSet::default();
+        for &(slot, _) in &targets {
+            if !read.insert(slot) {
+                continue;
+            }
+            for &preference in self.slot_ref(slot).preferences.iter().flatten() {
+                if let Some(list) = victims.get_mut(&(slot, self.pref(preference).value)) {
+                    list.push(preference);
                 }
+            }
+        }
+        // In the rejects' order, and within one in the slot's, as one scan per reject would.
+        for target in targets {
+            let list = victims.get_mut(&target).map(std::mem::take).unwrap_or_default();
+            for victim in list {
+                self.remove_preference(victim);
             }
         }
     }
