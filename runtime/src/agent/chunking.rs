@@ -928,6 +928,7 @@ impl Agent {
                 level: match_level,
                 sequence: 0,
                 in_memory: false,
+                goal_position: 0,
             };
             clones.push(PrefId(self.preferences.insert(clone)));
         }

@@ -370,6 +370,7 @@ impl Agent {
                 level: match_level,
                 sequence: 0,
                 in_memory: false,
+                goal_position: 0,
             }));
             preferences.push(preference);
         }

@@ -66,7 +66,9 @@ impl Agent {
             inst.live_preferences += 1;
         }
         if let Some(goal) = self.goals.get_mut(level as usize - 1) {
+            let position = u32::try_from(goal.preferences.len()).unwrap_or(u32::MAX);
             goal.preferences.push(preference);
+            self.preferences.get_mut(preference.0).expect("just used").goal_position = position;
         }
         self.mark_slot_changed(slot, kind);
         if self.watching(5) {
@@ -104,8 +106,8 @@ impl Agent {
         }
         let record = self.preferences.get_mut(preference.0).expect("checked above");
         record.in_memory = false;
-        let (slot, kind, instantiation, level) =
-            (record.slot, record.kind, record.instantiation, record.level);
+        let (slot, kind, instantiation, level, goal_position) =
+            (record.slot, record.kind, record.instantiation, record.level, record.goal_position);
         if let Some(slot) = slot {
             let list = &mut self.slot_mut(slot).preferences[kind_index(kind)];
             if let Some(position) = list.iter().position(|&p| p == preference) {
@@ -113,10 +115,17 @@ impl Agent {
             }
             self.mark_slot_changed(slot, kind);
         }
-        if let Some(goal) = self.goals.get_mut(level as usize - 1)
-            && let Some(position) = goal.preferences.iter().rposition(|&p| p == preference)
-        {
-            goal.preferences.swap_remove(position);
+        if let Some(goal) = self.goals.get_mut(level as usize - 1) {
+            // The list is empty while its goal is being removed (it took the list).
+            let position = goal_position as usize;
+            if goal.preferences.get(position) == Some(&preference) {
+                goal.preferences.swap_remove(position);
+                if let Some(&moved) = goal.preferences.get(position)
+                    && let Some(record) = self.preferences.get_mut(moved.0)
+                {
+                    record.goal_position = goal_position;
+                }
+            }
         }
         // The preference itself is freed with its instantiation, which lists it.
         match self.instantiations.get_mut(instantiation.0) {

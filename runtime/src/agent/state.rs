@@ -182,6 +182,9 @@ pub struct Preference {
     /// Order of arrival in its slot: larger is newer.
     pub sequence: u64,
     pub in_memory: bool,
+    /// Where it is in its goal's `preferences` while in memory, so that removing it is a
+    /// swap, not a search of every preference the goal holds.
+    pub goal_position: u32,
 }
 
 /// The number of preference kinds, for per-kind lists.
