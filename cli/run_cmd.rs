@@ -8,9 +8,8 @@
 //! Exit code: 0 when everything loaded and ran; 1 when a file or command had an error (the
 //! good parts still ran); 3 when there was no error but a run was stopped by the goal stack
 //! growing past `max-goal-depth`, or working memory past `max-wm-size` (a runaway agent). A
-//! phase cut short at `max-elaborations` is
-//! a warning, as in Soar: the run goes on and the exit code is not changed. (2 is `tern`'s
-//! own: a bad command line or an internal error.)
+//! phase cut short at `max-elaborations` is a warning, as in Soar: the run goes on and the
+//! exit code is not changed. (2 is `tern`'s own: a bad command line or an internal error.)
 
 use std::cell::RefCell;
 use std::path::PathBuf;

@@ -9,7 +9,6 @@
 //! each goal. A match is classified IE or PE once, when it appears, by Soar 9.6's rule; what a
 //! PE firing makes is o-supported.
 
-use rustc_hash::{FxHashMap, FxHashSet};
 use smallvec::SmallVec;
 use tern_compiler::ir::{Action, DeclaredSupport, PreferenceKind, RhsValue, RuleKind};
 use tern_compiler::symbols::Symbol;
@@ -394,13 +393,12 @@ impl Agent {
         if size <= limit as usize {
             return false;
         }
-        if self.cycle.stop_reason != Some(StopReason::WorkingMemory) {
-            self.emit(TraceEvent::Warning {
-                message: format!(
-                    "working memory holds {size} elements, more than max-wm-size ({limit}); the run stops."
-                ),
-            });
-        }
+        // The phase ends here and the run with it, so this is said once per run.
+        self.emit(TraceEvent::Warning {
+            message: format!(
+                "working memory holds {size} elements, more than max-wm-size ({limit}); the run stops."
+            ),
+        });
         self.stop_requested = true;
         self.cycle.stop_reason = Some(StopReason::WorkingMemory);
         true
@@ -647,38 +645,39 @@ impl Agent {
                 }
             }
         }
-        if rejects.is_empty() {
-            return;
-        }
-        // Each reject removes its slot's preferences for its value, of every kind. A slot is
-        // read once for all the rejects on it, not once per reject: a wave that rejects many
-        // values of one wide slot was quadratic in the slot's size.
-        let targets: SmallVec<[(SlotId, Symbol); 4]> = rejects
+        // Each reject removes its slot's preferences for its value, of every kind; a value
+        // rejected twice goes with the first reject. A slot is read once for all the rejects on
+        // it, not once per reject (a wave that rejects many values of one wide slot was
+        // quadratic), and the removals keep the order one scan per reject would give: by
+        // reject, then in the slot's order.
+        let mut targets: SmallVec<[(SlotId, Symbol, usize); 4]> = rejects
             .iter()
-            .filter_map(|&reject| {
+            .enumerate()
+            .filter_map(|(order, &reject)| {
                 let record = self.pref(reject);
-                Some((self.find_slot(record.id, record.attr)?, record.value))
+                Some((self.find_slot(record.id, record.attr)?, record.value, order))
             })
             .collect();
-        let mut victims: FxHashMap<(SlotId, Symbol), SmallVec<[PrefId; 2]>> =
-            targets.iter().map(|&target| (target, SmallVec::new())).collect();
-        let mut read: FxHashSet<SlotId> = FxHashSet::default();
-        for &(slot, _) in &targets {
-            if !read.insert(slot) {
+        targets.sort_unstable();
+        let mut victims: SmallVec<[(usize, PrefId); 4]> = SmallVec::new();
+        for (index, &(slot, ..)) in targets.iter().enumerate() {
+            if index > 0 && targets[index - 1].0 == slot {
                 continue;
             }
             for &preference in self.slot_ref(slot).preferences.iter().flatten() {
-                if let Some(list) = victims.get_mut(&(slot, self.pref(preference).value)) {
-                    list.push(preference);
+                let value = self.pref(preference).value;
+                let first = targets.partition_point(|&(s, v, _)| (s, v) < (slot, value));
+                if let Some(&(s, v, order)) = targets.get(first)
+                    && (s, v) == (slot, value)
+                {
+                    victims.push((order, preference));
                 }
             }
         }
-        // In the rejects' order, and within one in the slot's, as one scan per reject would.
-        for target in targets {
-            let list = victims.get_mut(&target).map(std::mem::take).unwrap_or_default();
-            for victim in list {
-                self.remove_preference(victim);
-            }
+        // Stable, so one reject's victims stay in the slot's order.
+        victims.sort_by_key(|&(order, _)| order);
+        for (_, victim) in victims {
+            self.remove_preference(victim);
         }
     }
 
