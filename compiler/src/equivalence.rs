@@ -7,27 +7,47 @@
 //! between the two rules' variables, and backtracks on a dead end; a [`shape`] that ignores
 //! variables lets callers skip most candidates without searching at all.
 
-use rustc_hash::FxHashMap;
+use std::hash::{Hash, Hasher};
 
-use crate::ir::{Action, Condition, DeclaredSupport, FieldTest, RhsValue, Rule, Triple, VarId};
+use rustc_hash::{FxHashMap, FxHasher};
+use smallvec::SmallVec;
+
+use crate::ir::{
+    Action, Condition, DeclaredSupport, FieldTest, FunctionCall, RhsValue, Rule, Triple, VarId,
+};
 use crate::symbols::Symbol;
 
-/// A summary of a rule that equal rules share: its conditions and actions with variables
-/// blanked out, sorted. Different shapes mean different rules.
+/// A summary of a rule that equal rules share: a hash of its conditions and actions with
+/// variables blanked out, each list taken as a multiset (its element hashes sorted).
+/// Different shapes mean different rules; equal shapes are checked with [`equivalent`].
+///
+/// It is computed for every rule an agent loads or learns, so it builds no text and clones
+/// no conditions: each part is hashed where it lies.
 pub fn shape(rule: &Rule) -> u64 {
-    use std::hash::{Hash, Hasher};
-    let (stripped, constraints) = normalize(rule);
-    let mut conditions: Vec<String> = stripped.iter().map(condition_shape).collect();
-    conditions.sort();
-    let mut pooled: Vec<String> = constraints.values().flatten().map(test_shape).collect();
-    pooled.sort();
-    conditions.extend(pooled);
-    let mut actions: Vec<String> = rule.actions.iter().map(action_shape).collect();
-    actions.sort();
-    let mut hasher = rustc_hash::FxHasher::default();
-    conditions.hash(&mut hasher);
-    actions.hash(&mut hasher);
-    support_code(rule.declared_support).hash(&mut hasher);
+    let mut conditions: Vec<u64> = Vec::with_capacity(rule.conditions.len());
+    let mut pooled: Vec<(VarId, u64)> = Vec::new();
+    for condition in &rule.conditions {
+        conditions.push(match condition {
+            Condition::Positive(triple) => {
+                hash_of(&(b'+', triple_shape(triple, Some(&mut pooled))))
+            }
+            other => condition_shape(other),
+        });
+    }
+    conditions.sort_unstable();
+    // A variable's pooled tests are a set, as `normalize` keeps them.
+    pooled.sort_unstable();
+    pooled.dedup();
+    let mut pooled: Vec<u64> = pooled.into_iter().map(|(_, test)| test).collect();
+    pooled.sort_unstable();
+    let mut actions: Vec<u64> = rule.actions.iter().map(action_shape).collect();
+    actions.sort_unstable();
+    hash_of(&(conditions, pooled, actions, support_code(rule.declared_support)))
+}
+
+fn hash_of(value: &impl Hash) -> u64 {
+    let mut hasher = FxHasher::default();
+    value.hash(&mut hasher);
     hasher.finish()
 }
 
@@ -39,79 +59,106 @@ fn support_code(support: DeclaredSupport) -> u8 {
     }
 }
 
-fn condition_shape(condition: &Condition) -> String {
+/// A negation's or conjunctive negation's shape; their tests stay with their conditions.
+fn condition_shape(condition: &Condition) -> u64 {
     match condition {
-        Condition::Positive(triple) => format!("+{}", triple_shape(triple)),
-        Condition::Negative(triple) => format!("-{}", triple_shape(triple)),
+        Condition::Positive(triple) => hash_of(&(b'+', triple_shape(triple, None))),
+        Condition::Negative(triple) => hash_of(&(b'-', triple_shape(triple, None))),
         Condition::Conjunctive { conditions, .. } => {
-            let mut inner: Vec<String> = conditions.iter().map(condition_shape).collect();
-            inner.sort();
-            format!("-{{{}}}", inner.join(" "))
+            let mut inner: Vec<u64> = conditions.iter().map(condition_shape).collect();
+            inner.sort_unstable();
+            hash_of(&(b'{', inner))
         }
     }
 }
 
-fn triple_shape(triple: &Triple) -> String {
-    let field = |tests: &[FieldTest]| {
-        let mut parts: Vec<String> = tests.iter().map(test_shape).collect();
-        parts.sort();
-        parts.join(",")
+/// A triple's shape. With `pooled`, the tests other than equality on an identifier or value
+/// field that holds a variable are left out and filed under the variable instead (see
+/// [`normalize`]).
+fn triple_shape(triple: &Triple, mut pooled: Option<&mut Vec<(VarId, u64)>>) -> u64 {
+    let mut field = |tests: &[FieldTest], poolable: bool| {
+        let var = poolable
+            .then(|| {
+                tests.iter().find_map(|test| match test {
+                    FieldTest::Variable(var) => Some(*var),
+                    _ => None,
+                })
+            })
+            .flatten();
+        let mut parts: SmallVec<[u64; 4]> = SmallVec::new();
+        for test in tests {
+            match (&mut pooled, var) {
+                (Some(pooled), Some(var)) if is_pooled(test) => {
+                    pooled.push((var, test_shape(test)))
+                }
+                _ => parts.push(test_shape(test)),
+            }
+        }
+        parts.sort_unstable();
+        hash_of(&parts.as_slice())
     };
-    format!(
-        "({} {} {}{})",
-        field(&triple.id),
-        field(&triple.attr),
-        field(&triple.value),
-        if triple.acceptable { " +" } else { "" }
+    let id = field(&triple.id, true);
+    let attr = field(&triple.attr, false);
+    let value = field(&triple.value, true);
+    hash_of(&(id, attr, value, triple.acceptable))
+}
+
+/// The tests `normalize` pools by variable.
+fn is_pooled(test: &FieldTest) -> bool {
+    matches!(
+        test,
+        FieldTest::RelationToVariable(..)
+            | FieldTest::RelationToConstant(..)
+            | FieldTest::Disjunction(_)
+            | FieldTest::Goal
+            | FieldTest::Impasse
+            | FieldTest::IsLti
+            | FieldTest::IsNotLti
     )
 }
 
-fn test_shape(test: &FieldTest) -> String {
+/// A test's shape: what it is, with any variable blanked out.
+fn test_shape(test: &FieldTest) -> u64 {
     match test {
-        FieldTest::Variable(_) => "?".into(),
-        FieldTest::Constant(symbol) => format!("={}", symbol.bits()),
-        FieldTest::RelationToVariable(relation, _) => format!("{}?", relation.as_str()),
-        FieldTest::RelationToConstant(relation, symbol) => {
-            format!("{}{}", relation.as_str(), symbol.bits())
-        }
+        FieldTest::Variable(_) => hash_of(&0u8),
+        FieldTest::Constant(symbol) => hash_of(&(1u8, symbol.bits())),
+        FieldTest::RelationToVariable(relation, _) => hash_of(&(2u8, relation)),
+        FieldTest::RelationToConstant(relation, symbol) => hash_of(&(3u8, relation, symbol.bits())),
         FieldTest::Disjunction(choices) => {
-            let mut bits: Vec<u32> = choices.iter().map(|s| s.bits()).collect();
+            let mut bits: SmallVec<[u32; 8]> = choices.iter().map(|s| s.bits()).collect();
             bits.sort_unstable();
-            format!("<<{bits:?}>>")
+            hash_of(&(4u8, bits.as_slice()))
         }
-        FieldTest::IsLti => "@+".into(),
-        FieldTest::IsNotLti => "@-".into(),
-        FieldTest::Goal => "state".into(),
-        FieldTest::Impasse => "impasse".into(),
+        FieldTest::IsLti => hash_of(&5u8),
+        FieldTest::IsNotLti => hash_of(&6u8),
+        FieldTest::Goal => hash_of(&7u8),
+        FieldTest::Impasse => hash_of(&8u8),
     }
 }
 
-fn value_shape(value: &RhsValue) -> String {
+fn value_shape(value: &RhsValue) -> u64 {
     match value {
-        RhsValue::Variable(_) => "?".into(),
-        RhsValue::Constant(symbol) => format!("={}", symbol.bits()),
-        RhsValue::Call(call) => {
-            let args: Vec<String> = call.args.iter().map(value_shape).collect();
-            format!("({} {})", call.function.0, args.join(" "))
-        }
+        RhsValue::Variable(_) => hash_of(&0u8),
+        RhsValue::Constant(symbol) => hash_of(&(1u8, symbol.bits())),
+        RhsValue::Call(call) => call_shape(call),
     }
 }
 
-fn action_shape(action: &Action) -> String {
-    let value = value_shape;
+fn call_shape(call: &FunctionCall) -> u64 {
+    let args: SmallVec<[u64; 4]> = call.args.iter().map(value_shape).collect();
+    hash_of(&(2u8, call.function.0, args.as_slice()))
+}
+
+fn action_shape(action: &Action) -> u64 {
     match action {
-        Action::Make(make) => format!(
-            "({} {} {} {}{})",
-            value(&make.id),
-            value(&make.attr),
-            value(&make.value),
+        Action::Make(make) => hash_of(&(
+            value_shape(&make.id),
+            value_shape(&make.attr),
+            value_shape(&make.value),
             make.preference.symbol(),
-            make.referent.as_ref().map(|r| format!(" {}", value(r))).unwrap_or_default()
-        ),
-        Action::Call(call) => {
-            let args: Vec<String> = call.args.iter().map(value).collect();
-            format!("({} {})", call.function.0, args.join(" "))
-        }
+            make.referent.as_ref().map(value_shape),
+        )),
+        Action::Call(call) => call_shape(call),
     }
 }
 
@@ -163,16 +210,7 @@ fn normalize(rule: &Rule) -> (Vec<Condition>, Constraints) {
                         continue;
                     };
                     field.retain(|test| {
-                        let pooled = matches!(
-                            test,
-                            FieldTest::RelationToVariable(..)
-                                | FieldTest::RelationToConstant(..)
-                                | FieldTest::Disjunction(_)
-                                | FieldTest::Goal
-                                | FieldTest::Impasse
-                                | FieldTest::IsLti
-                                | FieldTest::IsNotLti
-                        );
+                        let pooled = is_pooled(test);
                         if pooled {
                             let entry = constraints.entry(var).or_default();
                             if !entry.contains(test) {

@@ -1,0 +1,103 @@
+//! `cargo bench -p tern-runtime --bench load`: sourcing generated rule files into an agent,
+//! which is what `source` and `tern run` do with a file of productions: parse the text, then
+//! lower each production, check it against the rules already loaded (by name and for
+//! duplicates) and add it to the agent's network and matcher.
+//!
+//! * `load/FAMILY/N`: the whole path, from text to a loaded agent, for N rules of one of the
+//!   compiler benchmark's four families (`compiler/benches/families/mod.rs`), at 1,000, 10,000
+//!   and 100,000 rules. Criterion reports rules per second. The agent is dropped outside the
+//!   timing.
+//! * `add/FAMILY/N`: the same with the text parsed beforehand, which leaves the agent's own
+//!   work: the compiler's lowering and network, the duplicate check and the matcher's
+//!   memories.
+//!
+//! There is no target here; the compiler's `network` benchmark holds the network's targets.
+//! This one shows what a user waits for when a large file is sourced.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{BatchSize, Criterion, Throughput};
+use tern_grammar::ast::Item;
+use tern_runtime::{Agent, Loaded};
+
+#[path = "../../compiler/benches/support/mod.rs"]
+mod support;
+use support::{parse_rules, wanted};
+
+#[path = "../../compiler/benches/families/mod.rs"]
+#[allow(dead_code, reason = "the compiler's network builders are not used here")]
+mod families;
+use families::Family;
+
+const SIZES: [usize; 3] = [1_000, 10_000, 100_000];
+
+/// Sources `text` into a new agent, as `source` does; every production must load.
+fn load(text: &str) -> Agent {
+    let mut agent = Agent::new();
+    let (file, diagnostics) = tern_grammar::parse(text);
+    assert!(diagnostics.is_empty(), "the generated rules parse cleanly");
+    for item in &file.items {
+        if let Item::Production(production) = item {
+            let (loaded, _) = agent.add_production(production);
+            assert!(matches!(loaded, Loaded::Added { .. }), "every generated rule loads");
+        }
+    }
+    agent
+}
+
+fn bench_load(criterion: &mut Criterion) {
+    let mut group = criterion.benchmark_group("load");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(5));
+    for family in Family::ALL {
+        for count in SIZES {
+            if !wanted(&format!("load/{}/{count}", family.name())) {
+                continue;
+            }
+            let text = family.source(0, count);
+            group.throughput(Throughput::Elements(count as u64));
+            group.bench_function(format!("{}/{count}", family.name()), |bencher| {
+                bencher.iter_batched(|| (), |()| load(black_box(&text)), BatchSize::PerIteration);
+            });
+        }
+    }
+    group.finish();
+}
+
+fn bench_add(criterion: &mut Criterion) {
+    let mut group = criterion.benchmark_group("add");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(5));
+    for family in Family::ALL {
+        for count in SIZES {
+            if !wanted(&format!("add/{}/{count}", family.name())) {
+                continue;
+            }
+            let rules = parse_rules(&family.source(0, count));
+            group.throughput(Throughput::Elements(count as u64));
+            group.bench_function(format!("{}/{count}", family.name()), |bencher| {
+                bencher.iter_batched(
+                    || (),
+                    |()| {
+                        let mut agent = Agent::new();
+                        for production in &rules {
+                            let (loaded, _) = agent.add_production(black_box(production));
+                            assert!(matches!(loaded, Loaded::Added { .. }), "the rule loads");
+                        }
+                        agent
+                    },
+                    BatchSize::PerIteration,
+                );
+            });
+        }
+    }
+    group.finish();
+}
+
+fn main() {
+    let mut criterion = Criterion::default().configure_from_args();
+    bench_load(&mut criterion);
+    bench_add(&mut criterion);
+    criterion.final_summary();
+}
