@@ -129,7 +129,7 @@ fn load(source: &SourceText, global: GlobalOptions) -> Option<Agent> {
     }
     let mut agent = Agent::new();
     agent.settings_mut().watch_level = 0;
-    for item in &file.items {
+    for item in file.items {
         if let Item::Production(production) = item {
             let (loaded, diagnostics) = agent.add_production(production);
             if matches!(loaded, Loaded::Rejected) {

@@ -244,26 +244,26 @@ impl Session {
         }
         let mut renderer = tern_grammar::Renderer::new(&source.name, &source.text);
         self.report(&diagnostics, source, &mut renderer);
-        self.execute_file(&file, source, &mut renderer);
+        self.execute_file(file, source, &mut renderer);
     }
 
     fn execute_file(
         &mut self,
-        file: &SourceFile,
+        file: SourceFile,
         source: &SourceText,
         renderer: &mut tern_grammar::Renderer<'_>,
     ) {
-        for item in &file.items {
+        for item in file.items {
             match item {
                 Item::Production(production) => {
                     self.load_production(production, source, renderer);
                 }
-                Item::SmemAdd(add) => match crate::memory_cmd::smem_add(&mut self.agent, add) {
+                Item::SmemAdd(add) => match crate::memory_cmd::smem_add(&mut self.agent, &add) {
                     Ok(reply) => self.reply(&reply),
                     Err(error) => self.error(&error),
                 },
                 Item::Command(command) => {
-                    if let Err(error) = self.execute_command(command) {
+                    if let Err(error) = self.execute_command(&command) {
                         self.error(&error);
                     }
                 }
@@ -273,10 +273,11 @@ impl Session {
 
     fn load_production(
         &mut self,
-        production: &Production,
+        production: Production,
         source: &SourceText,
         renderer: &mut tern_grammar::Renderer<'_>,
     ) {
+        let name = production.name.text.clone();
         let (loaded, diagnostics) = self.agent.add_production(production);
         if diagnostics.iter().any(|d| d.is_error()) {
             self.had_errors = true;
@@ -286,7 +287,6 @@ impl Session {
             Loaded::Added { .. } => self.counts.sourced += 1,
             Loaded::Duplicate { of } => {
                 self.counts.ignored += 1;
-                let name = &production.name.text;
                 self.reply(&format!("Ignoring {name} because it is a duplicate of {of}\n"));
             }
             Loaded::Rejected => {}

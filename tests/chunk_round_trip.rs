@@ -186,7 +186,7 @@ fn every_learned_chunk_printed_and_reloaded_is_the_same_rule() {
             );
             parsed.name.text = format!("reloaded*{name}").into();
             let count = agent.productions().count();
-            let (loaded, _) = agent.add_production(&parsed);
+            let (loaded, _) = agent.add_production(parsed);
             assert_eq!(
                 loaded,
                 Loaded::Duplicate { of: name.clone() },
@@ -271,7 +271,7 @@ fn a_rule_equal_to_a_chunk_up_to_names_and_condition_order_is_not_added() {
     copy.conditions[1..].reverse();
     copy.name.text = "copy*of*a*chunk".into();
     let chunks = agent.productions().count_of(RuleKind::Chunk);
-    let (loaded, _) = agent.add_production_as(&copy, Some(RuleKind::Chunk));
+    let (loaded, _) = agent.add_production_as(copy, Some(RuleKind::Chunk));
     assert_eq!(loaded, Loaded::Duplicate { of: name });
     assert_eq!(agent.productions().count_of(RuleKind::Chunk), chunks, "the count stays");
 }

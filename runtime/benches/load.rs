@@ -7,9 +7,10 @@
 //!   compiler benchmark's four families (`compiler/benches/families/mod.rs`), at 1,000, 10,000
 //!   and 100,000 rules. Criterion reports rules per second. The agent is dropped outside the
 //!   timing.
-//! * `add/FAMILY/N`: the same with the text parsed beforehand, which leaves the agent's own
-//!   work: the compiler's lowering and network, the duplicate check and the matcher's
-//!   memories.
+//! * `add/FAMILY/N`: the same with the text parsed beforehand (each sample's trees are a
+//!   fresh copy, made outside the timing, since the agent keeps them), which leaves the
+//!   agent's own work: the compiler's lowering and network, the duplicate check and the
+//!   matcher's memories.
 //!
 //! There is no target here; the compiler's `network` benchmark holds the network's targets.
 //! This one shows what a user waits for when a large file is sourced.
@@ -37,7 +38,7 @@ fn load(text: &str) -> Agent {
     let mut agent = Agent::new();
     let (file, diagnostics) = tern_grammar::parse(text);
     assert!(diagnostics.is_empty(), "the generated rules parse cleanly");
-    for item in &file.items {
+    for item in file.items {
         if let Item::Production(production) = item {
             let (loaded, _) = agent.add_production(production);
             assert!(matches!(loaded, Loaded::Added { .. }), "every generated rule loads");
@@ -78,10 +79,10 @@ fn bench_add(criterion: &mut Criterion) {
             group.throughput(Throughput::Elements(count as u64));
             group.bench_function(format!("{}/{count}", family.name()), |bencher| {
                 bencher.iter_batched(
-                    || (),
-                    |()| {
+                    || rules.clone(),
+                    |rules| {
                         let mut agent = Agent::new();
-                        for production in &rules {
+                        for production in rules {
                             let (loaded, _) = agent.add_production(black_box(production));
                             assert!(matches!(loaded, Loaded::Added { .. }), "the rule loads");
                         }

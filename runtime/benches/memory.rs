@@ -115,7 +115,7 @@ sp {b*apply*move (state <s> ^operator.name tick ^count <n> ^box <b>) (<b> ^name 
 fn agent(epmem: bool) -> Agent {
     let mut agent = Agent::new();
     let (file, _) = tern_grammar::parse(AGENT);
-    for item in &file.items {
+    for item in file.items {
         if let Item::Production(production) = item {
             agent.add_production(production);
         }

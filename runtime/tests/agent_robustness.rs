@@ -143,13 +143,13 @@ fn run_agent(source: &str, setup: u8) {
     agent.memories_mut().smem.settings.learning = true;
     agent.memories_mut().epmem.settings.learning = setup.is_multiple_of(4);
     let (file, _diagnostics) = tern_grammar::parse(source);
-    for item in &file.items {
+    for item in file.items {
         match item {
             Item::Production(production) => {
                 let _ = agent.add_production(production);
             }
             Item::SmemAdd(add) => {
-                let _ = agent.smem_add(add);
+                let _ = agent.smem_add(&add);
             }
             _ => {}
         }

@@ -43,13 +43,13 @@ impl Harness {
         agent.memories_mut().epmem.settings.learning = true;
         let (file, diagnostics) = tern_grammar::parse(source);
         assert!(diagnostics.iter().all(|d| !d.is_error()), "{diagnostics:?}");
-        for item in &file.items {
+        for item in file.items {
             match item {
                 Item::Production(production) => {
                     let (_, diagnostics) = agent.add_production(production);
                     assert!(diagnostics.iter().all(|d| !d.is_error()), "{diagnostics:?}");
                 }
-                Item::SmemAdd(add) => agent.smem_add(add).expect("smem --add works"),
+                Item::SmemAdd(add) => agent.smem_add(&add).expect("smem --add works"),
                 Item::Command(command) => panic!("no commands in test agents: {command:?}"),
             }
         }

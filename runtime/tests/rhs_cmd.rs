@@ -29,7 +29,7 @@ fn agent_with(rules: &str) -> (Agent, Recorded) {
     agent.set_trace_sink(Box::new(Writes(recorded.clone())));
     let (file, diagnostics) = tern_grammar::parse(rules);
     assert!(diagnostics.is_empty(), "{diagnostics:?}");
-    for item in &file.items {
+    for item in file.items {
         if let tern_grammar::ast::Item::Production(production) = item {
             let (_, diagnostics) = agent.add_production(production);
             assert!(diagnostics.iter().all(|d| !d.is_error()), "{diagnostics:?}");

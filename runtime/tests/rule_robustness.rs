@@ -174,7 +174,7 @@ fn load_and_run(source: &str) {
     agent.settings_mut().max_elaborations = 20;
     agent.settings_mut().max_goal_depth = 8;
     let (file, _diagnostics) = tern_grammar::parse(source);
-    for item in &file.items {
+    for item in file.items {
         if let Item::Production(production) = item {
             let _ = agent.add_production(production);
         }

@@ -27,7 +27,7 @@ fn harness(rules: &str) -> Harness {
     agent.set_trace_sink(Box::new(move |event| sink.borrow_mut().push(event)));
     let (file, diagnostics) = tern_grammar::parse(rules);
     assert!(diagnostics.iter().all(|d| !d.is_error()), "{diagnostics:?}");
-    for item in &file.items {
+    for item in file.items {
         if let tern_grammar::ast::Item::Production(production) = item {
             let (_, diagnostics) = agent.add_production(production);
             assert!(diagnostics.iter().all(|d| !d.is_error()), "{diagnostics:?}");

@@ -7,13 +7,13 @@ use tern_runtime::{Agent, Loaded};
 pub fn add_rules(agent: &mut Agent, name: &str, source: &str) {
     let (file, diagnostics) = tern_grammar::parse(source);
     assert!(diagnostics.iter().all(|d| !d.is_error()), "{name} parses: {diagnostics:?}");
-    for item in &file.items {
+    for item in file.items {
         if let Item::Production(production) = item {
+            let rule = production.name.text.clone();
             let (loaded, diagnostics) = agent.add_production(production);
             assert!(
                 matches!(loaded, Loaded::Added { .. }),
-                "{name}: {} loads: {diagnostics:?}",
-                production.name.text
+                "{name}: {rule} loads: {diagnostics:?}"
             );
         }
     }

@@ -128,8 +128,10 @@ impl Agent {
         let Some(source) = self.chunk_source(firing, results, backtrace) else {
             return ChunkOutcome::Failed;
         };
+        // The agent keeps the tree it adds; this copy stays for the warning below, should the
+        // rule be rejected (a copy costs little beside building the chunk).
         let (loaded, diagnostics) =
-            self.add_production_as(&source.production, Some(RuleKind::Chunk));
+            self.add_production_as(source.production.clone(), Some(RuleKind::Chunk));
         let production = match loaded {
             Loaded::Added { production, .. } => production,
             Loaded::Duplicate { .. } => return ChunkOutcome::Duplicate,

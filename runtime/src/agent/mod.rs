@@ -449,18 +449,19 @@ impl Agent {
     // -----------------------------------------------------------------------------------------
 
     /// Checks a production and adds it, as `sp` does. A production with the name of a loaded
-    /// one replaces it; one identical to a loaded one under another name is not added.
-    pub fn add_production(&mut self, production: &ast::Production) -> (Loaded, Vec<Diagnostic>) {
+    /// one replaces it; one identical to a loaded one under another name is not added. The
+    /// agent keeps the tree (to print the rule), so it takes it rather than a copy.
+    pub fn add_production(&mut self, production: ast::Production) -> (Loaded, Vec<Diagnostic>) {
         self.add_production_as(production, None)
     }
 
     /// Adds a production whose kind the caller decides (chunks, justifications).
     pub fn add_production_as(
         &mut self,
-        production: &ast::Production,
+        production: ast::Production,
         kind: Option<RuleKind>,
     ) -> (Loaded, Vec<Diagnostic>) {
-        let (rule, diagnostics) = self.lower(production);
+        let (rule, diagnostics) = self.lower(&production);
         let Some(mut rule) = rule else { return (Loaded::Rejected, diagnostics) };
         if let Some(kind) = kind {
             rule.kind = kind;
@@ -497,7 +498,7 @@ impl Agent {
                     symbols: &self.symbols,
                 };
                 self.matcher.add_production(context, &added);
-                self.productions.insert(added.production, name, kind, production.clone());
+                self.productions.insert(added.production, name, kind, production);
                 if let Some(info) = self.productions.info_mut(added.production) {
                     info.shape = shape;
                 }

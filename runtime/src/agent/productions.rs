@@ -1,6 +1,8 @@
 //! Production memory as the user sees it: names, kinds, firing counts, and the source of each
 //! rule (for `print`).
 
+use std::rc::Rc;
+
 use rustc_hash::FxHashMap;
 use tern_compiler::ProductionId;
 use tern_compiler::ir::RuleKind;
@@ -27,7 +29,7 @@ pub struct ProductionInfo {
     pub shape: u64,
     /// The name once more, shared by every instantiation of the rule (so that a firing
     /// copies a pointer instead of the text).
-    pub(crate) shared_name: std::rc::Rc<str>,
+    pub(crate) shared_name: Rc<str>,
 }
 
 /// How a rule was learned: the firings of the substate it was built from, and which WME
@@ -76,7 +78,8 @@ pub struct NegationExplanation {
 /// The loaded productions.
 #[derive(Debug, Default)]
 pub struct Productions {
-    by_name: FxHashMap<String, ProductionId>,
+    /// Keyed by each rule's shared name, so a rule's name is stored twice, not three times.
+    by_name: FxHashMap<Rc<str>, ProductionId>,
     info: Vec<Option<ProductionInfo>>,
     next_sequence: u64,
 }
@@ -93,8 +96,8 @@ impl Productions {
             self.info.resize(id.index() + 1, None);
         }
         self.next_sequence += 1;
-        self.by_name.insert(name.clone(), id);
-        let shared_name = name.as_str().into();
+        let shared_name: Rc<str> = name.as_str().into();
+        self.by_name.insert(Rc::clone(&shared_name), id);
         self.info[id.index()] = Some(ProductionInfo {
             name,
             kind,
@@ -111,8 +114,8 @@ impl Productions {
 
     pub(crate) fn remove(&mut self, id: ProductionId) -> Option<ProductionInfo> {
         let info = self.info.get_mut(id.index())?.take()?;
-        if self.by_name.get(&info.name) == Some(&id) {
-            self.by_name.remove(&info.name);
+        if self.by_name.get(info.name.as_str()) == Some(&id) {
+            self.by_name.remove(info.name.as_str());
         }
         Some(info)
     }

@@ -193,7 +193,7 @@ impl Agent {
         let name = self.next_justification_name();
         let production = self.justification_source(&name, results, backtrace);
         let (loaded, diagnostics) =
-            self.add_production_as(&production, Some(RuleKind::Justification));
+            self.add_production_as(production, Some(RuleKind::Justification));
         let production_id = match loaded {
             Loaded::Added { production, .. } => production,
             Loaded::Duplicate { .. } | Loaded::Rejected => {
