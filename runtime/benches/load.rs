@@ -18,7 +18,8 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{BatchSize, Criterion, Throughput};
+use criterion::measurement::WallTime;
+use criterion::{BatchSize, BenchmarkGroup, Criterion, Throughput};
 use tern_grammar::ast::Item;
 use tern_runtime::{Agent, Loaded};
 
@@ -47,53 +48,54 @@ fn load(text: &str) -> Agent {
     agent
 }
 
-fn bench_load(criterion: &mut Criterion) {
-    let mut group = criterion.benchmark_group("load");
-    group.sample_size(10);
-    group.measurement_time(Duration::from_secs(5));
+/// A group of benchmarks named `GROUP/FAMILY/N`, one for each family and size the command
+/// line's filter wants; `bench` sets one up and runs it.
+fn each_family(
+    criterion: &mut Criterion,
+    group: &str,
+    mut bench: impl FnMut(&mut BenchmarkGroup<'_, WallTime>, Family, usize, String),
+) {
+    let mut benchmarks = criterion.benchmark_group(group);
+    benchmarks.sample_size(10);
+    benchmarks.measurement_time(Duration::from_secs(5));
     for family in Family::ALL {
         for count in SIZES {
-            if !wanted(&format!("load/{}/{count}", family.name())) {
-                continue;
+            if wanted(&format!("{group}/{}/{count}", family.name())) {
+                benchmarks.throughput(Throughput::Elements(count as u64));
+                bench(&mut benchmarks, family, count, format!("{}/{count}", family.name()));
             }
-            let text = family.source(0, count);
-            group.throughput(Throughput::Elements(count as u64));
-            group.bench_function(format!("{}/{count}", family.name()), |bencher| {
-                bencher.iter_batched(|| (), |()| load(black_box(&text)), BatchSize::PerIteration);
-            });
         }
     }
-    group.finish();
+    benchmarks.finish();
+}
+
+fn bench_load(criterion: &mut Criterion) {
+    each_family(criterion, "load", |group, family, count, id| {
+        let text = family.source(0, count);
+        group.bench_function(id, |bencher| {
+            bencher.iter_batched(|| (), |()| load(black_box(&text)), BatchSize::PerIteration);
+        });
+    });
 }
 
 fn bench_add(criterion: &mut Criterion) {
-    let mut group = criterion.benchmark_group("add");
-    group.sample_size(10);
-    group.measurement_time(Duration::from_secs(5));
-    for family in Family::ALL {
-        for count in SIZES {
-            if !wanted(&format!("add/{}/{count}", family.name())) {
-                continue;
-            }
-            let rules = parse_rules(&family.source(0, count));
-            group.throughput(Throughput::Elements(count as u64));
-            group.bench_function(format!("{}/{count}", family.name()), |bencher| {
-                bencher.iter_batched(
-                    || rules.clone(),
-                    |rules| {
-                        let mut agent = Agent::new();
-                        for production in rules {
-                            let (loaded, _) = agent.add_production(black_box(production));
-                            assert!(matches!(loaded, Loaded::Added { .. }), "the rule loads");
-                        }
-                        agent
-                    },
-                    BatchSize::PerIteration,
-                );
-            });
-        }
-    }
-    group.finish();
+    each_family(criterion, "add", |group, family, count, id| {
+        let rules = parse_rules(&family.source(0, count));
+        group.bench_function(id, |bencher| {
+            bencher.iter_batched(
+                || rules.clone(),
+                |rules| {
+                    let mut agent = Agent::new();
+                    for production in rules {
+                        let (loaded, _) = agent.add_production(black_box(production));
+                        assert!(matches!(loaded, Loaded::Added { .. }), "the rule loads");
+                    }
+                    agent
+                },
+                BatchSize::PerIteration,
+            );
+        });
+    });
 }
 
 fn main() {
