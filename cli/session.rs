@@ -14,7 +14,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use tern_grammar::ast::{Command, Item, Production, SourceFile};
+use tern_grammar::ast::{Command, Item, Production};
 use tern_runtime::{Agent, Loaded, RunOutcome};
 
 use crate::GlobalOptions;
@@ -236,36 +236,39 @@ impl Session {
         Ok(())
     }
 
-    /// Parses text and executes its items; diagnostics are reported, good items still run.
+    /// Parses text and executes its items one at a time, as they are read (as Soar's `source`
+    /// does); each item's diagnostics are reported before it runs, and good items still run
+    /// when others have errors.
     pub fn source_text(&mut self, source: &SourceText) {
-        let (file, diagnostics) = tern_grammar::parse(&source.text);
-        if diagnostics.iter().any(|d| d.is_error()) {
-            self.had_errors = true;
-        }
         let mut renderer = tern_grammar::Renderer::new(&source.name, &source.text);
-        self.report(&diagnostics, source, &mut renderer);
-        self.execute_file(file, source, &mut renderer);
+        for (item, diagnostics) in tern_grammar::items(&source.text) {
+            if diagnostics.iter().any(|d| d.is_error()) {
+                self.had_errors = true;
+            }
+            self.report(&diagnostics, source, &mut renderer);
+            if let Some(item) = item {
+                self.execute_item(item, source, &mut renderer);
+            }
+        }
     }
 
-    fn execute_file(
+    fn execute_item(
         &mut self,
-        file: SourceFile,
+        item: Item,
         source: &SourceText,
         renderer: &mut tern_grammar::Renderer<'_>,
     ) {
-        for item in file.items {
-            match item {
-                Item::Production(production) => {
-                    self.load_production(production, source, renderer);
-                }
-                Item::SmemAdd(add) => match crate::memory_cmd::smem_add(&mut self.agent, &add) {
-                    Ok(reply) => self.reply(&reply),
-                    Err(error) => self.error(&error),
-                },
-                Item::Command(command) => {
-                    if let Err(error) = self.execute_command(&command) {
-                        self.error(&error);
-                    }
+        match item {
+            Item::Production(production) => {
+                self.load_production(production, source, renderer);
+            }
+            Item::SmemAdd(add) => match crate::memory_cmd::smem_add(&mut self.agent, &add) {
+                Ok(reply) => self.reply(&reply),
+                Err(error) => self.error(&error),
+            },
+            Item::Command(command) => {
+                if let Err(error) = self.execute_command(&command) {
+                    self.error(&error);
                 }
             }
         }

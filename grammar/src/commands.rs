@@ -30,15 +30,51 @@ use crate::span::Span;
 
 /// Parses a whole file.
 pub fn parse_file(source: &str) -> (SourceFile, Vec<Diagnostic>) {
-    let mut splitter =
-        Splitter { source, bytes: source.as_bytes(), position: 0, diagnostics: Vec::new() };
     let mut items = Vec::new();
-    while let Some(words) = splitter.next_command() {
-        if let Some(item) = splitter.interpret(words) {
-            items.push(item);
+    let mut diagnostics = Vec::new();
+    for (item, found) in Items::new(source) {
+        items.extend(item);
+        diagnostics.extend(found);
+    }
+    (SourceFile { items }, diagnostics)
+}
+
+/// A file's items one command at a time, each with the problems found in reading it (an
+/// item with an error is `None`, and problems between commands come with the next one).
+/// Together they are what [`parse_file`] returns, in the same order.
+#[derive(Debug)]
+pub struct Items<'a> {
+    splitter: Splitter<'a>,
+}
+
+impl<'a> Items<'a> {
+    pub fn new(source: &'a str) -> Items<'a> {
+        Items {
+            splitter: Splitter {
+                source,
+                bytes: source.as_bytes(),
+                position: 0,
+                diagnostics: Vec::new(),
+            },
         }
     }
-    (SourceFile { items }, splitter.diagnostics)
+}
+
+impl Iterator for Items<'_> {
+    type Item = (Option<Item>, Vec<Diagnostic>);
+
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            let item = self.splitter.next_command().map(|words| self.splitter.interpret(words));
+            let diagnostics = std::mem::take(&mut self.splitter.diagnostics);
+            match item {
+                Some(None) if diagnostics.is_empty() => continue,
+                Some(item) => return Some((item, diagnostics)),
+                None if diagnostics.is_empty() => return None,
+                None => return Some((None, diagnostics)),
+            }
+        }
+    }
 }
 
 /// A word as the splitter read it.
@@ -57,6 +93,7 @@ enum Unclosed {
     Bar { bar: usize, resume: usize },
 }
 
+#[derive(Debug)]
 struct Splitter<'a> {
     source: &'a str,
     bytes: &'a [u8],

@@ -22,6 +22,7 @@ mod render;
 pub mod span;
 mod syntax;
 
+pub use commands::Items;
 pub use diagnostic::{Diagnostic, Label, Severity};
 pub use location::line_and_column;
 pub use printer::{format_float, format_symbol, print_production, print_source_file};
@@ -37,6 +38,17 @@ use ast::{Item, Production, SmemObject, SourceFile};
 /// each item.
 pub fn parse(source: &str) -> (SourceFile, Vec<Diagnostic>) {
     commands::parse_file(source)
+}
+
+/// Parses a rule file one command at a time, for a loader that acts on each item as it is
+/// read, as Soar's `source` does: each step gives the next item (`None` for one with an
+/// error) and the problems found on the way to it. The items and diagnostics, taken
+/// together, are those of [`parse`], in the same order.
+///
+/// Lowering a production just after parsing it reads a tree that is still in the cache;
+/// after a parse of the whole of a large file, the first trees have long left it.
+pub fn items(source: &str) -> Items<'_> {
+    Items::new(source)
 }
 
 /// Parses text that holds exactly one production, `sp {...}`, as the printer writes it (for

@@ -98,3 +98,24 @@ fn error_fixtures() {
         assert_round_trip(&name, &file);
     }
 }
+
+#[test]
+fn a_file_read_one_command_at_a_time_gives_each_item_with_its_own_problems() {
+    let source = "echo first\nsp {broken (state <s>) --> (<s> ^a }\nsp {good (state <s>) --> (<s> ^b 1)}\n}\necho last\n";
+    let steps: Vec<(Option<String>, Vec<String>)> = tern_grammar::items(source)
+        .map(|(item, diagnostics)| {
+            let messages = diagnostics.into_iter().map(|d| d.message).collect();
+            (item.as_ref().map(item_label), messages)
+        })
+        .collect();
+    let labels: Vec<Option<&str>> = steps.iter().map(|(label, _)| label.as_deref()).collect();
+    assert_eq!(
+        labels,
+        [Some("command echo"), None, Some("sp good"), Some("command echo")],
+        "steps: {steps:?}"
+    );
+    assert!(steps[0].1.is_empty() && steps[2].1.is_empty(), "steps: {steps:?}");
+    assert!(!steps[1].1.is_empty(), "the broken rule brings its errors: {steps:?}");
+    // The stray `}` is found on the way to the last command, and comes with it.
+    assert_eq!(steps[3].1, ["unmatched `}`"], "steps: {steps:?}");
+}

@@ -1,7 +1,7 @@
 //! `cargo bench -p tern-runtime --bench load`: sourcing generated rule files into an agent,
-//! which is what `source` and `tern run` do with a file of productions: parse the text, then
-//! lower each production, check it against the rules already loaded (by name and for
-//! duplicates) and add it to the agent's network and matcher.
+//! which is what `source` and `tern run` do with a file of productions: parse each command in
+//! turn and, for a production, lower it, check it against the rules already loaded (by name
+//! and for duplicates) and add it to the agent's network and matcher.
 //!
 //! * `load/FAMILY/N`: the whole path, from text to a loaded agent, for N rules of one of the
 //!   compiler benchmark's four families (`compiler/benches/families/mod.rs`), at 1,000, 10,000
@@ -34,13 +34,13 @@ use families::Family;
 
 const SIZES: [usize; 3] = [1_000, 10_000, 100_000];
 
-/// Sources `text` into a new agent, as `source` does; every production must load.
+/// Sources `text` into a new agent as `source` does, one command at a time: each production
+/// is added as soon as it is parsed. Every production must load.
 fn load(text: &str) -> Agent {
     let mut agent = Agent::new();
-    let (file, diagnostics) = tern_grammar::parse(text);
-    assert!(diagnostics.is_empty(), "the generated rules parse cleanly");
-    for item in file.items {
-        if let Item::Production(production) = item {
+    for (item, diagnostics) in tern_grammar::items(text) {
+        assert!(diagnostics.is_empty(), "the generated rules parse cleanly");
+        if let Some(Item::Production(production)) = item {
             let (loaded, _) = agent.add_production(production);
             assert!(matches!(loaded, Loaded::Added { .. }), "every generated rule loads");
         }
