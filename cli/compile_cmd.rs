@@ -202,12 +202,13 @@ impl Compilation {
         &self.network
     }
 
-    /// Parses a file and loads its items in order.
+    /// Parses a file and loads its items in order, each as soon as it is read.
     pub fn load(&mut self, source: &SourceText) -> FileSummary {
-        let (file, diagnostics) = tern_grammar::parse(&source.text);
-        let mut summary = FileSummary { diagnostics, ..FileSummary::default() };
-        for item in &file.items {
-            match self.load_item(item, source, &mut summary.diagnostics) {
+        let mut summary = FileSummary::default();
+        for (item, diagnostics) in tern_grammar::items(&source.text) {
+            summary.diagnostics.extend(diagnostics);
+            let Some(item) = item else { continue };
+            match self.load_item(&item, source, &mut summary.diagnostics) {
                 ItemOutcome::Added { replaced, .. } => {
                     summary.added += 1;
                     summary.replaced += usize::from(replaced);
