@@ -91,14 +91,34 @@ pub struct GlobalOptions {
 
 /// Runs one invocation of the command; the exit code says how it went.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    finish(cli).map(|finished| finished.code)
+}
+
+/// What an invocation leaves: its exit code and, for `tern run`, the session with its agent.
+///
+/// Every file the session wrote is complete and its long-term memories are closed, so a
+/// caller about to exit may leave the session to the operating system instead of freeing
+/// it: for an agent of 100,000 rules, freeing takes a fifth of the whole run.
+#[derive(Debug)]
+pub struct Finished {
+    pub code: ExitCode,
+    pub session: Option<session::Session>,
+}
+
+/// Runs one invocation of the command, handing back what it leaves.
+pub fn finish(cli: Cli) -> anyhow::Result<Finished> {
     let global = GlobalOptions { color: cli.color, error_format: cli.error_format };
-    match cli.command {
-        None => repl::run(&repl::ReplArgs { files: Vec::new() }, cli.format, global),
-        Some(Command::Repl(args)) => repl::run(&args, cli.format, global),
-        Some(Command::Bench(args)) => bench_cmd::run(&args, global),
-        Some(Command::Check(args)) => check::run(&args, global),
-        Some(Command::Compile(args)) => compile_cmd::run(&args, global),
-        Some(Command::Run(args)) => run_cmd::run(&args, cli.format, global),
-        Some(Command::World(command)) => world_cmd::run(command, global),
-    }
+    let code = match cli.command {
+        None => repl::run(&repl::ReplArgs { files: Vec::new() }, cli.format, global)?,
+        Some(Command::Repl(args)) => repl::run(&args, cli.format, global)?,
+        Some(Command::Bench(args)) => bench_cmd::run(&args, global)?,
+        Some(Command::Check(args)) => check::run(&args, global)?,
+        Some(Command::Compile(args)) => compile_cmd::run(&args, global)?,
+        Some(Command::Run(args)) => {
+            let (code, session) = run_cmd::run(&args, cli.format, global)?;
+            return Ok(Finished { code, session: Some(session) });
+        }
+        Some(Command::World(command)) => world_cmd::run(command, global)?,
+    };
+    Ok(Finished { code, session: None })
 }

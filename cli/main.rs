@@ -6,8 +6,13 @@ use clap::Parser;
 
 fn main() -> ExitCode {
     let cli = tern::Cli::parse();
-    match tern::run(cli) {
-        Ok(code) => code,
+    match tern::finish(cli) {
+        Ok(finished) => {
+            // The process ends here, and its memory goes back to the system with it; freeing
+            // a large agent piece by piece first would only make the user wait.
+            std::mem::forget(finished.session);
+            finished.code
+        }
         Err(error) => {
             eprintln!("error: {error:#}");
             ExitCode::from(2)

@@ -10,6 +10,9 @@
 //! growing past `max-goal-depth`, or working memory past `max-wm-size` (a runaway agent). A
 //! phase cut short at `max-elaborations` is a warning, as in Soar: the run goes on and the
 //! exit code is not changed. (2 is `tern`'s own: a bad command line or an internal error.)
+//!
+//! At the end the long-term memories are closed, committing what they wrote, and the session
+//! is handed back to the caller, which may leave it unfreed when the process exits.
 
 use std::cell::RefCell;
 use std::path::PathBuf;
@@ -34,11 +37,13 @@ pub struct RunArgs {
 }
 
 /// Runs the files; the global `--format` decides how the trace and the replies are written.
+/// The session is handed back with the exit code, its long-term memories closed (see
+/// [`crate::Finished`]).
 pub fn run(
     args: &RunArgs,
     format: OutputFormat,
     global: GlobalOptions,
-) -> anyhow::Result<ExitCode> {
+) -> anyhow::Result<(ExitCode, Session)> {
     let output: SharedOutput = Rc::new(RefCell::new(std::io::stdout()));
     let mut session = Session::new(output.clone(), format, global);
     for path in &args.files {
@@ -53,17 +58,23 @@ pub fn run(
         let message = format!("--save-chunks: cannot write `{}`: {error}", path.display());
         session.error(&CommandError::Usage(message));
     }
+    // Closing smem and epmem here commits what they wrote and reports a commit that fails,
+    // which dropping them could not.
+    if let Err(message) = session.close_long_term_memories() {
+        session.error(&CommandError::Usage(message));
+    }
     let runaway = session
         .runs
         .iter()
         .any(|run| matches!(run.stop, StopReason::GoalDepth | StopReason::WorkingMemory));
-    Ok(if session.had_errors {
+    let code = if session.had_errors {
         ExitCode::FAILURE
     } else if runaway {
         ExitCode::from(RUNAWAY)
     } else {
         ExitCode::SUCCESS
-    })
+    };
+    Ok((code, session))
 }
 
 /// The exit code of a run stopped at `max-goal-depth` or `max-wm-size`.

@@ -196,6 +196,17 @@ impl Session {
         }
     }
 
+    /// Closes semantic and episodic memory's databases, committing what they wrote; they
+    /// open again if the agent uses them after this. The error names each memory that failed.
+    pub fn close_long_term_memories(&mut self) -> Result<(), String> {
+        let memories = self.agent.memories_mut();
+        let smem = memories.smem.disconnect();
+        let epmem = memories.epmem.disconnect();
+        let failures: Vec<String> =
+            [smem, epmem].into_iter().filter_map(Result::err).map(|e| e.to_string()).collect();
+        if failures.is_empty() { Ok(()) } else { Err(failures.join("; ")) }
+    }
+
     // -----------------------------------------------------------------------------------------
     // Sourcing
     // -----------------------------------------------------------------------------------------

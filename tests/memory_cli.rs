@@ -207,3 +207,30 @@ run 1000000
         assert!(printed.contains(&format!("^count {episode} ")), "episode {episode}: {printed}");
     }
 }
+
+#[test]
+fn a_lazy_commit_database_holds_what_the_run_wrote_when_tern_run_ends() {
+    // With lazy-commit, nothing is committed until the memory closes, which `tern run` does
+    // at its end, before the process exits without freeing the agent.
+    let dir = scratch("lazy-end");
+    let smem_path = dir.join("facts.db").display().to_string();
+    let driver = dir.join("lazy.soar");
+    std::fs::write(
+        &driver,
+        format!(
+            "smem --set database file\nsmem --set path {smem_path}\nsmem --set lazy-commit on\n\
+             smem --add {{ (<a> ^name alice ^age 30) }}\n"
+        ),
+    )
+    .unwrap();
+    let output = tern(&["run", &driver.display().to_string()]);
+    assert!(output.status.success(), "stderr: {}", text(&output.stderr));
+
+    let mut agent = Agent::new();
+    let memories = agent.memories_mut();
+    memories.smem.settings.database = DatabaseChoice::File;
+    memories.smem.settings.path = smem_path;
+    agent.smem_connect().expect("the facts database opens after the run");
+    let printed = agent.smem().format_lti(1, &agent.symbols().constants);
+    assert!(printed.contains("^name alice"), "the fact was committed: {printed}");
+}
