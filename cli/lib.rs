@@ -94,7 +94,8 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     finish(cli).map(|finished| finished.code)
 }
 
-/// What an invocation leaves: its exit code and, for `tern run`, the session with its agent.
+/// What an invocation leaves: its exit code and, for `tern run` and the REPL, the session with
+/// its agent.
 ///
 /// Every file the session wrote is complete and its long-term memories are closed, so a
 /// caller about to exit may leave the session to the operating system instead of freeing
@@ -108,16 +109,18 @@ pub struct Finished {
 /// Runs one invocation of the command, handing back what it leaves.
 pub fn finish(cli: Cli) -> anyhow::Result<Finished> {
     let global = GlobalOptions { color: cli.color, error_format: cli.error_format };
+    let format = cli.format;
+    let with_session = |(code, session)| Finished { code, session: Some(session) };
     let code = match cli.command {
-        None => repl::run(&repl::ReplArgs { files: Vec::new() }, cli.format, global)?,
-        Some(Command::Repl(args)) => repl::run(&args, cli.format, global)?,
+        None => {
+            return repl::run(&repl::ReplArgs { files: Vec::new() }, format, global)
+                .map(with_session);
+        }
+        Some(Command::Repl(args)) => return repl::run(&args, format, global).map(with_session),
+        Some(Command::Run(args)) => return run_cmd::run(&args, format, global).map(with_session),
         Some(Command::Bench(args)) => bench_cmd::run(&args, global)?,
         Some(Command::Check(args)) => check::run(&args, global)?,
         Some(Command::Compile(args)) => compile_cmd::run(&args, global)?,
-        Some(Command::Run(args)) => {
-            let (code, session) = run_cmd::run(&args, cli.format, global)?;
-            return Ok(Finished { code, session: Some(session) });
-        }
         Some(Command::World(command)) => world_cmd::run(command, global)?,
     };
     Ok(Finished { code, session: None })

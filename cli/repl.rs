@@ -18,7 +18,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::GlobalOptions;
-use crate::session::Session;
+use crate::session::{CommandError, Session};
 use crate::source_files::SourceText;
 use crate::trace_render::{OutputFormat, SharedOutput};
 
@@ -164,12 +164,13 @@ fn braces_open(text: &str) -> bool {
 
 /// `tern` with no file and `tern repl FILE...`: sources the files, then reads commands from
 /// the terminal with line editing and history, or from standard input when it is not a
-/// terminal.
+/// terminal. At the end the long-term memories are closed and the session is handed back, as
+/// `tern run` does.
 pub fn run(
     args: &ReplArgs,
     format: OutputFormat,
     global: GlobalOptions,
-) -> anyhow::Result<ExitCode> {
+) -> anyhow::Result<(ExitCode, Session)> {
     use std::io::IsTerminal;
     let output: SharedOutput = Rc::new(RefCell::new(std::io::stdout()));
     let errors: SharedOutput = Rc::new(RefCell::new(std::io::stderr()));
@@ -185,11 +186,15 @@ pub fn run(
         repl.run_reader(std::io::stdin().lock(), false);
     }
     let _ = output.borrow_mut().flush();
-    Ok(if repl.session.had_errors && !std::io::stdin().is_terminal() {
+    if let Err(message) = repl.session.close_long_term_memories() {
+        repl.session.error(&CommandError::Usage(message));
+    }
+    let code = if repl.session.had_errors && !std::io::stdin().is_terminal() {
         ExitCode::FAILURE
     } else {
         ExitCode::SUCCESS
-    })
+    };
+    Ok((code, repl.session))
 }
 
 /// The line editor in front of the core: prompts, editing, history in `~/.tern_history`,
