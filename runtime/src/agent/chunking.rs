@@ -128,16 +128,18 @@ impl Agent {
         let Some(source) = self.chunk_source(firing, results, backtrace) else {
             return ChunkOutcome::Failed;
         };
-        // The agent keeps the tree it adds; this copy stays for the warning below, should the
-        // rule be rejected (a copy costs little beside building the chunk).
-        let (loaded, diagnostics) =
-            self.add_production_as(source.production.clone(), Some(RuleKind::Chunk));
+        let ChunkSource { production, depth, original, ground_conditions, negation_conditions } =
+            source;
+        let name = production.name.text.clone();
+        // Watch level 2 shows a rejected rule as it was built, as Soar's does; the agent keeps
+        // the tree it adds, so a copy is kept for that, and only when it may be shown.
+        let kept = self.watching(2).then(|| production.clone());
+        let (loaded, diagnostics) = self.add_production_as(production, Some(RuleKind::Chunk));
         let production = match loaded {
             Loaded::Added { production, .. } => production,
             Loaded::Duplicate { .. } => return ChunkOutcome::Duplicate,
             Loaded::Rejected => {
-                // Watch level 2 shows learning problems, as Soar's does.
-                if self.watching(2) {
+                if let Some(kept) = kept {
                     let reasons: Vec<String> = diagnostics
                         .iter()
                         .filter(|d| d.is_error())
@@ -145,28 +147,25 @@ impl Agent {
                         .collect();
                     self.emit(TraceEvent::Warning {
                         message: format!(
-                            "could not learn {} ({}); a justification is made instead:\n{}",
-                            source.production.name.text,
+                            "could not learn {name} ({}); a justification is made instead:\n{}",
                             reasons.join("; "),
-                            tern_grammar::print_production(&source.production)
+                            tern_grammar::print_production(&kept)
                         ),
                     });
                 }
                 return ChunkOutcome::Failed;
             }
         };
-        let explanation =
-            self.explanation_of(backtrace, &source.ground_conditions, &source.negation_conditions);
+        let explanation = self.explanation_of(backtrace, &ground_conditions, &negation_conditions);
         if let Some(info) = self.productions.info_mut(production) {
-            info.naming_depth = source.depth;
-            info.original_name = Some(source.original);
+            info.naming_depth = depth;
+            info.original_name = Some(original);
             info.explanation = Some(explanation);
         }
         self.stats.chunks_made += 1;
         self.rules_this_decision += 1;
         if self.watching(1) {
-            let rule = source.production.name.text.to_string();
-            self.emit(TraceEvent::Learned { rule });
+            self.emit(TraceEvent::Learned { rule: name.to_string() });
         }
         ChunkOutcome::Learned(self.learned_instantiation(production, firing, results, backtrace))
     }
