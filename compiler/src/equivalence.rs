@@ -77,14 +77,11 @@ fn condition_shape(condition: &Condition) -> u64 {
 /// [`normalize`]).
 fn triple_shape(triple: &Triple, mut pooled: Option<&mut Vec<(VarId, u64)>>) -> u64 {
     let mut field = |tests: &[FieldTest], poolable: bool| {
-        let var = poolable
-            .then(|| {
-                tests.iter().find_map(|test| match test {
-                    FieldTest::Variable(var) => Some(*var),
-                    _ => None,
-                })
-            })
-            .flatten();
+        let bound = |test: &FieldTest| match test {
+            FieldTest::Variable(var) => Some(*var),
+            _ => None,
+        };
+        let var = if poolable { tests.iter().find_map(bound) } else { None };
         let mut parts: SmallVec<[u64; 4]> = SmallVec::new();
         for test in tests {
             match (&mut pooled, var) {

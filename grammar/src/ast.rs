@@ -148,10 +148,10 @@ pub enum GoalKind {
 }
 
 /// The tests of an attribute path. Most paths have one element and most attributes one value,
-/// so these lists keep one element inline, in the attribute itself. A file's syntax trees are
-/// lowered after the whole file is parsed, so for a large file each tree is out of cache by
-/// then, and every separate allocation lowering follows costs a cache miss: inline, a rule of
-/// two conditions and one action is 6 allocations instead of 12.
+/// so these lists keep one element inline, in the attribute itself: a rule of two conditions
+/// and one action is 6 allocations instead of 12. Every separate allocation costs its own
+/// cache miss when a tree is read after it has left the cache (a file parsed whole, then
+/// lowered; the trees an agent keeps for `print`).
 pub type TestPath = SmallVec<[Test; 1]>;
 /// The value tests after one attribute.
 pub type ValueTests = SmallVec<[ValueTest; 1]>;

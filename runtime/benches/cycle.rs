@@ -11,7 +11,7 @@
 //!   is raised for it). Each wave re-decides the slot, so this shows what a wide slot costs;
 //!   criterion reports elaboration waves per second.
 //!
-//! Each agent is parsed with `tern_grammar::parse` and loaded production by production into a
+//! Each agent is read with `tern_grammar::items` and loaded production by production into a
 //! new `Agent` (its commands are ignored; the trace is off), outside the timing; a sample is
 //! one run to the halt. Criterion reports the throughput in decisions per second. `tern bench`
 //! runs the same two agents without criterion.

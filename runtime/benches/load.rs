@@ -20,12 +20,15 @@ use std::time::Duration;
 
 use criterion::measurement::WallTime;
 use criterion::{BatchSize, BenchmarkGroup, Criterion, Throughput};
-use tern_grammar::ast::Item;
 use tern_runtime::{Agent, Loaded};
 
 #[path = "../../compiler/benches/support/mod.rs"]
 mod support;
 use support::{parse_rules, wanted};
+
+#[path = "support/mod.rs"]
+mod agent_support;
+use agent_support::add_rules;
 
 #[path = "../../compiler/benches/families/mod.rs"]
 #[allow(dead_code, reason = "the compiler's network builders are not used here")]
@@ -34,17 +37,10 @@ use families::Family;
 
 const SIZES: [usize; 3] = [1_000, 10_000, 100_000];
 
-/// Sources `text` into a new agent as `source` does, one command at a time: each production
-/// is added as soon as it is parsed. Every production must load.
+/// Sources `text` into a new agent as `source` does, one command at a time.
 fn load(text: &str) -> Agent {
     let mut agent = Agent::new();
-    for (item, diagnostics) in tern_grammar::items(text) {
-        assert!(diagnostics.is_empty(), "the generated rules parse cleanly");
-        if let Some(Item::Production(production)) = item {
-            let (loaded, _) = agent.add_production(production);
-            assert!(matches!(loaded, Loaded::Added { .. }), "every generated rule loads");
-        }
-    }
+    add_rules(&mut agent, "the generated rules", text);
     agent
 }
 
