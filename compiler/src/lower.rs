@@ -55,6 +55,25 @@ pub fn lower_production(production: &ast::Production, context: &mut LowerContext
     Lowered { rule: if has_error { None } else { Some(rule) }, diagnostics: lowerer.diagnostics }
 }
 
+/// A list of conditions or actions being lowered. Most rules have a few of each: they are
+/// gathered inline and copied once, at the end, into an allocation of exactly their size
+/// ([`exact`]), so lowering a rule allocates only what its IR keeps.
+type Scratch<T> = SmallVec<[T; 4]>;
+
+/// The items of a scratch list in a `Vec` with no spare capacity: a network may hold a
+/// hundred thousand rules.
+fn exact<T, const N: usize>(list: SmallVec<[T; N]>) -> Vec<T> {
+    if list.spilled() {
+        let mut items = list.into_vec();
+        items.shrink_to_fit();
+        return items;
+    }
+    // Not `into_vec`, whose `collect` would reserve room for at least four.
+    let mut items = Vec::with_capacity(list.len());
+    items.extend(list);
+    items
+}
+
 /// How a variable occurs in a rule; gathered while lowering, checked at the end.
 #[derive(Debug, Default, Clone)]
 struct Occurrences {
@@ -79,8 +98,8 @@ struct Lowerer<'c, 'a> {
     diagnostics: Vec<Diagnostic>,
     /// The rule's variables; found by name with a scan, since a rule has few of them (a
     /// hash map would cost more allocations than the scan costs comparisons).
-    variables: Vec<VariableInfo>,
-    occurrences: Vec<Occurrences>,
+    variables: SmallVec<[VariableInfo; 8]>,
+    occurrences: SmallVec<[Occurrences; 8]>,
     /// Per letter `a` to `z`, how many variables have been generated with it.
     generated_counters: [u32; 26],
     /// The enclosing negation scopes while lowering conditions, innermost last.
@@ -95,8 +114,8 @@ impl<'c, 'a> Lowerer<'c, 'a> {
         Lowerer {
             context,
             diagnostics: Vec::new(),
-            variables: Vec::new(),
-            occurrences: Vec::new(),
+            variables: SmallVec::new(),
+            occurrences: SmallVec::new(),
             generated_counters: [0; 26],
             scopes: Vec::new(),
             next_scope: 1,
@@ -141,33 +160,29 @@ impl<'c, 'a> Lowerer<'c, 'a> {
         }
 
         self.check_first_condition(production);
-        let mut conditions = Vec::new();
+        let mut conditions = Scratch::new();
         for condition in &production.conditions {
             self.condition(condition, &mut conditions);
         }
         self.check_variable_bindings();
         self.check_connected(&conditions, production);
 
-        let mut actions = Vec::new();
+        let mut actions = Scratch::new();
         for action in &production.actions {
             self.action(action, &mut actions);
         }
         self.finish_variable_roles();
         self.check_rhs(&actions);
 
-        // A network may hold a hundred thousand rules: keep no spare capacity.
-        conditions.shrink_to_fit();
-        actions.shrink_to_fit();
-        self.variables.shrink_to_fit();
         Rule {
             name: production.name.text.clone(),
             doc: production.doc.as_ref().map(|doc| doc.text.clone()),
             kind,
             declared_support,
             interrupt,
-            conditions,
-            actions,
-            variables: std::mem::take(&mut self.variables),
+            conditions: exact(conditions),
+            actions: exact(actions),
+            variables: exact(std::mem::take(&mut self.variables)),
             span: production.span,
         }
     }
@@ -317,12 +332,12 @@ impl<'c, 'a> Lowerer<'c, 'a> {
         }
     }
 
-    fn condition(&mut self, condition: &ast::Condition, into: &mut Vec<Condition>) {
+    fn condition(&mut self, condition: &ast::Condition, into: &mut Scratch<Condition>) {
         match condition {
             ast::Condition::Positive(block) => self.block(block, into),
             ast::Condition::Negative { block, span } => {
                 let scope = self.enter_scope();
-                let mut inner = Vec::new();
+                let mut inner = Scratch::new();
                 self.block(block, &mut inner);
                 self.leave_scope(scope);
                 into.push(negation_of(inner, *span));
@@ -343,13 +358,12 @@ impl<'c, 'a> Lowerer<'c, 'a> {
             }
             ast::Condition::Group { negated: true, conditions, span } => {
                 let scope = self.enter_scope();
-                let mut inner = Vec::new();
+                let mut inner = Scratch::new();
                 for condition in conditions {
                     self.condition(condition, &mut inner);
                 }
                 self.leave_scope(scope);
-                inner.shrink_to_fit();
-                into.push(Condition::Conjunctive { conditions: inner, span: *span });
+                into.push(Condition::Conjunctive { conditions: exact(inner), span: *span });
             }
         }
     }
@@ -370,7 +384,7 @@ impl<'c, 'a> Lowerer<'c, 'a> {
     }
 
     /// One parenthesised condition: its identifier test applies to every attribute test.
-    fn block(&mut self, block: &ast::ConditionBlock, into: &mut Vec<Condition>) {
+    fn block(&mut self, block: &ast::ConditionBlock, into: &mut Scratch<Condition>) {
         let mut id_tests = self.field_tests(&block.id);
         let id_var = match id_tests.iter().find_map(|test| match test {
             FieldTest::Variable(var) => Some(*var),
@@ -424,11 +438,11 @@ impl<'c, 'a> Lowerer<'c, 'a> {
         &mut self,
         id: SmallVec<[FieldTest; 2]>,
         attribute: &ast::AttributeTest,
-        into: &mut Vec<Condition>,
+        into: &mut Scratch<Condition>,
     ) {
         let scope = if attribute.negated { Some(self.enter_scope()) } else { None };
         // A negated attribute's conditions become one negation; the others go straight in.
-        let mut negated = Vec::new();
+        let mut negated = Scratch::new();
         let expanded = if attribute.negated { &mut negated } else { &mut *into };
         let mut id = id;
         let last = attribute.path.len().saturating_sub(1);
@@ -632,9 +646,9 @@ impl<'c, 'a> Lowerer<'c, 'a> {
 
     /// Every positive condition must hang from a state through identifier links.
     fn check_connected(&mut self, conditions: &[Condition], production: &ast::Production) {
-        let mut linked = vec![false; self.variables.len()];
+        let mut linked: SmallVec<[bool; 16]> = SmallVec::from_elem(false, self.variables.len());
         // Roots: the identifier variables of goal-tested triples.
-        let mut positives: Vec<&Triple> = Vec::new();
+        let mut positives: SmallVec<[&Triple; 8]> = SmallVec::new();
         for condition in conditions {
             if let Condition::Positive(triple) = condition {
                 positives.push(triple);
@@ -709,7 +723,7 @@ impl<'c, 'a> Lowerer<'c, 'a> {
             Condition::Conjunctive { conditions, .. } => {
                 // Inside a conjunctive negation, its own positive conditions may link further
                 // identifiers.
-                let mut inner = linked.to_vec();
+                let mut inner: SmallVec<[bool; 16]> = SmallVec::from_slice(linked);
                 let mut changed = true;
                 while changed {
                     changed = false;
@@ -744,7 +758,7 @@ impl<'c, 'a> Lowerer<'c, 'a> {
     // Actions
     // -----------------------------------------------------------------------------------------
 
-    fn action(&mut self, action: &ast::Action, into: &mut Vec<Action>) {
+    fn action(&mut self, action: &ast::Action, into: &mut Scratch<Action>) {
         match action {
             ast::Action::Call(call) => {
                 if let Some(call) = self.call(call, false) {
@@ -787,7 +801,7 @@ impl<'c, 'a> Lowerer<'c, 'a> {
         &mut self,
         id: RhsValue,
         attribute: &ast::RhsAttribute,
-        into: &mut Vec<Action>,
+        into: &mut Scratch<Action>,
     ) {
         let mut id = id;
         let last = attribute.path.len().saturating_sub(1);
@@ -1021,7 +1035,7 @@ impl<'c, 'a> Lowerer<'c, 'a> {
         }
         // New identifiers must be reachable from the left-hand side through the actions, or
         // the objects they make hang from nothing.
-        let mut reachable: Vec<bool> =
+        let mut reachable: SmallVec<[bool; 16]> =
             self.variables.iter().map(|info| info.role == VariableRole::Bound).collect();
         let mut changed = true;
         while changed {
@@ -1075,14 +1089,14 @@ fn rhs_reachable(value: &RhsValue, reachable: &[bool]) -> bool {
 
 /// A negated group of expanded conditions: a negative condition when there is one positive
 /// triple, a conjunctive negation otherwise.
-fn negation_of(mut conditions: Vec<Condition>, span: Span) -> Condition {
+fn negation_of(mut conditions: Scratch<Condition>, span: Span) -> Condition {
     if conditions.len() == 1
         && let Condition::Positive(_) = conditions[0]
     {
         let Some(Condition::Positive(triple)) = conditions.pop() else { unreachable!() };
         return Condition::Negative(triple);
     }
-    Condition::Conjunctive { conditions, span }
+    Condition::Conjunctive { conditions: exact(conditions), span }
 }
 
 /// The text of a constant attribute test, for naming generated variables.

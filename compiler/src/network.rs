@@ -122,12 +122,16 @@ pub struct AlphaFilter {
     pub test: ConstantTest,
 }
 
+/// An alpha memory's filters. Most memories have none or one, kept inline: a network may
+/// have a hundred thousand memories, and an allocation each would cost more than the bytes.
+pub type AlphaFilters = SmallVec<[AlphaFilter; 1]>;
+
 /// An alpha memory's definition.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize)]
 pub struct AlphaMemory {
     pub key: AlphaKey,
     /// Sorted, so equal memories compare equal.
-    pub filters: Box<[AlphaFilter]>,
+    pub filters: AlphaFilters,
     /// How many beta nodes read this memory.
     pub users: u32,
     pub serial: u32,
@@ -151,12 +155,16 @@ pub struct JoinTest {
     pub other: Location,
 }
 
+/// A node's join tests. Most nodes have one or two, kept inline, in the bytes a boxed slice
+/// would take for its pointer and length.
+pub type JoinTests = SmallVec<[JoinTest; 2]>;
+
 /// The tests of a join or negative node.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize)]
 pub struct JoinSpec {
     pub alpha: AlphaMemId,
     /// Sorted, so equal nodes compare equal.
-    pub tests: Box<[JoinTest]>,
+    pub tests: JoinTests,
     /// The index in `tests` of the equality used to hash this join, if it has one with an
     /// earlier level.
     pub hash: Option<u8>,
@@ -655,7 +663,7 @@ impl Network {
             // The alpha memory was found, not created, when the node is shared.
             Some(node) => node,
             None => {
-                let spec = JoinSpec { alpha, tests: tests.as_slice().into(), hash };
+                let spec = JoinSpec { alpha, tests: JoinTests::from_slice(&tests), hash };
                 let kind = if negative { NodeKind::Negative(spec) } else { NodeKind::Join(spec) };
                 self.alpha_mut(alpha).users += 1;
                 let node = self.create_node(kind, parent, level, build);
@@ -738,7 +746,7 @@ impl Network {
         }
         let serial = self.next_alpha_serial;
         self.next_alpha_serial += 1;
-        let memory = AlphaMemory { key, filters: filters.into(), users: 0, serial };
+        let memory = AlphaMemory { key, filters: AlphaFilters::from(filters), users: 0, serial };
         let id = match self.free_alpha_memories.pop() {
             Some(id) => {
                 self.alpha_memories[id.index()] = Some(memory);

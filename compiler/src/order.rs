@@ -54,11 +54,15 @@ impl Extend<VarId> for VarSet {
     }
 }
 
+/// A list of conditions in match order. It lives only while a rule is added, and a rule
+/// has few conditions: kept inline, it costs no allocation.
+pub type Order = SmallVec<[Placement; 8]>;
+
 /// Orders a list of conditions, given the variables bound before it.
-pub fn order_conditions(conditions: &[Condition], bound_before: &VarSet) -> Vec<Placement> {
+pub fn order_conditions(conditions: &[Condition], bound_before: &VarSet) -> Order {
     let mut bound = bound_before.clone();
     let mut placed: SmallVec<[bool; 8]> = SmallVec::from_elem(false, conditions.len());
-    let mut order = Vec::with_capacity(conditions.len());
+    let mut order = Order::new();
     // For each negation, the variables it shares with the rest of the list: it may go in
     // once those are bound. Positive conditions need nothing here.
     let needed: SmallVec<[Vec<VarId>; 8]> = conditions
@@ -82,7 +86,7 @@ pub fn order_conditions(conditions: &[Condition], bound_before: &VarSet) -> Vec<
         .collect();
 
     let place_ready_negations =
-        |bound: &VarSet, placed: &mut SmallVec<[bool; 8]>, order: &mut Vec<Placement>| {
+        |bound: &VarSet, placed: &mut SmallVec<[bool; 8]>, order: &mut Order| {
             for (index, condition) in conditions.iter().enumerate() {
                 if placed[index] || matches!(condition, Condition::Positive(_)) {
                     continue;
@@ -137,7 +141,7 @@ pub fn order_conditions(conditions: &[Condition], bound_before: &VarSet) -> Vec<
 fn placement_of(condition: &Condition, index: usize, bound: &VarSet) -> Placement {
     match condition {
         Condition::Conjunctive { conditions, .. } => {
-            Placement { index, inner: order_conditions(conditions, bound) }
+            Placement { index, inner: order_conditions(conditions, bound).into_vec() }
         }
         _ => Placement { index, inner: Vec::new() },
     }
