@@ -3,9 +3,15 @@
 //! 100,000 rules.
 //!
 //! `build/...` times lowering and adding every rule to a new network (the rules are parsed
-//! beforehand; `parse/...` times the parse alone). Criterion reports the throughput in rules
-//! per second, so the time per rule at 100,000 rules can be compared with the time at 1,000
-//! directly. `add-one/...` times lowering and adding one more rule to a network of 100,000
+//! beforehand; `parse/...` times the parse alone). `compile/...` times the whole way from the
+//! text of the rules to their network, each rule lowered and added as soon as it is parsed,
+//! as `tern compile` and `source` do. Criterion reports the throughput in rules per second,
+//! so the time per rule at 100,000 rules can be compared with the time at 1,000 directly.
+//!
+//! The two differ in where the trees are when they are lowered. In `compile/`, a rule's tree
+//! has just been made, and is in cache. In `build/`, all the trees were made before the
+//! timing starts; at 100,000 rules they take about 150 MB, so each is read back from memory,
+//! while the 1,000-rule builds read theirs from cache, iteration after iteration. `add-one/...` times lowering and adding one more rule to a network of 100,000
 //! rules of the family (each sample's rule is excised again, outside the timing). Before the
 //! timings, the benchmark prints the time per rule of the first and of the last 1,000 rules
 //! of one build of 100,000 (`growth/...`), which shows whether adding a rule costs more as
@@ -32,7 +38,7 @@ use support::{parse_rules, wanted};
 
 #[path = "families/mod.rs"]
 mod families;
-use families::{Built, Family, add_rule, build};
+use families::{Built, Family, add_rule, build, compile};
 
 const SIZES: [usize; 4] = [1_000, 10_000, 50_000, 100_000];
 
@@ -120,6 +126,29 @@ fn bench_build(criterion: &mut Criterion, functions: &FunctionSignatures) {
     group.finish();
 }
 
+fn bench_compile(criterion: &mut Criterion, functions: &FunctionSignatures) {
+    let mut group = criterion.benchmark_group("compile");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(4));
+    for family in Family::ALL {
+        for count in SIZES {
+            if !wanted(&format!("compile/{}/{count}", family.name())) {
+                continue;
+            }
+            let source = family.source(0, count);
+            group.throughput(Throughput::Elements(count as u64));
+            group.bench_function(format!("{}/{count}", family.name()), |bencher| {
+                bencher.iter_batched(
+                    || (),
+                    |()| compile(black_box(&source), functions),
+                    BatchSize::PerIteration,
+                );
+            });
+        }
+    }
+    group.finish();
+}
+
 fn bench_add_one(criterion: &mut Criterion, functions: &FunctionSignatures) {
     let mut group = criterion.benchmark_group("add-one");
     let count = 100_000;
@@ -158,6 +187,7 @@ fn main() {
     let mut criterion = Criterion::default().configure_from_args();
     bench_parse(&mut criterion);
     bench_build(&mut criterion, &functions);
+    bench_compile(&mut criterion, &functions);
     bench_add_one(&mut criterion, &functions);
     criterion.final_summary();
 }

@@ -17,6 +17,7 @@ mod support;
 use support::{parse_rules, wanted};
 
 #[path = "families/mod.rs"]
+#[allow(dead_code, reason = "the memory is counted for networks built from parsed trees")]
 mod families;
 use families::{Family, build};
 

@@ -13,7 +13,7 @@
 use std::fmt::Write as _;
 
 use tern_compiler::{ConstantTable, FunctionSignatures, LowerContext, Network, lower_production};
-use tern_grammar::ast::Production;
+use tern_grammar::ast::{Item, Production};
 
 #[derive(Debug, Clone, Copy)]
 pub enum Family {
@@ -81,6 +81,22 @@ pub fn build(rules: &[Production], functions: &FunctionSignatures) -> Built {
     let mut built = Built { network: Network::new(), constants: ConstantTable::new() };
     for production in rules {
         add_rule(&mut built, production, functions);
+    }
+    built
+}
+
+/// The network of a text of rules, each rule lowered and added as soon as it is parsed, as
+/// `tern compile` and `source` load a file.
+pub fn compile(source: &str, functions: &FunctionSignatures) -> Built {
+    let mut built = Built { network: Network::new(), constants: ConstantTable::new() };
+    for (item, diagnostics) in tern_grammar::items(source) {
+        assert!(diagnostics.is_empty(), "the generated rules must parse cleanly");
+        match item {
+            Some(Item::Production(production)) => {
+                add_rule(&mut built, &production, functions);
+            }
+            other => panic!("the generated text holds only productions, not {other:?}"),
+        }
     }
     built
 }
