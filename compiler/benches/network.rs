@@ -10,16 +10,18 @@
 //!
 //! The two differ in where the trees are when they are lowered. In `compile/`, a rule's tree
 //! has just been made, and is in cache. In `build/`, all the trees were made before the
-//! timing starts; at 100,000 rules they take about 150 MB, so each is read back from memory,
-//! while the 1,000-rule builds read theirs from cache, iteration after iteration. `add-one/...` times lowering and adding one more rule to a network of 100,000
-//! rules of the family (each sample's rule is excised again, outside the timing). Before the
-//! timings, the benchmark prints the time per rule of the first and of the last 1,000 rules
-//! of one build of 100,000 (`growth/...`), which shows whether adding a rule costs more as
-//! the network grows. The memory the networks take is counted by the `network_memory`
-//! benchmark, which runs under an instrumented allocator; this one runs under the system
-//! allocator, so the counting costs nothing here.
+//! timing starts; at 100,000 rules they take 150 to 230 MB, so each is read back from
+//! memory, while the 1,000-rule builds read theirs from cache, iteration after iteration.
 //!
-//! Targets: 50,000 rules build in under a second; the time per rule at 100,000 rules is
+//! `add-one/...` times lowering and adding one more rule to a network of 100,000 rules of the
+//! family (each sample's rule is excised again, outside the timing). Before the timings, the
+//! benchmark prints the time per rule of the first and of the last 1,000 rules of one build
+//! of 100,000 (`growth/...`), which shows whether adding a rule costs more as the network
+//! grows. The memory the networks take is counted by the `network_memory` benchmark, which
+//! runs under an instrumented allocator; this one runs under the system allocator, so the
+//! counting costs nothing here.
+//!
+//! Targets: 50,000 rules compile in under a second; the time per rule at 100,000 rules is
 //! within 1.5 times the time per rule at 1,000; adding one rule to 100,000 takes at most
 //! 20 microseconds.
 
