@@ -105,46 +105,26 @@ fn bench_parse(criterion: &mut Criterion) {
     group.finish();
 }
 
-fn bench_build(criterion: &mut Criterion, functions: &FunctionSignatures) {
-    let mut group = criterion.benchmark_group("build");
+/// One group of whole-network timings, at every size of every family: `prepare` makes a
+/// network's input outside the timing, and `make` is timed building the network from it.
+fn bench_networks<Input>(
+    criterion: &mut Criterion,
+    name: &str,
+    prepare: impl Fn(Family, usize) -> Input,
+    make: impl Fn(&Input) -> Built,
+) {
+    let mut group = criterion.benchmark_group(name);
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(4));
     for family in Family::ALL {
         for count in SIZES {
-            if !wanted(&format!("build/{}/{count}", family.name())) {
+            if !wanted(&format!("{name}/{}/{count}", family.name())) {
                 continue;
             }
-            let rules = parse_rules(&family.source(0, count));
+            let input = prepare(family, count);
             group.throughput(Throughput::Elements(count as u64));
             group.bench_function(format!("{}/{count}", family.name()), |bencher| {
-                bencher.iter_batched(
-                    || (),
-                    |()| build(black_box(&rules), functions),
-                    BatchSize::PerIteration,
-                );
-            });
-        }
-    }
-    group.finish();
-}
-
-fn bench_compile(criterion: &mut Criterion, functions: &FunctionSignatures) {
-    let mut group = criterion.benchmark_group("compile");
-    group.sample_size(10);
-    group.measurement_time(Duration::from_secs(4));
-    for family in Family::ALL {
-        for count in SIZES {
-            if !wanted(&format!("compile/{}/{count}", family.name())) {
-                continue;
-            }
-            let source = family.source(0, count);
-            group.throughput(Throughput::Elements(count as u64));
-            group.bench_function(format!("{}/{count}", family.name()), |bencher| {
-                bencher.iter_batched(
-                    || (),
-                    |()| compile(black_box(&source), functions),
-                    BatchSize::PerIteration,
-                );
+                bencher.iter_batched(|| (), |()| make(black_box(&input)), BatchSize::PerIteration);
             });
         }
     }
@@ -188,8 +168,18 @@ fn main() {
     }
     let mut criterion = Criterion::default().configure_from_args();
     bench_parse(&mut criterion);
-    bench_build(&mut criterion, &functions);
-    bench_compile(&mut criterion, &functions);
+    bench_networks(
+        &mut criterion,
+        "build",
+        |family, count| parse_rules(&family.source(0, count)),
+        |rules| build(rules, &functions),
+    );
+    bench_networks(
+        &mut criterion,
+        "compile",
+        |family, count| family.source(0, count),
+        |source| compile(source, &functions),
+    );
     bench_add_one(&mut criterion, &functions);
     criterion.final_summary();
 }
