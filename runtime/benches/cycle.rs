@@ -10,6 +10,10 @@
 //!   `^n (+ <n> 1)` for each value below the limit, all in the first phase (max-elaborations
 //!   is raised for it). Each wave re-decides the slot, so this shows what a wide slot costs;
 //!   criterion reports elaboration waves per second.
+//! * `cycle/wide-retract`: one slot of 20,000 values, each from an instantiation of its own,
+//!   retracted in one wave when the WME they all test goes; criterion reports values per
+//!   second. It shows that taking n values out of a slot together costs O(n): the slot's
+//!   lists are compacted once, when the wave's retractions end, not searched for each.
 //!
 //! Each agent is read with `tern_grammar::items` and loaded production by production into a
 //! new `Agent` (its commands are ignored; the trace is off), outside the timing; a sample is
@@ -92,10 +96,50 @@ fn bench_wide_slot(c: &mut Criterion) {
     group.finish();
 }
 
+/// The wide-retract agent for `values` values: an operator makes `^item 0 ... ^item N-1` and
+/// `^keep yes`, one elaboration per item copies it to `^val`, and a second operator removes
+/// `^keep`, so every `^val` preference leaves in one wave; the agent halts when they are gone.
+fn wide_retract(values: usize) -> String {
+    let items: Vec<String> = (0..values).map(|value| format!("^item {value}")).collect();
+    format!(
+        r#"
+sp {{retract*propose*fill (state <s> ^superstate nil -^phase) --> (<s> ^operator <o> +) (<o> ^name fill)}}
+sp {{retract*apply*fill (state <s> ^operator.name fill) --> (<s> ^phase fill ^keep yes {})}}
+sp {{retract*copy (state <s> ^keep yes ^item <i>) --> (<s> ^val <i>)}}
+sp {{retract*propose*drop (state <s> ^phase fill) --> (<s> ^operator <o> +) (<o> ^name drop)}}
+sp {{retract*apply*drop (state <s> ^operator.name drop ^keep yes ^phase fill)
+--> (<s> ^keep yes - ^phase fill - ^phase dropped)}}
+sp {{retract*halt (state <s> ^phase dropped -^val) --> (halt)}}
+"#,
+        items.join(" ")
+    )
+}
+
+fn bench_wide_retract(c: &mut Criterion) {
+    let values = 20_000;
+    let source = wide_retract(values);
+    let load_agent = || load("wide-retract", &source);
+    let mut probe = load_agent();
+    run_to_halt(&mut probe);
+    assert!(probe.stats().firings > values as u64, "every value was made by a firing");
+    let mut group = c.benchmark_group("cycle");
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(values as u64));
+    group.bench_function("wide-retract", |b| {
+        b.iter_batched(
+            load_agent,
+            |mut agent| black_box(run_to_halt(&mut agent)),
+            BatchSize::PerIteration,
+        )
+    });
+    group.finish();
+}
+
 fn main() {
     let mut criterion = Criterion::default().configure_from_args();
     bench_agent(&mut criterion, "count", COUNT, Duration::from_secs(8));
     bench_agent(&mut criterion, "hanoi", HANOI, Duration::from_secs(4));
     bench_wide_slot(&mut criterion);
+    bench_wide_retract(&mut criterion);
     criterion.final_summary();
 }

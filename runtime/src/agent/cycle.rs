@@ -597,17 +597,13 @@ impl Agent {
         if highest > 0 && (highest as usize) <= self.goals.len() {
             let retractions =
                 std::mem::take(&mut self.goals[highest as usize - 1].pending.retractions);
-            for &instantiation in retractions.iter().rev() {
-                self.retract_instantiation(instantiation);
-            }
+            self.retract_all(retractions.iter().rev().copied());
             if let Some(goal) = self.goals.get_mut(highest as usize - 1) {
                 recycle(&mut goal.pending.retractions, retractions);
             }
         }
         let retractions = std::mem::take(&mut self.nil_goal_retractions);
-        for instantiation in retractions.into_iter().rev() {
-            self.retract_instantiation(instantiation);
-        }
+        self.retract_all(retractions.into_iter().rev());
     }
 
     /// The waterfall rule: below the wave's first level, a match fires only if every object

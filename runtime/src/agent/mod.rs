@@ -176,6 +176,10 @@ pub struct Agent {
     /// Loaded productions by `equivalence::shape`, to find duplicates.
     pub(crate) shapes: FxHashMap<u64, smallvec::SmallVec<[ProductionId; 1]>>,
     pub(crate) changed_slots: Vec<SlotId>,
+    /// While a wave's retractions run (`retract_all`): the slots whose preference lists
+    /// still hold preferences that have left memory. Each is compacted once, when the
+    /// retractions end.
+    pub(crate) stale_slots: Option<Vec<SlotId>>,
     pub(crate) preferences: Slab<Preference>,
     pub(crate) instantiations: Slab<Instantiation>,
     pub(crate) wme_info: Vec<Option<WmeInfo>>,
@@ -261,6 +265,7 @@ impl Agent {
             slots_of_id: FxHashMap::default(),
             shapes: FxHashMap::default(),
             changed_slots: Vec::new(),
+            stale_slots: None,
             preferences: Slab::default(),
             instantiations: Slab::default(),
             wme_info: Vec::new(),
@@ -421,6 +426,7 @@ impl Agent {
         self.slot_index.clear();
         self.slots_of_id.clear();
         self.changed_slots.clear();
+        self.stale_slots = None;
         self.preferences.clear();
         self.instantiations.clear();
         self.wme_info.clear();

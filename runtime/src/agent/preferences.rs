@@ -48,6 +48,8 @@ impl Agent {
 
     /// Puts a preference into preference memory and marks its slot for a decision.
     pub(crate) fn add_preference(&mut self, preference: PrefId) {
+        // A slot's stale entries are told from live ones by their records.
+        debug_assert!(self.stale_slots.is_none(), "a preference was added during retractions");
         let (id, attr, kind) = {
             let record = self.pref(preference);
             (record.id, record.attr, record.kind)
@@ -109,9 +111,21 @@ impl Agent {
         let (slot, kind, instantiation, level, goal_position) =
             (record.slot, record.kind, record.instantiation, record.level, record.goal_position);
         if let Some(slot) = slot {
-            let list = &mut self.slot_mut(slot).preferences[kind_index(kind)];
-            if let Some(position) = list.iter().position(|&p| p == preference) {
-                list.remove(position);
+            match &mut self.stale_slots {
+                // Many retractions at once: the slot's lists are compacted when they end.
+                Some(stale) => {
+                    let record = self.slots.get_mut(slot.0).expect("a removed slot was used");
+                    if !record.stale {
+                        record.stale = true;
+                        stale.push(slot);
+                    }
+                }
+                None => {
+                    let list = &mut self.slot_mut(slot).preferences[kind_index(kind)];
+                    if let Some(position) = list.iter().position(|&p| p == preference) {
+                        list.remove(position);
+                    }
+                }
             }
             self.mark_slot_changed(slot, kind);
         }
@@ -135,6 +149,28 @@ impl Agent {
             }
             None => {
                 self.preferences.remove(preference.0);
+            }
+        }
+    }
+
+    /// Retracts a wave's instantiations, in the order given. The preferences they take out
+    /// leave their slots' lists together, in one pass over each slot, so retracting all n
+    /// values of a slot costs O(n) rather than a search of the list for each. Nothing reads
+    /// a slot's lists until the retractions have ended, and nothing is added to preference
+    /// memory while they run.
+    pub(crate) fn retract_all(&mut self, instantiations: impl IntoIterator<Item = InstId>) {
+        debug_assert!(self.stale_slots.is_none(), "retractions do not nest");
+        self.stale_slots = Some(Vec::new());
+        for instantiation in instantiations {
+            self.retract_instantiation(instantiation);
+        }
+        let stale = self.stale_slots.take().unwrap_or_default();
+        let preferences = &self.preferences;
+        for slot in stale {
+            let Some(record) = self.slots.get_mut(slot.0) else { continue };
+            record.stale = false;
+            for list in &mut record.preferences {
+                list.retain(|p| preferences.get(p.0).is_some_and(|record| record.in_memory));
             }
         }
     }

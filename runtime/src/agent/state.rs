@@ -225,6 +225,9 @@ pub struct Slot {
     pub changed: bool,
     /// Context slots: the acceptable-preference WMEs need updating.
     pub acceptables_changed: bool,
+    /// Its lists hold preferences that left memory during the current retractions (see
+    /// `Agent::retract_all`).
+    pub stale: bool,
 }
 
 impl Slot {
@@ -238,6 +241,7 @@ impl Slot {
             acceptable_wmes: SmallVec::new(),
             changed: false,
             acceptables_changed: false,
+            stale: false,
         }
     }
 
