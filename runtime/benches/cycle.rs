@@ -48,20 +48,34 @@ fn run_to_halt(agent: &mut Agent) -> u64 {
     agent.stats().decisions
 }
 
-fn bench_agent(c: &mut Criterion, group_name: &str, source: &'static str, measurement: Duration) {
-    let decisions = run_to_halt(&mut load(group_name, source));
+/// Times runs of fresh agents from `make` to their halt, `elements` units of throughput a run
+/// (decisions, waves or values), each made outside the timing.
+fn time_runs(
+    c: &mut Criterion,
+    name: &str,
+    elements: u64,
+    measurement: Option<Duration>,
+    make: impl Fn() -> Agent,
+) {
     let mut group = c.benchmark_group("cycle");
     group.sample_size(10);
-    group.measurement_time(measurement);
-    group.throughput(Throughput::Elements(decisions));
-    group.bench_function(group_name, |b| {
+    if let Some(measurement) = measurement {
+        group.measurement_time(measurement);
+    }
+    group.throughput(Throughput::Elements(elements));
+    group.bench_function(name, |b| {
         b.iter_batched(
-            || load(group_name, source),
+            &make,
             |mut agent| black_box(run_to_halt(&mut agent)),
             BatchSize::PerIteration,
         )
     });
     group.finish();
+}
+
+fn bench_agent(c: &mut Criterion, name: &str, source: &'static str, measurement: Duration) {
+    let decisions = run_to_halt(&mut load(name, source));
+    time_runs(c, name, decisions, Some(measurement), || load(name, source));
 }
 
 /// The wide-slot agent: `^n` counts to 5,000 in one phase, one value a wave, and stays.
@@ -83,17 +97,7 @@ fn bench_wide_slot(c: &mut Criterion) {
     run_to_halt(&mut probe);
     let waves = probe.stats().elaboration_cycles;
     assert!(waves >= 5_000, "the slot grows one value a wave");
-    let mut group = c.benchmark_group("cycle");
-    group.sample_size(10);
-    group.throughput(Throughput::Elements(waves));
-    group.bench_function("wide-slot", |b| {
-        b.iter_batched(
-            load_wide,
-            |mut agent| black_box(run_to_halt(&mut agent)),
-            BatchSize::PerIteration,
-        )
-    });
-    group.finish();
+    time_runs(c, "wide-slot", waves, None, load_wide);
 }
 
 /// The wide-retract agent for `values` values: an operator makes `^item 0 ... ^item N-1` and
@@ -122,17 +126,7 @@ fn bench_wide_retract(c: &mut Criterion) {
     let mut probe = load_agent();
     run_to_halt(&mut probe);
     assert!(probe.stats().firings > values as u64, "every value was made by a firing");
-    let mut group = c.benchmark_group("cycle");
-    group.sample_size(10);
-    group.throughput(Throughput::Elements(values as u64));
-    group.bench_function("wide-retract", |b| {
-        b.iter_batched(
-            load_agent,
-            |mut agent| black_box(run_to_halt(&mut agent)),
-            BatchSize::PerIteration,
-        )
-    });
-    group.finish();
+    time_runs(c, "wide-retract", values as u64, None, load_agent);
 }
 
 fn main() {

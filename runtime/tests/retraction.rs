@@ -8,18 +8,15 @@
 use tern_compiler::ir::PreferenceKind;
 use tern_runtime::{Agent, RunUnit};
 
+#[path = "support/rules.rs"]
+mod support;
+use support::add_productions;
+
 /// An agent with the productions of `rules`, its trace off.
 fn agent(rules: &str) -> Agent {
     let mut agent = Agent::new();
     agent.settings_mut().watch_level = 0;
-    let (file, diagnostics) = tern_grammar::parse(rules);
-    assert!(diagnostics.iter().all(|d| !d.is_error()), "{diagnostics:?}");
-    for item in file.items {
-        if let tern_grammar::ast::Item::Production(production) = item {
-            let (_, diagnostics) = agent.add_production(production);
-            assert!(diagnostics.iter().all(|d| !d.is_error()), "{diagnostics:?}");
-        }
-    }
+    add_productions(&mut agent, rules);
     agent
 }
 

@@ -14,6 +14,10 @@ use tern_runtime::trace::{Phase, TraceEvent, format_decision};
 use tern_runtime::wm::WmeId;
 use tern_runtime::{Agent, RunUnit, StopReason};
 
+#[path = "support/rules.rs"]
+mod support;
+use support::add_productions;
+
 /// An agent with the productions of `rules`, whose trace events are kept.
 struct Harness {
     agent: Agent,
@@ -25,14 +29,7 @@ fn harness(rules: &str) -> Harness {
     let events = Rc::new(RefCell::new(Vec::new()));
     let sink = events.clone();
     agent.set_trace_sink(Box::new(move |event| sink.borrow_mut().push(event)));
-    let (file, diagnostics) = tern_grammar::parse(rules);
-    assert!(diagnostics.iter().all(|d| !d.is_error()), "{diagnostics:?}");
-    for item in file.items {
-        if let tern_grammar::ast::Item::Production(production) = item {
-            let (_, diagnostics) = agent.add_production(production);
-            assert!(diagnostics.iter().all(|d| !d.is_error()), "{diagnostics:?}");
-        }
-    }
+    add_productions(&mut agent, rules);
     Harness { agent, events }
 }
 
