@@ -176,10 +176,11 @@ pub struct Agent {
     /// Loaded productions by `equivalence::shape`, to find duplicates.
     pub(crate) shapes: FxHashMap<u64, smallvec::SmallVec<[ProductionId; 1]>>,
     pub(crate) changed_slots: Vec<SlotId>,
-    /// While a wave's retractions run (`retract_all`): the slots whose preference lists
-    /// still hold preferences that have left memory. Each is compacted once, when the
-    /// retractions end.
-    pub(crate) stale_slots: Option<Vec<SlotId>>,
+    /// Set while a wave's retractions run (`retract_all`).
+    pub(crate) retracting: bool,
+    /// While they run: the slots whose preference lists still hold preferences that have
+    /// left memory. Each is compacted once, when the retractions end.
+    pub(crate) stale_slots: Vec<SlotId>,
     pub(crate) preferences: Slab<Preference>,
     pub(crate) instantiations: Slab<Instantiation>,
     pub(crate) wme_info: Vec<Option<WmeInfo>>,
@@ -265,7 +266,8 @@ impl Agent {
             slots_of_id: FxHashMap::default(),
             shapes: FxHashMap::default(),
             changed_slots: Vec::new(),
-            stale_slots: None,
+            retracting: false,
+            stale_slots: Vec::new(),
             preferences: Slab::default(),
             instantiations: Slab::default(),
             wme_info: Vec::new(),
@@ -426,7 +428,8 @@ impl Agent {
         self.slot_index.clear();
         self.slots_of_id.clear();
         self.changed_slots.clear();
-        self.stale_slots = None;
+        self.retracting = false;
+        self.stale_slots.clear();
         self.preferences.clear();
         self.instantiations.clear();
         self.wme_info.clear();

@@ -49,7 +49,7 @@ impl Agent {
     /// Puts a preference into preference memory and marks its slot for a decision.
     pub(crate) fn add_preference(&mut self, preference: PrefId) {
         // A slot's stale entries are told from live ones by their records.
-        debug_assert!(self.stale_slots.is_none(), "a preference was added during retractions");
+        debug_assert!(!self.retracting, "a preference was added during retractions");
         let (id, attr, kind) = {
             let record = self.pref(preference);
             (record.id, record.attr, record.kind)
@@ -111,20 +111,17 @@ impl Agent {
         let (slot, kind, instantiation, level, goal_position) =
             (record.slot, record.kind, record.instantiation, record.level, record.goal_position);
         if let Some(slot) = slot {
-            match &mut self.stale_slots {
-                // Many retractions at once: the slot's lists are compacted when they end.
-                Some(stale) => {
-                    let record = self.slots.get_mut(slot.0).expect("a removed slot was used");
-                    if !record.stale {
-                        record.stale = true;
-                        stale.push(slot);
-                    }
+            let record = self.slots.get_mut(slot.0).expect("a removed slot was used");
+            if self.retracting {
+                // Many retractions at once: the slot's list is compacted when they end.
+                if record.stale == 0 {
+                    self.stale_slots.push(slot);
                 }
-                None => {
-                    let list = &mut self.slot_mut(slot).preferences[kind_index(kind)];
-                    if let Some(position) = list.iter().position(|&p| p == preference) {
-                        list.remove(position);
-                    }
+                record.stale |= 1 << kind_index(kind);
+            } else {
+                let list = &mut record.preferences[kind_index(kind)];
+                if let Some(position) = list.iter().position(|&p| p == preference) {
+                    list.remove(position);
                 }
             }
             self.mark_slot_changed(slot, kind);
@@ -159,20 +156,23 @@ impl Agent {
     /// a slot's lists until the retractions have ended, and nothing is added to preference
     /// memory while they run.
     pub(crate) fn retract_all(&mut self, instantiations: impl IntoIterator<Item = InstId>) {
-        debug_assert!(self.stale_slots.is_none(), "retractions do not nest");
-        self.stale_slots = Some(Vec::new());
+        debug_assert!(!self.retracting, "retractions do not nest");
+        self.retracting = true;
         for instantiation in instantiations {
             self.retract_instantiation(instantiation);
         }
-        let stale = self.stale_slots.take().unwrap_or_default();
+        self.retracting = false;
         let preferences = &self.preferences;
-        for slot in stale {
+        for &slot in &self.stale_slots {
             let Some(record) = self.slots.get_mut(slot.0) else { continue };
-            record.stale = false;
-            for list in &mut record.preferences {
-                list.retain(|p| preferences.get(p.0).is_some_and(|record| record.in_memory));
+            let kinds = std::mem::take(&mut record.stale);
+            for (index, list) in record.preferences.iter_mut().enumerate() {
+                if kinds & (1 << index) != 0 {
+                    list.retain(|p| preferences.get(p.0).is_some_and(|record| record.in_memory));
+                }
             }
         }
+        self.stale_slots.clear();
     }
 
     /// An instantiation's match went away: its i-supported preferences leave preference

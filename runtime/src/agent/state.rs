@@ -190,6 +190,9 @@ pub struct Preference {
 /// The number of preference kinds, for per-kind lists.
 pub const PREFERENCE_KINDS: usize = 11;
 
+// A slot's stale kinds are bits of a `u16`.
+const _: () = assert!(PREFERENCE_KINDS <= 16);
+
 pub fn kind_index(kind: PreferenceKind) -> usize {
     match kind {
         PreferenceKind::Acceptable => 0,
@@ -225,9 +228,9 @@ pub struct Slot {
     pub changed: bool,
     /// Context slots: the acceptable-preference WMEs need updating.
     pub acceptables_changed: bool,
-    /// Its lists hold preferences that left memory during the current retractions (see
-    /// `Agent::retract_all`).
-    pub stale: bool,
+    /// The kinds (one bit each, by `kind_index`) whose lists hold preferences that left
+    /// memory during the current retractions (see `Agent::retract_all`).
+    pub stale: u16,
 }
 
 impl Slot {
@@ -241,7 +244,7 @@ impl Slot {
             acceptable_wmes: SmallVec::new(),
             changed: false,
             acceptables_changed: false,
-            stale: false,
+            stale: 0,
         }
     }
 
