@@ -80,7 +80,7 @@ fn a_wave_that_retracts_part_of_a_slot_leaves_exactly_the_rest() {
     assert_eq!(values_in_memory(&agent), ALL);
     assert_eq!(values_preferred(&agent), ALL);
 
-    // The drop operator's application removes ^keep: eight preferences of the slot, from
+    // The drop operator's application removes ^keep: seven preferences of the slot, from
     // five instantiations, leave in one wave.
     agent.run(RunUnit::Decisions, Some(1));
     assert_eq!(values_in_memory(&agent), ["2", "4", "6", "8"]);
