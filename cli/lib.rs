@@ -89,11 +89,6 @@ pub struct GlobalOptions {
     pub error_format: ErrorFormat,
 }
 
-/// Runs one invocation of the command; the exit code says how it went.
-pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
-    finish(cli).map(|finished| finished.code)
-}
-
 /// What an invocation leaves: its exit code and, for `tern run` and the REPL, the session with
 /// its agent.
 ///

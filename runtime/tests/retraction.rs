@@ -1,6 +1,6 @@
 //! Many preferences of one slot retracted in one wave, through the runtime's API. A wave's
 //! retractions take their preferences out of each slot's lists together, when the wave's
-//! retractions end (`Agent::retract_all`); these tests check that exactly the retracted ones
+//! retractions end (`Agent::remove_together`); these tests check that exactly the retracted ones
 //! leave, that the others stay, and that the slot takes new preferences afterwards. How
 //! long a wide retraction takes is measured by `cargo bench -p tern-runtime --bench cycle --
 //! wide-retract`.

@@ -672,9 +672,11 @@ impl Agent {
         }
         // Stable, so one reject's victims stay in the slot's order.
         victims.sort_by_key(|&(order, _)| order);
-        for (_, victim) in victims {
-            self.remove_preference(victim);
-        }
+        self.remove_together(|agent| {
+            for (_, victim) in victims {
+                agent.remove_preference(victim);
+            }
+        });
     }
 
     // =========================================================================================

@@ -825,9 +825,11 @@ impl Agent {
             self.goals.push(goal);
             let preferences =
                 std::mem::take(&mut self.goals.last_mut().expect("pushed").preferences);
-            for preference in preferences {
-                self.remove_preference(preference);
-            }
+            self.remove_together(|agent| {
+                for preference in preferences {
+                    agent.remove_preference(preference);
+                }
+            });
             let goal = self.goals.pop().expect("pushed");
             if let Some((_, wme)) = goal.selected {
                 self.remove_wme(wme);
@@ -862,9 +864,11 @@ impl Agent {
             }
             let preferences: Vec<PrefId> =
                 self.slot_ref(slot).preferences.iter().flatten().copied().collect();
-            for preference in preferences {
-                self.remove_preference(preference);
-            }
+            self.remove_together(|agent| {
+                for preference in preferences {
+                    agent.remove_preference(preference);
+                }
+            });
             let id = goal.id;
             self.slot_index.remove(&(id, self.slot_ref(slot).attr));
             if let Some(list) = self.slots_of_id.get_mut(&id) {

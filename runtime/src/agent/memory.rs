@@ -308,9 +308,11 @@ impl Agent {
                 .get(slot.0)
                 .map(|s| s.preferences.iter().flatten().copied().collect())
                 .unwrap_or_default();
-            for preference in preferences {
-                self.remove_preference(preference);
-            }
+            self.remove_together(|agent| {
+                for preference in preferences {
+                    agent.remove_preference(preference);
+                }
+            });
             if let Some(record) = self.slots.get_mut(slot.0) {
                 record.wmes.clear();
                 record.acceptable_wmes.clear();

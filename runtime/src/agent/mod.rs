@@ -176,10 +176,10 @@ pub struct Agent {
     /// Loaded productions by `equivalence::shape`, to find duplicates.
     pub(crate) shapes: FxHashMap<u64, smallvec::SmallVec<[ProductionId; 1]>>,
     pub(crate) changed_slots: Vec<SlotId>,
-    /// Set while a wave's retractions run (`retract_all`).
-    pub(crate) retracting: bool,
-    /// While they run: the slots whose preference lists still hold preferences that have
-    /// left memory. Each is compacted once, when the retractions end.
+    /// Set while preferences leave memory together (`remove_together`).
+    pub(crate) removing_together: bool,
+    /// Meanwhile: the slots whose preference lists still hold preferences that have left
+    /// memory. Each is compacted once, when the removals end.
     pub(crate) stale_slots: Vec<SlotId>,
     pub(crate) preferences: Slab<Preference>,
     pub(crate) instantiations: Slab<Instantiation>,
@@ -266,7 +266,7 @@ impl Agent {
             slots_of_id: FxHashMap::default(),
             shapes: FxHashMap::default(),
             changed_slots: Vec::new(),
-            retracting: false,
+            removing_together: false,
             stale_slots: Vec::new(),
             preferences: Slab::default(),
             instantiations: Slab::default(),
@@ -428,7 +428,7 @@ impl Agent {
         self.slot_index.clear();
         self.slots_of_id.clear();
         self.changed_slots.clear();
-        self.retracting = false;
+        self.removing_together = false;
         self.stale_slots.clear();
         self.preferences.clear();
         self.instantiations.clear();

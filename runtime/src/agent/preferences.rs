@@ -49,7 +49,7 @@ impl Agent {
     /// Puts a preference into preference memory and marks its slot for a decision.
     pub(crate) fn add_preference(&mut self, preference: PrefId) {
         // A slot's stale entries are told from live ones by their records.
-        debug_assert!(!self.retracting, "a preference was added during retractions");
+        debug_assert!(!self.removing_together, "a preference was added during removals");
         let (id, attr, kind) = {
             let record = self.pref(preference);
             (record.id, record.attr, record.kind)
@@ -112,8 +112,8 @@ impl Agent {
             (record.slot, record.kind, record.instantiation, record.level, record.goal_position);
         if let Some(slot) = slot {
             let record = self.slots.get_mut(slot.0).expect("a removed slot was used");
-            if self.retracting {
-                // Many retractions at once: the slot's list is compacted when they end.
+            if self.removing_together {
+                // Many removals at once: the slot's list is compacted when they end.
                 if record.stale == 0 {
                     self.stale_slots.push(slot);
                 }
@@ -150,18 +150,19 @@ impl Agent {
         }
     }
 
-    /// Retracts a wave's instantiations, in the order given. The preferences they take out
-    /// leave their slots' lists together, in one pass over each slot, so retracting all n
-    /// values of a slot costs O(n) rather than a search of the list for each. Nothing reads
-    /// a slot's lists until the retractions have ended, and nothing is added to preference
-    /// memory while they run.
-    pub(crate) fn retract_all(&mut self, instantiations: impl IntoIterator<Item = InstId>) {
-        debug_assert!(!self.retracting, "retractions do not nest");
-        self.retracting = true;
-        for instantiation in instantiations {
-            self.retract_instantiation(instantiation);
+    /// Runs `remove`, which may take any number of preferences out of memory, and takes them
+    /// out of their slots' lists together when it ends, in one pass over each list they were
+    /// in: emptying a slot of n values costs O(n), not a search of its list for each. Meanwhile
+    /// a list may still hold preferences that have left memory, which their records tell
+    /// (a caller that reads a list there skips them by `in_memory`), and nothing may be added
+    /// to preference memory. Inside another `remove_together`, it leaves the lists to that one.
+    pub(crate) fn remove_together<R>(&mut self, remove: impl FnOnce(&mut Agent) -> R) -> R {
+        if self.removing_together {
+            return remove(self);
         }
-        self.retracting = false;
+        self.removing_together = true;
+        let result = remove(self);
+        self.removing_together = false;
         let preferences = &self.preferences;
         for &slot in &self.stale_slots {
             let Some(record) = self.slots.get_mut(slot.0) else { continue };
@@ -173,6 +174,17 @@ impl Agent {
             }
         }
         self.stale_slots.clear();
+        result
+    }
+
+    /// Retracts a wave's instantiations, in the order given, their preferences leaving their
+    /// slots together.
+    pub(crate) fn retract_all(&mut self, instantiations: impl IntoIterator<Item = InstId>) {
+        self.remove_together(|agent| {
+            for instantiation in instantiations {
+                agent.retract_instantiation(instantiation);
+            }
+        });
     }
 
     /// An instantiation's match went away: its i-supported preferences leave preference

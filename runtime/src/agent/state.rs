@@ -229,7 +229,7 @@ pub struct Slot {
     /// Context slots: the acceptable-preference WMEs need updating.
     pub acceptables_changed: bool,
     /// The kinds (one bit each, by `kind_index`) whose lists hold preferences that left
-    /// memory during the current retractions (see `Agent::retract_all`).
+    /// memory during the current removals (see `Agent::remove_together`).
     pub stale: u16,
 }
 
