@@ -95,9 +95,11 @@ impl Agent {
         }
     }
 
-    /// Takes a preference out of preference memory. Its instantiation is freed once it has
-    /// neither a match nor preferences left, and its preferences with it.
+    /// Takes a preference out of preference memory, inside `remove_together`, which takes it
+    /// out of its slot's list. Its instantiation is freed once it has neither a match nor
+    /// preferences left, and its preferences with it.
     pub(crate) fn remove_preference(&mut self, preference: PrefId) {
+        debug_assert!(self.removing_together, "preferences leave memory in remove_together");
         let Some(record) = self.preferences.get(preference.0) else { return };
         if !record.in_memory {
             return;
@@ -111,19 +113,12 @@ impl Agent {
         let (slot, kind, instantiation, level, goal_position) =
             (record.slot, record.kind, record.instantiation, record.level, record.goal_position);
         if let Some(slot) = slot {
+            // The slot's list is compacted when the removals end.
             let record = self.slots.get_mut(slot.0).expect("a removed slot was used");
-            if self.removing_together {
-                // Many removals at once: the slot's list is compacted when they end.
-                if record.stale == 0 {
-                    self.stale_slots.push(slot);
-                }
-                record.stale |= 1 << kind_index(kind);
-            } else {
-                let list = &mut record.preferences[kind_index(kind)];
-                if let Some(position) = list.iter().position(|&p| p == preference) {
-                    list.remove(position);
-                }
+            if record.stale == 0 {
+                self.stale_slots.push(slot);
             }
+            record.stale |= 1 << kind_index(kind);
             self.mark_slot_changed(slot, kind);
         }
         if let Some(goal) = self.goals.get_mut(level as usize - 1) {
