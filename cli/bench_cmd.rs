@@ -17,9 +17,10 @@ use std::time::{Duration, Instant};
 use anyhow::Context as _;
 use tern_grammar::ast::Item;
 use tern_runtime::{Agent, Loaded, RunUnit, StopReason};
+use tern_session::{SourceText, read_source};
 
 use crate::GlobalOptions;
-use crate::source_files::{SourceText, read_source, report_diagnostics};
+use crate::source_files::report_diagnostics;
 
 /// The benchmark agents built into the binary.
 const BUILT_IN: [(&str, &str); 2] = [

@@ -8,8 +8,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use tern_grammar::ast::Item;
+use tern_session::read_source;
 
-use crate::source_files::{read_source, report_diagnostics, report_source_error};
+use crate::source_files::{report_diagnostics, report_source_error};
 use crate::{ErrorFormat, GlobalOptions};
 
 #[derive(Debug, clap::Args)]

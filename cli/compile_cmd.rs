@@ -23,8 +23,9 @@ use tern_grammar::ast::{Command, Item, Production};
 use tern_grammar::{Diagnostic, Severity, Span};
 use tern_runtime::rhs::RhsFunctions;
 use tern_runtime::symbols::SymbolTable;
+use tern_session::{SourceText, read_source};
 
-use crate::source_files::{SourceText, read_source, report_diagnostics, report_source_error};
+use crate::source_files::{report_diagnostics, report_source_error};
 use crate::{ErrorFormat, GlobalOptions};
 
 #[derive(Debug, clap::Args)]

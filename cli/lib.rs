@@ -7,18 +7,14 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use tern_session::{Session, SessionOptions};
 
 pub mod bench_cmd;
 pub mod check;
-pub mod chunk_cmd;
-pub mod commands;
 pub mod compile_cmd;
-pub mod memory_cmd;
 pub mod repl;
 pub mod run_cmd;
-pub mod session;
 pub mod source_files;
-pub mod trace_render;
 pub mod world_cmd;
 
 /// Tern: a Soar-compatible cognitive architecture.
@@ -33,8 +29,8 @@ pub struct Cli {
     pub error_format: ErrorFormat,
     /// How the agent trace and the replies of commands are written: Soar's text, or one
     /// JSON object per event or reply and line.
-    #[arg(long, global = true, value_enum, default_value_t = trace_render::OutputFormat::Text)]
-    pub format: trace_render::OutputFormat,
+    #[arg(long, global = true, value_enum, default_value_t = OutputFormat::Text)]
+    pub format: OutputFormat,
     /// Without a subcommand, `tern` starts the REPL.
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -82,11 +78,46 @@ pub enum ErrorFormat {
     Json,
 }
 
+impl From<ErrorFormat> for tern_session::ErrorFormat {
+    fn from(format: ErrorFormat) -> tern_session::ErrorFormat {
+        match format {
+            ErrorFormat::Human => tern_session::ErrorFormat::Human,
+            ErrorFormat::Json => tern_session::ErrorFormat::Json,
+        }
+    }
+}
+
+/// `--format`: how the trace and the replies of commands are written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OutputFormat {
+    /// Soar's text.
+    Text,
+    /// One JSON object per event or reply, one per line.
+    Json,
+}
+
+impl From<OutputFormat> for tern_session::OutputFormat {
+    fn from(format: OutputFormat) -> tern_session::OutputFormat {
+        match format {
+            OutputFormat::Text => tern_session::OutputFormat::Text,
+            OutputFormat::Json => tern_session::OutputFormat::Json,
+        }
+    }
+}
+
 /// Global options every subcommand sees.
 #[derive(Debug, Clone, Copy)]
 pub struct GlobalOptions {
     pub color: ColorChoice,
     pub error_format: ErrorFormat,
+}
+
+impl GlobalOptions {
+    /// What a session writing in `format` is told, its diagnostics coloured if `color` says
+    /// so for where they go.
+    pub fn session_options(self, format: OutputFormat, color: bool) -> SessionOptions {
+        SessionOptions { format: format.into(), error_format: self.error_format.into(), color }
+    }
 }
 
 /// What an invocation leaves: its exit code and, for `tern run` and the REPL, the session with
@@ -98,7 +129,7 @@ pub struct GlobalOptions {
 #[derive(Debug)]
 pub struct Finished {
     pub code: ExitCode,
-    pub session: Option<session::Session>,
+    pub session: Option<Session>,
 }
 
 /// Runs one invocation of the command, handing back what it leaves.

@@ -17,10 +17,9 @@ use std::rc::Rc;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use crate::GlobalOptions;
-use crate::session::{CommandError, Session};
-use crate::source_files::SourceText;
-use crate::trace_render::{OutputFormat, SharedOutput};
+use tern_session::{CommandError, Session, SharedOutput, SourceText};
+
+use crate::{ColorChoice, GlobalOptions, OutputFormat};
 
 /// The prompt, and the one shown while a production is still open.
 pub const PROMPT: &str = "tern % ";
@@ -66,7 +65,10 @@ impl Repl {
         format: OutputFormat,
         global: GlobalOptions,
     ) -> Repl {
-        let mut session = Session::new(output, format, global).with_errors(errors);
+        // The errors go to an output of the caller's, which may not be a terminal: only
+        // `--color always` colours them.
+        let options = global.session_options(format, global.color == ColorChoice::Always);
+        let mut session = Session::new(output, options).with_errors(errors);
         let interrupt = Arc::new(AtomicBool::new(false));
         session.agent.set_interrupt_flag(Some(interrupt.clone()));
         Repl { session, pending: String::new(), interrupt, lines_read: 0 }
@@ -128,7 +130,7 @@ impl Repl {
     }
 
     fn session_output(&self) -> std::cell::RefMut<'_, dyn Write> {
-        self.session.output.borrow_mut()
+        self.session.output().borrow_mut()
     }
 }
 

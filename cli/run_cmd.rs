@@ -20,10 +20,9 @@ use std::process::ExitCode;
 use std::rc::Rc;
 
 use tern_runtime::StopReason;
+use tern_session::{CommandError, Session, SharedOutput};
 
-use crate::GlobalOptions;
-use crate::session::{CommandError, Session};
-use crate::trace_render::{OutputFormat, SharedOutput};
+use crate::{GlobalOptions, OutputFormat};
 
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
@@ -45,7 +44,8 @@ pub fn run(
     global: GlobalOptions,
 ) -> anyhow::Result<(ExitCode, Session)> {
     let output: SharedOutput = Rc::new(RefCell::new(std::io::stdout()));
-    let mut session = Session::new(output.clone(), format, global);
+    let options = global.session_options(format, global.color.for_stderr());
+    let mut session = Session::new(output.clone(), options);
     for path in &args.files {
         if let Err(error) = session.source_path(path) {
             session.error(&error);

@@ -9,10 +9,7 @@ use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
-use tern::session::Session;
-use tern::source_files::SourceText;
-use tern::trace_render::{OutputFormat, SharedOutput};
-use tern::{ColorChoice, ErrorFormat, GlobalOptions};
+use tern_session::{OutputFormat, Session, SessionOptions, SharedOutput, SourceText};
 
 fn fixtures() -> Vec<PathBuf> {
     let directory = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/chunks");
@@ -40,9 +37,8 @@ fn learned_chunks_match_their_snapshots() {
         let source = std::fs::read_to_string(&path).expect("the fixture is readable");
         let buffer = Rc::new(RefCell::new(Vec::<u8>::new()));
         let output: SharedOutput = buffer.clone();
-        let global = GlobalOptions { color: ColorChoice::Never, error_format: ErrorFormat::Human };
         let mut session =
-            Session::new(output.clone(), OutputFormat::Text, global).with_errors(output);
+            Session::new(output.clone(), SessionOptions::default()).with_errors(output);
         session.source_path(&path).expect("the fixture sources");
         assert!(!session.had_errors, "{name}: the fixture loads and runs without an error");
         assert!(session.agent.is_halted(), "{name}: the agent halts by itself");
@@ -76,8 +72,9 @@ fn run_fixture(name: &str, format: OutputFormat) -> (Session, Rc<RefCell<Vec<u8>
         Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/fixtures/chunks/{name}.soar"));
     let buffer = Rc::new(RefCell::new(Vec::<u8>::new()));
     let output: SharedOutput = buffer.clone();
-    let global = GlobalOptions { color: ColorChoice::Never, error_format: ErrorFormat::Human };
-    let mut session = Session::new(output.clone(), format, global).with_errors(output);
+    let mut session =
+        Session::new(output.clone(), SessionOptions { format, ..SessionOptions::default() })
+            .with_errors(output);
     session.source_path(&path).expect("the fixture sources");
     take(&buffer);
     (session, buffer)

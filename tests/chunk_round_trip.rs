@@ -16,15 +16,12 @@ use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
-use tern::session::Session;
-use tern::source_files::SourceText;
-use tern::trace_render::SharedOutput;
-use tern::{ColorChoice, ErrorFormat, GlobalOptions};
 use tern_compiler::ir::RuleKind;
 use tern_compiler::network::Network;
 use tern_runtime::Agent;
 use tern_runtime::Loaded;
 use tern_runtime::trace::{TraceEvent, TraceSink, format_decision};
+use tern_session::{Session, SessionOptions, SharedOutput, SourceText};
 
 /// The decisions, writes and learned rules of a run, in the order they happened.
 struct Recorder(Rc<RefCell<Vec<String>>>);
@@ -56,9 +53,12 @@ impl Recorded {
         let trace = Rc::new(RefCell::new(Vec::new()));
         let output = Rc::new(RefCell::new(Vec::<u8>::new()));
         let shared: SharedOutput = output.clone();
-        let global = GlobalOptions { color: ColorChoice::Never, error_format: ErrorFormat::Human };
-        let session = Session::with_sink(shared.clone(), Box::new(Recorder(trace.clone())), global)
-            .with_errors(shared);
+        let session = Session::with_sink(
+            shared.clone(),
+            Box::new(Recorder(trace.clone())),
+            SessionOptions::default(),
+        )
+        .with_errors(shared);
         Recorded { session, trace, output }
     }
 

@@ -14,14 +14,11 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use proptest::prelude::*;
+use tern_session::{Session, SessionOptions, SharedOutput, SourceText};
 
 #[path = "support/panics.rs"]
 mod panics;
 use panics::with_input_on_panic;
-use tern::session::Session;
-use tern::source_files::SourceText;
-use tern::trace_render::{OutputFormat, SharedOutput};
-use tern::{ColorChoice, ErrorFormat, GlobalOptions};
 
 /// Two operators tie; the tie substate evaluates each, prefers the better one, and learns.
 const AGENT: &str = r#"
@@ -276,8 +273,7 @@ fn line(command: u8, words: &[u16]) -> String {
 fn session() -> (Session, Rc<RefCell<Vec<u8>>>) {
     let buffer = Rc::new(RefCell::new(Vec::<u8>::new()));
     let output: SharedOutput = buffer.clone();
-    let global = GlobalOptions { color: ColorChoice::Never, error_format: ErrorFormat::Human };
-    let session = Session::new(output.clone(), OutputFormat::Text, global).with_errors(output);
+    let session = Session::new(output.clone(), SessionOptions::default()).with_errors(output);
     (session, buffer)
 }
 

@@ -14,10 +14,10 @@
 use std::path::{Path, PathBuf};
 
 use tern::compile_cmd::{Compilation, ItemOutcome, describe_excised};
-use tern::source_files::SourceText;
 use tern_compiler::network::NodeKind;
 use tern_grammar::Diagnostic;
 use tern_grammar::ast::Item;
+use tern_session::SourceText;
 
 #[path = "support/fixtures.rs"]
 mod support;

@@ -11,9 +11,7 @@ use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
 use serde::Deserialize;
-use tern::session::Session;
-use tern::trace_render::SharedOutput;
-use tern::{ColorChoice, ErrorFormat, GlobalOptions};
+use tern_session::{Session, SessionOptions, SharedOutput};
 
 #[derive(Debug, Deserialize)]
 struct Expected {
@@ -53,9 +51,11 @@ fn check_case(name: &str) {
     let recorded = Rc::new(RefCell::new(Recorded::default()));
     let buffer = Rc::new(RefCell::new(Vec::<u8>::new()));
     let output: SharedOutput = buffer.clone();
-    let global = GlobalOptions { color: ColorChoice::Never, error_format: ErrorFormat::Human };
-    let mut session =
-        Session::with_sink(output.clone(), Box::new(Recorder(recorded.clone())), global);
+    let mut session = Session::with_sink(
+        output.clone(),
+        Box::new(Recorder(recorded.clone())),
+        SessionOptions::default(),
+    );
     session.source_path(&dir.join("run.soar")).expect("the driver sources");
     check_printed_justifications(name, &dir, &printed(&buffer), &mut session);
 

@@ -7,9 +7,7 @@ use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
-use tern::session::Session;
-use tern::trace_render::{OutputFormat, SharedOutput};
-use tern::{ColorChoice, ErrorFormat, GlobalOptions};
+use tern_session::{Session, SessionOptions, SharedOutput, SourceText};
 
 fn case_dir(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/conformance").join(name)
@@ -21,11 +19,10 @@ fn print_after_driver(name: &str, command: &str) -> String {
     let output = Rc::new(RefCell::new(Vec::<u8>::new()));
     let shared: SharedOutput = output.clone();
     let errors: SharedOutput = Rc::new(RefCell::new(Vec::<u8>::new()));
-    let global = GlobalOptions { color: ColorChoice::Never, error_format: ErrorFormat::Human };
-    let mut session = Session::new(shared, OutputFormat::Text, global).with_errors(errors);
+    let mut session = Session::new(shared, SessionOptions::default()).with_errors(errors);
     session.source_path(&case_dir(name).join("run.soar")).expect("the driver sources");
     output.borrow_mut().clear();
-    let source = tern::source_files::SourceText { name: "<test>".into(), text: command.into() };
+    let source = SourceText { name: "<test>".into(), text: command.into() };
     session.source_text(&source);
     String::from_utf8(output.borrow().clone()).expect("the print is UTF-8")
 }

@@ -13,14 +13,11 @@ use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
-use tern::session::Session;
-use tern::trace_render::SharedOutput;
-use tern::{ColorChoice, ErrorFormat, GlobalOptions};
-
 #[path = "support/recorder.rs"]
 mod recorder;
 
 use recorder::{Recorded, Recorder};
+use tern_session::{Session, SessionOptions, SharedOutput};
 
 /// What a run of an agent file showed.
 struct Run {
@@ -40,8 +37,8 @@ fn path(relative: &str) -> PathBuf {
 fn run_file(relative: &str) -> Run {
     let recorded = Rc::new(RefCell::new(Recorded::default()));
     let output: SharedOutput = Rc::new(RefCell::new(Vec::<u8>::new()));
-    let global = GlobalOptions { color: ColorChoice::Never, error_format: ErrorFormat::Human };
-    let mut session = Session::with_sink(output, Box::new(Recorder(recorded.clone())), global);
+    let mut session =
+        Session::with_sink(output, Box::new(Recorder(recorded.clone())), SessionOptions::default());
     session.source_path(&path(relative)).unwrap_or_else(|error| panic!("{relative}: {error}"));
     assert!(!session.had_errors, "{relative}: a rule or command had an error");
     let recorded = recorded.borrow();

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use std::rc::Rc;
 
 use tern::repl::{LineOutcome, Repl};
-use tern::trace_render::{OutputFormat, SharedOutput};
-use tern::{ColorChoice, ErrorFormat, GlobalOptions};
+use tern::{ColorChoice, ErrorFormat, GlobalOptions, OutputFormat};
+use tern_session::{SharedOutput, SourceText};
 
 fn fixtures() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/repl")
@@ -91,7 +91,7 @@ fn an_interrupt_stops_a_run_and_keeps_the_agent() {
     // nothing ran, so this run goes through the session with the flag already raised.
     let flag = repl.interrupt_flag();
     flag.store(true, std::sync::atomic::Ordering::SeqCst);
-    let source = tern::source_files::SourceText { name: "<test>".into(), text: "run\n".into() };
+    let source = SourceText { name: "<test>".into(), text: "run\n".into() };
     repl.session.source_text(&source);
     let text = String::from_utf8(buffer.borrow().clone()).unwrap();
     assert!(text.contains("The run was interrupted."), "{text}");

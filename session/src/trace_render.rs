@@ -14,17 +14,37 @@ use std::rc::Rc;
 
 use tern_runtime::trace::{TraceEvent, TraceSink, format_decision};
 
-/// How the trace and the commands' replies are written (`--format`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+/// How the trace and the commands' replies are written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum OutputFormat {
     /// Soar's text.
+    #[default]
     Text,
     /// One JSON object per event or reply, one per line.
     Json,
 }
 
-/// The older name of [`OutputFormat`], from when only the trace had a format.
-pub type TraceFormat = OutputFormat;
+impl std::str::FromStr for OutputFormat {
+    type Err = String;
+
+    /// `text` or `json`, as a host's options spell them.
+    fn from_str(text: &str) -> Result<OutputFormat, String> {
+        match text {
+            "text" => Ok(OutputFormat::Text),
+            "json" => Ok(OutputFormat::Json),
+            other => Err(format!("`{other}` is not an output format; valid: text, json")),
+        }
+    }
+}
+
+impl std::fmt::Display for OutputFormat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            OutputFormat::Text => "text",
+            OutputFormat::Json => "json",
+        })
+    }
+}
 
 /// Which categories of trace events are shown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

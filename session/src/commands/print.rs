@@ -57,7 +57,7 @@ struct Pattern {
 impl Session {
     pub(crate) fn print(&mut self, args: &[&str]) -> Result<(), CommandError> {
         if args.iter().any(|arg| arg.starts_with('@')) {
-            let reply = crate::memory_cmd::print_lti(&mut self.agent, args)?;
+            let reply = super::memory::print_lti(&mut self.agent, args)?;
             self.reply(&reply);
             return Ok(());
         }

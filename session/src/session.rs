@@ -17,10 +17,10 @@ use std::time::Duration;
 use tern_grammar::ast::{Command, Item, Production};
 use tern_runtime::{Agent, Loaded, RunOutcome};
 
-use crate::GlobalOptions;
 use crate::commands::{CycleMaxima, CycleSample};
-use crate::source_files::{SourceText, read_source};
+use crate::source::{SourceText, read_source};
 use crate::trace_render::{OutputFormat, RenderingSink, SharedOutput, WatchFilter};
+use crate::{ErrorFormat, SessionOptions};
 
 /// Why a command failed. The message names what was wrong and what would be valid.
 #[derive(Debug, thiserror::Error)]
@@ -32,7 +32,7 @@ pub enum CommandError {
     #[error("{0}")]
     Usage(String),
     #[error("{0}")]
-    Source(#[from] crate::source_files::SourceError),
+    Source(#[from] crate::source::SourceError),
 }
 
 /// Counts kept while a top-level `source` runs, for its summary line.
@@ -49,11 +49,8 @@ pub struct Session {
     pub(crate) output: SharedOutput,
     /// Where command errors and diagnostics go (stderr unless a caller says otherwise).
     pub(crate) errors: SharedOutput,
-    /// Colour the diagnostics written to `errors`.
-    errors_color: bool,
-    pub(crate) global: GlobalOptions,
-    /// Text or JSON replies (the trace follows the same choice).
-    pub(crate) format: OutputFormat,
+    /// The formats and colour the embedder chose.
+    options: SessionOptions,
     /// Which trace categories are shown, shared with the rendering sink.
     pub(crate) watch: WatchFilter,
     /// The directories of the files being sourced, innermost last.
@@ -82,12 +79,11 @@ impl std::fmt::Debug for Session {
 }
 
 impl Session {
-    /// A session whose trace is rendered to `output` in `format`.
-    pub fn new(output: SharedOutput, format: OutputFormat, global: GlobalOptions) -> Session {
+    /// A session whose trace is rendered to `output` in the options' format.
+    pub fn new(output: SharedOutput, options: SessionOptions) -> Session {
         let watch = WatchFilter::default();
-        let sink = Box::new(RenderingSink::new(output.clone(), format, watch.clone()));
-        let mut session = Session::with_sink(output, sink, global);
-        session.format = format;
+        let sink = Box::new(RenderingSink::new(output.clone(), options.format, watch.clone()));
+        let mut session = Session::with_sink(output, sink, options);
         session.watch = watch;
         session
     }
@@ -96,7 +92,7 @@ impl Session {
     pub fn with_sink(
         output: SharedOutput,
         sink: Box<dyn tern_runtime::trace::TraceSink>,
-        global: GlobalOptions,
+        options: SessionOptions,
     ) -> Session {
         let mut agent = Agent::new();
         agent.set_trace_sink(sink);
@@ -105,9 +101,7 @@ impl Session {
             agent,
             output,
             errors: std::rc::Rc::new(std::cell::RefCell::new(std::io::stderr())),
-            errors_color: global.color.for_stderr(),
-            global,
-            format: OutputFormat::Text,
+            options,
             watch: WatchFilter::default(),
             directories: Vec::new(),
             counts: SourceCounts::default(),
@@ -124,13 +118,17 @@ impl Session {
     /// Sends command errors and diagnostics to `errors` instead of stderr.
     pub fn with_errors(mut self, errors: SharedOutput) -> Session {
         self.errors = errors;
-        self.errors_color = self.global.color == crate::ColorChoice::Always;
         self
+    }
+
+    /// The output replies and the rendered trace go to.
+    pub fn output(&self) -> &SharedOutput {
+        &self.output
     }
 
     /// Writes a reply: the text itself, or with `--format json` a JSON line holding it.
     pub(crate) fn reply(&mut self, text: &str) {
-        if self.format == OutputFormat::Json {
+        if self.options.format == OutputFormat::Json {
             if !text.is_empty() {
                 let value = serde_json::json!({ "command": self.current_command, "text": text });
                 self.write_output(&format!("{value}\n"));
@@ -142,7 +140,7 @@ impl Session {
 
     /// Writes a reply that is data: its JSON line with `--format json`, else its text.
     pub(crate) fn reply_data(&mut self, json: serde_json::Value, text: impl FnOnce() -> String) {
-        if self.format == OutputFormat::Json {
+        if self.options.format == OutputFormat::Json {
             let mut json = json;
             if let Some(object) = json.as_object_mut() {
                 object.insert("command".into(), self.current_command.into());
@@ -180,16 +178,16 @@ impl Session {
         if diagnostics.is_empty() {
             return;
         }
-        match self.global.error_format {
-            crate::ErrorFormat::Human => {
-                let text = renderer.render(diagnostics, self.errors_color);
+        match self.options.error_format {
+            ErrorFormat::Human => {
+                let text = renderer.render(diagnostics, self.options.color);
                 let mut errors = self.errors.borrow_mut();
                 let _ = errors.write_all(text.as_bytes());
             }
-            crate::ErrorFormat::Json => {
+            ErrorFormat::Json => {
                 let lines: String = diagnostics
                     .iter()
-                    .map(|d| format!("{}\n", crate::source_files::diagnostic_json(d, source)))
+                    .map(|d| format!("{}\n", crate::source::diagnostic_json(d, source)))
                     .collect();
                 self.write_output(&lines);
             }
@@ -273,7 +271,7 @@ impl Session {
             Item::Production(production) => {
                 self.load_production(production, source, renderer);
             }
-            Item::SmemAdd(add) => match crate::memory_cmd::smem_add(&mut self.agent, &add) {
+            Item::SmemAdd(add) => match crate::commands::memory::smem_add(&mut self.agent, &add) {
                 Ok(reply) => self.reply(&reply),
                 Err(error) => self.error(&error),
             },

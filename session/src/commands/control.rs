@@ -435,7 +435,7 @@ impl Session {
 
     pub(crate) fn chunk(&mut self, args: &[&str]) -> Result<(), CommandError> {
         let reply =
-            crate::chunk_cmd::chunk_command(&mut self.agent, args).map_err(CommandError::Usage)?;
+            super::chunk::chunk_command(&mut self.agent, args).map_err(CommandError::Usage)?;
         self.reply(&reply);
         Ok(())
     }

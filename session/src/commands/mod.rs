@@ -7,8 +7,10 @@
 //! interpreter and `help` read; adding a command is one entry there, one arm in
 //! [`Session::dispatch`] and one method.
 
+mod chunk;
 mod control;
 mod explain;
+pub(crate) mod memory;
 mod preferences;
 mod print;
 mod production;
@@ -404,12 +406,12 @@ impl Session {
             "visualize" => self.visualize(args),
             "help" => self.help(args),
             "smem" => {
-                let reply = crate::memory_cmd::smem(&mut self.agent, args)?;
+                let reply = memory::smem(&mut self.agent, args)?;
                 self.reply(&reply);
                 Ok(())
             }
             "epmem" => {
-                let reply = crate::memory_cmd::epmem(&mut self.agent, args)?;
+                let reply = memory::epmem(&mut self.agent, args)?;
                 self.reply(&reply);
                 Ok(())
             }
