@@ -34,6 +34,9 @@ pub enum FaceTarget {
 pub enum Action {
     /// Drive along the shortest route to the centre of a room or hallway.
     DriveTo(LocationId),
+    /// Drive along the shortest route to a waypoint of the topological map (its index in
+    /// [`crate::topology::Topology::graph`]).
+    GoToWaypoint(crate::topology::NodeIndex),
     /// Turn on the spot by this many radians (positive is counter-clockwise).
     Turn(f64),
     /// Turn on the spot, the short way, to face a heading or a position.
@@ -57,6 +60,7 @@ impl Action {
     pub fn name(&self) -> &'static str {
         match self {
             Action::DriveTo(_) => "drive-to-location",
+            Action::GoToWaypoint(_) => "go-to-waypoint",
             Action::Turn(_) => "turn",
             Action::Face(_) => "face",
             Action::Scan => "scan",

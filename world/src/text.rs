@@ -279,6 +279,9 @@ pub fn describe_action(map: &Map, action: &Action) -> String {
     let name = action.name();
     match action {
         Action::DriveTo(location) => format!("{name} {}", map.location(*location).key),
+        Action::GoToWaypoint(node) => {
+            format!("{name} {}", map.topology().waypoint_name(*node, map))
+        }
         Action::Turn(angle) => format!("{name} {} degrees", show_number(angle.to_degrees())),
         Action::Face(FaceTarget::Heading(heading)) => {
             format!("{name} {} degrees", show_number(heading.to_degrees()))

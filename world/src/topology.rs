@@ -8,7 +8,8 @@
 //! line, and the points on the centre line are joined in order, so the robot drives down the
 //! middle of a hallway as a person would.
 
-use petgraph::graph::{NodeIndex, UnGraph};
+pub use petgraph::graph::NodeIndex;
+use petgraph::graph::UnGraph;
 use petgraph::visit::EdgeRef;
 
 use crate::geometry::{EPSILON, Point, show_point};
@@ -198,7 +199,20 @@ impl Topology {
         start_location: LocationId,
         to: LocationId,
     ) -> Option<Route> {
-        let goal = self.centre(to);
+        self.route_to_waypoint(start, start_location, self.centre(to))
+    }
+
+    /// The shortest way from a point in `start_location` to the waypoint `goal`, as
+    /// [`Topology::route_from`] drives it.
+    pub fn route_to_waypoint(
+        &self,
+        start: Point,
+        start_location: LocationId,
+        goal: NodeIndex,
+    ) -> Option<Route> {
+        if goal.index() >= self.graph.node_count() {
+            return None;
+        }
         let distances = petgraph::algo::dijkstra(&self.graph, goal, None, |edge| *edge.weight());
         let mut best: Option<(f64, NodeIndex)> = None;
         for node in self.graph.node_indices() {

@@ -555,6 +555,19 @@ impl World {
                     .flat_map(|&point| [Motion::FacePoint(point), Motion::MoveTo(point)])
                     .collect()
             }
+            Action::GoToWaypoint(goal) => {
+                let topology = self.map.topology();
+                let route = topology
+                    .route_to_waypoint(self.robot.position, self.robot.location, *goal)
+                    .ok_or_else(|| FailureReason::NoRoute {
+                        location: format!("waypoint {}", goal.index()),
+                    })?;
+                route
+                    .points
+                    .iter()
+                    .flat_map(|&point| [Motion::FacePoint(point), Motion::MoveTo(point)])
+                    .collect()
+            }
             Action::Turn(angle) => {
                 if !angle.is_finite() {
                     return Err(FailureReason::BadArgument(
