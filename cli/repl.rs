@@ -9,13 +9,11 @@
 //! the run at the end of the current phase and leaves the agent as it was; Ctrl-C at the
 //! prompt drops the line being typed.
 
-use std::cell::RefCell;
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::rc::Rc;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 
 use tern_session::{CommandError, Session, SharedOutput, SourceText};
 
@@ -129,8 +127,8 @@ impl Repl {
         }
     }
 
-    fn session_output(&self) -> std::cell::RefMut<'_, dyn Write> {
-        self.session.output().borrow_mut()
+    fn session_output(&self) -> MutexGuard<'_, dyn Write + Send + 'static> {
+        self.session.output().lock().unwrap_or_else(PoisonError::into_inner)
     }
 }
 
@@ -174,8 +172,8 @@ pub fn run(
     global: GlobalOptions,
 ) -> anyhow::Result<(ExitCode, Session)> {
     use std::io::IsTerminal;
-    let output: SharedOutput = Rc::new(RefCell::new(std::io::stdout()));
-    let errors: SharedOutput = Rc::new(RefCell::new(std::io::stderr()));
+    let output: SharedOutput = Arc::new(Mutex::new(std::io::stdout()));
+    let errors: SharedOutput = Arc::new(Mutex::new(std::io::stderr()));
     let mut repl = Repl::new(output.clone(), errors, format, global);
     for path in &args.files {
         if let Err(error) = repl.session.source_path(path) {
@@ -187,7 +185,7 @@ pub fn run(
     } else {
         repl.run_reader(std::io::stdin().lock(), false);
     }
-    let _ = output.borrow_mut().flush();
+    let _ = output.lock().unwrap_or_else(PoisonError::into_inner).flush();
     if let Err(message) = repl.session.close_long_term_memories() {
         repl.session.error(&CommandError::Usage(message));
     }

@@ -14,10 +14,9 @@
 //! At the end the long-term memories are closed, committing what they wrote, and the session
 //! is handed back to the caller, which may leave it unfreed when the process exits.
 
-use std::cell::RefCell;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::rc::Rc;
+use std::sync::{Arc, Mutex, PoisonError};
 
 use tern_runtime::StopReason;
 use tern_session::{CommandError, Session, SharedOutput};
@@ -43,7 +42,7 @@ pub fn run(
     format: OutputFormat,
     global: GlobalOptions,
 ) -> anyhow::Result<(ExitCode, Session)> {
-    let output: SharedOutput = Rc::new(RefCell::new(std::io::stdout()));
+    let output: SharedOutput = Arc::new(Mutex::new(std::io::stdout()));
     let options = global.session_options(format, global.color.for_stderr());
     let mut session = Session::new(output.clone(), options);
     for path in &args.files {
@@ -51,7 +50,7 @@ pub fn run(
             session.error(&error);
         }
     }
-    let _ = output.borrow_mut().flush();
+    let _ = output.lock().unwrap_or_else(PoisonError::into_inner).flush();
     if let Some(path) = &args.save_chunks
         && let Err(error) = std::fs::write(path, session.agent.learned_rules_source())
     {

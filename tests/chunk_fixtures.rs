@@ -5,9 +5,8 @@
 //! `print --full --chunks` prints them. Each fixture's header says what its chunks must show;
 //! tests/chunk_round_trip.rs reloads the same chunks. See tests/README.md for how to add a case.
 
-use std::cell::RefCell;
 use std::path::{Path, PathBuf};
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 use tern_session::{OutputFormat, Session, SessionOptions, SharedOutput, SourceText};
 
@@ -23,8 +22,8 @@ fn fixtures() -> Vec<PathBuf> {
 }
 
 /// Takes what was written to the buffer so far.
-fn take(buffer: &Rc<RefCell<Vec<u8>>>) -> String {
-    let bytes = std::mem::take(&mut *buffer.borrow_mut());
+fn take(buffer: &Arc<Mutex<Vec<u8>>>) -> String {
+    let bytes = std::mem::take(&mut *buffer.lock().unwrap());
     String::from_utf8(bytes).expect("the output is UTF-8")
 }
 
@@ -35,7 +34,7 @@ fn learned_chunks_match_their_snapshots() {
     for path in paths {
         let name = path.file_stem().and_then(|stem| stem.to_str()).expect("a UTF-8 name");
         let source = std::fs::read_to_string(&path).expect("the fixture is readable");
-        let buffer = Rc::new(RefCell::new(Vec::<u8>::new()));
+        let buffer = Arc::new(Mutex::new(Vec::<u8>::new()));
         let output: SharedOutput = buffer.clone();
         let mut session =
             Session::new(output.clone(), SessionOptions::default()).with_errors(output);
@@ -67,10 +66,10 @@ fn learned_chunks_match_their_snapshots() {
 }
 
 /// Runs a fixture and returns the session, its replies taken.
-fn run_fixture(name: &str, format: OutputFormat) -> (Session, Rc<RefCell<Vec<u8>>>) {
+fn run_fixture(name: &str, format: OutputFormat) -> (Session, Arc<Mutex<Vec<u8>>>) {
     let path =
         Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/fixtures/chunks/{name}.soar"));
-    let buffer = Rc::new(RefCell::new(Vec::<u8>::new()));
+    let buffer = Arc::new(Mutex::new(Vec::<u8>::new()));
     let output: SharedOutput = buffer.clone();
     let mut session =
         Session::new(output.clone(), SessionOptions { format, ..SessionOptions::default() })

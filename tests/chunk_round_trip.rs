@@ -12,9 +12,8 @@
 //! The tests of duplicates are here too: a learned rule equal to a loaded one up to variable
 //! names and condition order is not added, and sourcing one reports it and counts it.
 
-use std::cell::RefCell;
 use std::path::{Path, PathBuf};
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 use tern_compiler::ir::RuleKind;
 use tern_compiler::network::Network;
@@ -24,11 +23,11 @@ use tern_runtime::trace::{TraceEvent, TraceSink, format_decision};
 use tern_session::{Session, SessionOptions, SharedOutput, SourceText};
 
 /// The decisions, writes and learned rules of a run, in the order they happened.
-struct Recorder(Rc<RefCell<Vec<String>>>);
+struct Recorder(Arc<Mutex<Vec<String>>>);
 
 impl TraceSink for Recorder {
     fn event(&mut self, event: TraceEvent) {
-        let mut lines = self.0.borrow_mut();
+        let mut lines = self.0.lock().unwrap();
         match event {
             TraceEvent::Decision { cycle, depth, decision } => {
                 lines.push(format_decision(cycle, depth, &decision))
@@ -44,14 +43,14 @@ impl TraceSink for Recorder {
 /// A session whose trace is recorded and whose replies and errors go to a buffer.
 struct Recorded {
     session: Session,
-    trace: Rc<RefCell<Vec<String>>>,
-    output: Rc<RefCell<Vec<u8>>>,
+    trace: Arc<Mutex<Vec<String>>>,
+    output: Arc<Mutex<Vec<u8>>>,
 }
 
 impl Recorded {
     fn new() -> Recorded {
-        let trace = Rc::new(RefCell::new(Vec::new()));
-        let output = Rc::new(RefCell::new(Vec::<u8>::new()));
+        let trace = Arc::new(Mutex::new(Vec::new()));
+        let output = Arc::new(Mutex::new(Vec::<u8>::new()));
         let shared: SharedOutput = output.clone();
         let session = Session::with_sink(
             shared.clone(),
@@ -68,11 +67,11 @@ impl Recorded {
     }
 
     fn take_trace(&self) -> Vec<String> {
-        std::mem::take(&mut *self.trace.borrow_mut())
+        std::mem::take(&mut *self.trace.lock().unwrap())
     }
 
     fn take_output(&self) -> String {
-        String::from_utf8(std::mem::take(&mut *self.output.borrow_mut())).expect("UTF-8 output")
+        String::from_utf8(std::mem::take(&mut *self.output.lock().unwrap())).expect("UTF-8 output")
     }
 }
 

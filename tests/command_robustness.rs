@@ -10,8 +10,7 @@
 //!
 //! `TERN_COMMAND_CASES` sets the number of cases (default 200).
 
-use std::cell::RefCell;
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 use proptest::prelude::*;
 use tern_session::{Session, SessionOptions, SharedOutput, SourceText};
@@ -270,8 +269,8 @@ fn line(command: u8, words: &[u16]) -> String {
     text
 }
 
-fn session() -> (Session, Rc<RefCell<Vec<u8>>>) {
-    let buffer = Rc::new(RefCell::new(Vec::<u8>::new()));
+fn session() -> (Session, Arc<Mutex<Vec<u8>>>) {
+    let buffer = Arc::new(Mutex::new(Vec::<u8>::new()));
     let output: SharedOutput = buffer.clone();
     let session = Session::new(output.clone(), SessionOptions::default()).with_errors(output);
     (session, buffer)
@@ -287,7 +286,7 @@ fn the_agent_loads_and_learns() {
     session.source_text(&SourceText { name: "<agent>".into(), text: AGENT.into() });
     session.source_text(&SourceText { name: "<run>".into(), text: "run 5\npc\n".into() });
     assert!(!session.had_errors, "the agent loads and runs");
-    let text = String::from_utf8(buffer.borrow().clone()).expect("UTF-8 output");
+    let text = String::from_utf8(buffer.lock().unwrap().clone()).expect("UTF-8 output");
     assert!(text.contains("moved at cost 3"), "the cheaper operator wins the tie:\n{text}");
     assert!(text.contains("Learned chunk*tie*prefer-cheaper"), "the tie substate learns:\n{text}");
 }

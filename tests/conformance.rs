@@ -5,10 +5,9 @@
 //! number of live chunks and justifications; every chunk and justification Soar printed must
 //! equal, up to variable names and condition order, the one Tern learned or printed.
 
-use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 use serde::Deserialize;
 use tern_session::{Session, SessionOptions, SharedOutput};
@@ -48,8 +47,8 @@ fn check_case(name: &str) {
         &std::fs::read_to_string(dir.join("expected.json")).expect("the case has expected.json"),
     )
     .expect("expected.json parses");
-    let recorded = Rc::new(RefCell::new(Recorded::default()));
-    let buffer = Rc::new(RefCell::new(Vec::<u8>::new()));
+    let recorded = Arc::new(Mutex::new(Recorded::default()));
+    let buffer = Arc::new(Mutex::new(Vec::<u8>::new()));
     let output: SharedOutput = buffer.clone();
     let mut session = Session::with_sink(
         output.clone(),
@@ -59,7 +58,7 @@ fn check_case(name: &str) {
     session.source_path(&dir.join("run.soar")).expect("the driver sources");
     check_printed_justifications(name, &dir, &printed(&buffer), &mut session);
 
-    let recorded = recorded.borrow();
+    let recorded = recorded.lock().unwrap();
     assert_eq!(recorded.decisions, expected.trace, "{name}: the decision trace");
     let mut lines: Vec<String> = recorded.written.split('\n').map(str::to_owned).collect();
     if lines.first().is_some_and(String::is_empty) {
@@ -103,8 +102,8 @@ fn check_case(name: &str) {
 }
 
 /// What the session has written to `output` (a byte buffer).
-fn printed(output: &Rc<RefCell<Vec<u8>>>) -> String {
-    String::from_utf8_lossy(&output.borrow()).into_owned()
+fn printed(output: &Arc<Mutex<Vec<u8>>>) -> String {
+    String::from_utf8_lossy(&output.lock().unwrap()).into_owned()
 }
 
 /// The rules printed in `text` whose names start with `prefix`, as source; Soar's replies may

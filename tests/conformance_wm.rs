@@ -3,9 +3,8 @@
 //! must 08's (chunking). Conformance 11, 15 and 16 print working memory inside their
 //! drivers; their prints are checked against the matching part of `expected.txt`.
 
-use std::cell::RefCell;
 use std::path::{Path, PathBuf};
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 use tern_session::{Session, SessionOptions, SharedOutput, SourceText};
 
@@ -16,15 +15,15 @@ fn case_dir(name: &str) -> PathBuf {
 /// Runs a case's driver with the trace off, then `command`, and returns what the command
 /// printed.
 fn print_after_driver(name: &str, command: &str) -> String {
-    let output = Rc::new(RefCell::new(Vec::<u8>::new()));
+    let output = Arc::new(Mutex::new(Vec::<u8>::new()));
     let shared: SharedOutput = output.clone();
-    let errors: SharedOutput = Rc::new(RefCell::new(Vec::<u8>::new()));
+    let errors: SharedOutput = Arc::new(Mutex::new(Vec::<u8>::new()));
     let mut session = Session::new(shared, SessionOptions::default()).with_errors(errors);
     session.source_path(&case_dir(name).join("run.soar")).expect("the driver sources");
-    output.borrow_mut().clear();
+    output.lock().unwrap().clear();
     let source = SourceText { name: "<test>".into(), text: command.into() };
     session.source_text(&source);
-    String::from_utf8(output.borrow().clone()).expect("the print is UTF-8")
+    String::from_utf8(output.lock().unwrap().clone()).expect("the print is UTF-8")
 }
 
 fn check_expected_wm(name: &str) {

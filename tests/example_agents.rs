@@ -9,9 +9,8 @@
 //! 4 or 5 disks instead of 11), so a debug build runs them quickly; the full sizes are left to
 //! `cargo bench` and `tern bench`.
 
-use std::cell::RefCell;
 use std::path::{Path, PathBuf};
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 #[path = "support/recorder.rs"]
 mod recorder;
@@ -35,13 +34,13 @@ fn path(relative: &str) -> PathBuf {
 
 /// Sources a file as `tern run` does and checks that it loaded and ran without an error.
 fn run_file(relative: &str) -> Run {
-    let recorded = Rc::new(RefCell::new(Recorded::default()));
-    let output: SharedOutput = Rc::new(RefCell::new(Vec::<u8>::new()));
+    let recorded = Arc::new(Mutex::new(Recorded::default()));
+    let output: SharedOutput = Arc::new(Mutex::new(Vec::<u8>::new()));
     let mut session =
         Session::with_sink(output, Box::new(Recorder(recorded.clone())), SessionOptions::default());
     session.source_path(&path(relative)).unwrap_or_else(|error| panic!("{relative}: {error}"));
     assert!(!session.had_errors, "{relative}: a rule or command had an error");
-    let recorded = recorded.borrow();
+    let recorded = recorded.lock().unwrap();
     Run {
         decisions: recorded.decisions.clone(),
         lines: recorded

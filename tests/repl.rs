@@ -3,9 +3,8 @@
 //! the order they happened) is the snapshot `tests/snapshots/repl-NAME.snap`. A fixture whose
 //! first line is `# format: json` runs with `--format json`.
 
-use std::cell::RefCell;
 use std::path::{Path, PathBuf};
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 use tern::repl::{LineOutcome, Repl};
 use tern::{ColorChoice, ErrorFormat, GlobalOptions, OutputFormat};
@@ -16,8 +15,8 @@ fn fixtures() -> PathBuf {
 }
 
 /// A REPL whose output and errors go to one buffer.
-fn scripted_repl(format: OutputFormat) -> (Repl, Rc<RefCell<Vec<u8>>>) {
-    let buffer = Rc::new(RefCell::new(Vec::<u8>::new()));
+fn scripted_repl(format: OutputFormat) -> (Repl, Arc<Mutex<Vec<u8>>>) {
+    let buffer = Arc::new(Mutex::new(Vec::<u8>::new()));
     let output: SharedOutput = buffer.clone();
     let global = GlobalOptions { color: ColorChoice::Never, error_format: ErrorFormat::Human };
     (Repl::new(output.clone(), output, format, global), buffer)
@@ -29,7 +28,7 @@ fn transcript(script: &str) -> String {
         if script.starts_with("# format: json") { OutputFormat::Json } else { OutputFormat::Text };
     let (mut repl, buffer) = scripted_repl(format);
     repl.run_reader(script.as_bytes(), true);
-    let text = String::from_utf8(buffer.borrow().clone()).expect("the transcript is UTF-8");
+    let text = String::from_utf8(buffer.lock().unwrap().clone()).expect("the transcript is UTF-8");
     // Run times differ from run to run; the rest of each line does not.
     text.lines().map(mask_times).collect::<Vec<_>>().join("\n") + "\n"
 }
@@ -75,7 +74,7 @@ fn productions_may_span_lines_and_exit_ends_the_session() {
     assert_eq!(repl.prompt(), tern::repl::PROMPT);
     assert_eq!(repl.feed_line("print --all"), LineOutcome::Done);
     assert_eq!(repl.feed_line("exit"), LineOutcome::Quit);
-    let text = String::from_utf8(buffer.borrow().clone()).unwrap();
+    let text = String::from_utf8(buffer.lock().unwrap().clone()).unwrap();
     assert_eq!(text, "two*lines\n");
 }
 
@@ -93,11 +92,11 @@ fn an_interrupt_stops_a_run_and_keeps_the_agent() {
     flag.store(true, std::sync::atomic::Ordering::SeqCst);
     let source = SourceText { name: "<test>".into(), text: "run\n".into() };
     repl.session.source_text(&source);
-    let text = String::from_utf8(buffer.borrow().clone()).unwrap();
+    let text = String::from_utf8(buffer.lock().unwrap().clone()).unwrap();
     assert!(text.contains("The run was interrupted."), "{text}");
-    buffer.borrow_mut().clear();
+    buffer.lock().unwrap().clear();
     repl.feed_line("print --stack");
-    let text = String::from_utf8(buffer.borrow().clone()).unwrap();
+    let text = String::from_utf8(buffer.lock().unwrap().clone()).unwrap();
     assert!(text.contains("==>S: S1"), "the agent is still there: {text}");
 }
 
@@ -122,7 +121,7 @@ fn visualize_writes_graphviz_files() {
     assert!(wm_text.contains("label=\"|a b|\""), "{wm_text}");
     assert!(rete_text.starts_with("digraph rete {"), "{rete_text}");
     assert!(rete_text.contains("v*elaborate"), "{rete_text}");
-    let text = String::from_utf8(buffer.borrow().clone()).unwrap();
+    let text = String::from_utf8(buffer.lock().unwrap().clone()).unwrap();
     assert_eq!(text.matches("Wrote ").count(), 2, "{text}");
 }
 

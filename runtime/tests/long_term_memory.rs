@@ -5,9 +5,8 @@
 //! Each test loads a small agent whose rules issue a command and `write` what comes back, runs
 //! it a few decisions, and compares the writes.
 
-use std::cell::RefCell;
 use std::path::PathBuf;
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 use tern_grammar::ast::Item;
 use tern_runtime::memory::smem::DatabaseChoice;
@@ -19,8 +18,8 @@ use tern_runtime::{Agent, RunUnit};
 /// memories, whose writes and errors are collected.
 struct Harness {
     agent: Agent,
-    written: Rc<RefCell<String>>,
-    errors: Rc<RefCell<Vec<String>>>,
+    written: Arc<Mutex<String>>,
+    errors: Arc<Mutex<Vec<String>>>,
 }
 
 impl Harness {
@@ -30,12 +29,12 @@ impl Harness {
 
     fn configured(source: &str, configure: impl FnOnce(&mut Agent)) -> Harness {
         let mut agent = Agent::new();
-        let written = Rc::new(RefCell::new(String::new()));
-        let errors = Rc::new(RefCell::new(Vec::new()));
+        let written = Arc::new(Mutex::new(String::new()));
+        let errors = Arc::new(Mutex::new(Vec::new()));
         let (w, e) = (written.clone(), errors.clone());
         agent.set_trace_sink(Box::new(move |event: TraceEvent| match event {
-            TraceEvent::Write { text } => w.borrow_mut().push_str(&text),
-            TraceEvent::Error { message, .. } => e.borrow_mut().push(message),
+            TraceEvent::Write { text } => w.lock().unwrap().push_str(&text),
+            TraceEvent::Error { message, .. } => e.lock().unwrap().push(message),
             _ => {}
         }));
         configure(&mut agent);
@@ -58,7 +57,7 @@ impl Harness {
 
     fn run(&mut self, decisions: u64) -> Vec<String> {
         self.agent.run(RunUnit::Decisions, Some(decisions));
-        let text = self.written.borrow();
+        let text = self.written.lock().unwrap();
         text.split('\n').filter(|line| !line.is_empty()).map(str::to_owned).collect()
     }
 }
@@ -266,7 +265,7 @@ fn link_stm_to_ltm_links_only_existing_ltis() {
     );
     let mut harness = Harness::new(&source);
     assert_eq!(harness.run(3), vec!["linked to 4"]);
-    let errors = harness.errors.borrow();
+    let errors = harness.errors.lock().unwrap();
     assert!(errors.iter().any(|e| e.contains("@99")), "{errors:?}");
 }
 

@@ -1,20 +1,19 @@
 //! The RHS function `cmd` runs a command of the attached interpreter, which reads the agent
 //! as it is when the rule fires; without an interpreter it reports an error and the run goes on.
 
-use std::cell::RefCell;
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 use tern_runtime::trace::{TraceEvent, TraceSink};
 use tern_runtime::{Agent, RunUnit};
 
 /// What the agent wrote, and the errors it reported.
-type Recorded = Rc<RefCell<(String, Vec<String>)>>;
+type Recorded = Arc<Mutex<(String, Vec<String>)>>;
 
 struct Writes(Recorded);
 
 impl TraceSink for Writes {
     fn event(&mut self, event: TraceEvent) {
-        let mut recorded = self.0.borrow_mut();
+        let mut recorded = self.0.lock().unwrap();
         match event {
             TraceEvent::Write { text } => recorded.0.push_str(&text),
             TraceEvent::Error { message, .. } => recorded.1.push(message),
@@ -25,7 +24,7 @@ impl TraceSink for Writes {
 
 fn agent_with(rules: &str) -> (Agent, Recorded) {
     let mut agent = Agent::new();
-    let recorded = Rc::new(RefCell::new((String::new(), Vec::new())));
+    let recorded = Arc::new(Mutex::new((String::new(), Vec::new())));
     agent.set_trace_sink(Box::new(Writes(recorded.clone())));
     let (file, diagnostics) = tern_grammar::parse(rules);
     assert!(diagnostics.is_empty(), "{diagnostics:?}");
@@ -50,7 +49,7 @@ fn cmd_returns_the_interpreters_reply() {
         Ok(format!("[{line} with {} WMEs]", agent.memory().len()))
     })));
     agent.run(RunUnit::Decisions, Some(1));
-    let recorded = recorded.borrow();
+    let recorded = recorded.lock().unwrap();
     assert_eq!(recorded.0, "[print S1 with 13 WMEs]");
     assert!(recorded.1.is_empty(), "{:?}", recorded.1);
 }
@@ -59,7 +58,7 @@ fn cmd_returns_the_interpreters_reply() {
 fn cmd_without_an_interpreter_is_an_error_and_the_rule_still_acts() {
     let (mut agent, recorded) = agent_with(RULES);
     agent.run(RunUnit::Decisions, Some(1));
-    let recorded = recorded.borrow();
+    let recorded = recorded.lock().unwrap();
     assert_eq!(recorded.0, "", "the write needs cmd's value, so it writes nothing");
     assert_eq!(recorded.1.len(), 1);
     assert!(recorded.1[0].contains("needs a command interpreter"), "{:?}", recorded.1);

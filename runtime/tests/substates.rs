@@ -5,8 +5,7 @@
 //! limits. Each test asserts what an agent shows: its decision trace, its working memory,
 //! its counters, its production memory.
 
-use std::cell::RefCell;
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 use tern_compiler::ir::RuleKind;
 use tern_runtime::io::{InputLink, InputValue, OutputLink};
@@ -21,14 +20,14 @@ use support::add_productions;
 /// An agent with the productions of `rules`, whose trace events are kept.
 struct Harness {
     agent: Agent,
-    events: Rc<RefCell<Vec<TraceEvent>>>,
+    events: Arc<Mutex<Vec<TraceEvent>>>,
 }
 
 fn harness(rules: &str) -> Harness {
     let mut agent = Agent::new();
-    let events = Rc::new(RefCell::new(Vec::new()));
+    let events = Arc::new(Mutex::new(Vec::new()));
     let sink = events.clone();
-    agent.set_trace_sink(Box::new(move |event| sink.borrow_mut().push(event)));
+    agent.set_trace_sink(Box::new(move |event| sink.lock().unwrap().push(event)));
     add_productions(&mut agent, rules);
     Harness { agent, events }
 }
@@ -41,7 +40,8 @@ impl Harness {
     /// The watch-1 decision lines so far, without their leading spaces.
     fn decisions(&self) -> Vec<String> {
         self.events
-            .borrow()
+            .lock()
+            .unwrap()
             .iter()
             .filter_map(|event| match event {
                 TraceEvent::Decision { cycle, depth, decision } => {
@@ -54,7 +54,8 @@ impl Harness {
 
     fn warnings(&self) -> Vec<String> {
         self.events
-            .borrow()
+            .lock()
+            .unwrap()
             .iter()
             .filter_map(|event| match event {
                 TraceEvent::Warning { message } => Some(message.clone()),
@@ -66,7 +67,8 @@ impl Harness {
     /// `(state, reason)` of every state removal traced so far (watch 2).
     fn removals(&self) -> Vec<(String, String)> {
         self.events
-            .borrow()
+            .lock()
+            .unwrap()
             .iter()
             .filter_map(|event| match event {
                 TraceEvent::StateRemoved { state, reason } => Some((state.clone(), reason.clone())),
@@ -265,7 +267,7 @@ sp {tie*apply
 #[test]
 fn a_tie_is_resolved_by_a_preference_its_substate_returns() {
     let mut h = harness(TIE_RESOLVED);
-    h.events.borrow_mut().clear();
+    h.events.lock().unwrap().clear();
     h.agent.settings_mut().watch_level = 2;
     h.run(2);
     // Identifiers take the first letter of the variable that makes them: <a> A1, <b> B1.
@@ -277,7 +279,7 @@ fn a_tie_is_resolved_by_a_preference_its_substate_returns() {
     assert_eq!(h.states(), ["S1"]);
     // The substate went when the result made the tie inconsistent with the preferences,
     // before the next decision.
-    let events = h.events.borrow();
+    let events = h.events.lock().unwrap();
     let removed = events
         .iter()
         .position(|event| matches!(event, TraceEvent::StateRemoved { state, .. } if state == "S2"));
@@ -773,7 +775,8 @@ fn ordinary_attributes_take_acceptable_and_reject_preferences_only() {
     // (the compiler refuses it when the attribute is a constant).
     let errors: Vec<(Option<String>, String)> = h
         .events
-        .borrow()
+        .lock()
+        .unwrap()
         .iter()
         .filter_map(|event| match event {
             TraceEvent::Error { rule, message } => Some((rule.clone(), message.clone())),

@@ -19,7 +19,7 @@ use tern_runtime::{Agent, Loaded, RunOutcome};
 
 use crate::commands::{CycleMaxima, CycleSample};
 use crate::source::{SourceText, read_source};
-use crate::trace_render::{OutputFormat, RenderingSink, SharedOutput, WatchFilter};
+use crate::trace_render::{OutputFormat, RenderingSink, SharedOutput, WatchFilter, lock};
 use crate::{ErrorFormat, SessionOptions};
 
 /// Why a command failed. The message names what was wrong and what would be valid.
@@ -91,7 +91,7 @@ impl Session {
     /// A session whose trace goes to `sink` instead of being rendered to the output.
     pub fn with_sink(
         output: SharedOutput,
-        sink: Box<dyn tern_runtime::trace::TraceSink>,
+        sink: Box<dyn tern_runtime::trace::TraceSink + Send>,
         options: SessionOptions,
     ) -> Session {
         let mut agent = Agent::new();
@@ -100,7 +100,7 @@ impl Session {
         Session {
             agent,
             output,
-            errors: std::rc::Rc::new(std::cell::RefCell::new(std::io::stderr())),
+            errors: std::sync::Arc::new(std::sync::Mutex::new(std::io::stderr())),
             options,
             watch: WatchFilter::default(),
             directories: Vec::new(),
@@ -153,7 +153,7 @@ impl Session {
     }
 
     fn write_output(&mut self, text: &str) {
-        let mut output = self.output.borrow_mut();
+        let mut output = lock(&self.output);
         // A closed output (a broken pipe) leaves nowhere to write to; carry on.
         let _ = output.write_all(text.as_bytes());
         let _ = output.flush();
@@ -162,7 +162,7 @@ impl Session {
     /// Reports a failed command on one line of the error output.
     pub fn error(&mut self, error: &CommandError) {
         self.had_errors = true;
-        let mut errors = self.errors.borrow_mut();
+        let mut errors = lock(&self.errors);
         let _ = writeln!(errors, "error: {error}");
         let _ = errors.flush();
     }
@@ -181,7 +181,7 @@ impl Session {
         match self.options.error_format {
             ErrorFormat::Human => {
                 let text = renderer.render(diagnostics, self.options.color);
-                let mut errors = self.errors.borrow_mut();
+                let mut errors = lock(&self.errors);
                 let _ = errors.write_all(text.as_bytes());
             }
             ErrorFormat::Json => {
@@ -318,4 +318,33 @@ impl Session {
 
 fn plural(count: usize, noun: &str) -> String {
     if count == 1 { noun.to_owned() } else { format!("{noun}s") }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::{Arc, Mutex};
+
+    use super::Session;
+    use crate::{SessionOptions, SharedOutput, SourceText};
+
+    fn assert_send<T: Send>() {}
+
+    /// An experiment runs sessions on several threads: a session, its agent and its outputs
+    /// move to another thread and run there.
+    #[test]
+    fn a_session_is_send() {
+        assert_send::<Session>();
+        let buffer = Arc::new(Mutex::new(Vec::<u8>::new()));
+        let output: SharedOutput = buffer.clone();
+        let mut session =
+            Session::new(output.clone(), SessionOptions::default()).with_errors(output);
+        let thread = std::thread::spawn(move || {
+            let text = "sp {hello (state <s> ^superstate nil) --> (write |hello|) (halt)}\nrun\n";
+            session.source_text(&SourceText { name: "<thread>".into(), text: text.into() });
+            session.had_errors
+        });
+        assert!(matches!(thread.join(), Ok(false)), "the session ran without an error");
+        let text = String::from_utf8(buffer.lock().expect("not poisoned").clone());
+        assert!(text.is_ok_and(|text| text.contains("hello")), "the agent wrote on its thread");
+    }
 }

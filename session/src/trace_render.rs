@@ -8,9 +8,9 @@
 //! the agent produces events up to the deepest level a shown category needs, and the sink
 //! drops the categories that are off.
 
-use std::cell::{Cell, RefCell};
 use std::io::Write;
-use std::rc::Rc;
+use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::{Arc, Mutex};
 
 use tern_runtime::trace::{TraceEvent, TraceSink, format_decision};
 
@@ -98,11 +98,58 @@ impl Default for WatchCategories {
     }
 }
 
-/// The watch categories, shared by the session (which changes them) and the sink.
-pub type WatchFilter = Rc<Cell<WatchCategories>>;
+impl WatchCategories {
+    /// The categories as one bit each, decisions lowest.
+    fn bits(self) -> u8 {
+        [self.decisions, self.phases, self.productions, self.wmes, self.preferences]
+            .iter()
+            .enumerate()
+            .fold(0, |bits, (index, &on)| bits | (u8::from(on) << index))
+    }
 
-/// An output stream shared by the agent's trace and the commands' replies.
-pub type SharedOutput = Rc<RefCell<dyn Write>>;
+    fn from_bits(bits: u8) -> WatchCategories {
+        let on = |index: u8| bits & (1 << index) != 0;
+        WatchCategories {
+            decisions: on(0),
+            phases: on(1),
+            productions: on(2),
+            wmes: on(3),
+            preferences: on(4),
+        }
+    }
+}
+
+/// The watch categories, shared by the session (which changes them) and the sink, which reads
+/// them for every event: one atomic byte, so the sink may run on the agent's thread.
+#[derive(Debug, Clone)]
+pub struct WatchFilter(Arc<AtomicU8>);
+
+impl WatchFilter {
+    pub fn get(&self) -> WatchCategories {
+        WatchCategories::from_bits(self.0.load(Ordering::Relaxed))
+    }
+
+    pub fn set(&self, categories: WatchCategories) {
+        self.0.store(categories.bits(), Ordering::Relaxed);
+    }
+}
+
+impl Default for WatchFilter {
+    /// Soar's default, `watch 1`.
+    fn default() -> Self {
+        WatchFilter(Arc::new(AtomicU8::new(WatchCategories::default().bits())))
+    }
+}
+
+/// An output stream shared by the agent's trace and the commands' replies. A mutex, not a
+/// `RefCell`, so that a session and its agent can move to another thread.
+pub type SharedOutput = Arc<Mutex<dyn Write + Send>>;
+
+/// Locks a shared output. A writer that panicked while it held the lock leaves at worst a
+/// partial line, which is no reason to stop writing.
+pub(crate) fn lock(output: &SharedOutput) -> std::sync::MutexGuard<'_, dyn Write + Send + 'static> {
+    output.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
 
 /// A sink that renders events to a shared output.
 pub struct RenderingSink {
@@ -149,7 +196,7 @@ impl TraceSink for RenderingSink {
             }
         };
         // A closed output (a broken pipe) leaves nowhere to write to; the run goes on.
-        let _ = self.output.borrow_mut().write_all(text.as_bytes());
+        let _ = lock(&self.output).write_all(text.as_bytes());
     }
 }
 

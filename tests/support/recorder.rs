@@ -1,8 +1,7 @@
 //! A trace sink that keeps what the end-to-end tests compare: the decision trace, one line
 //! per decision as Soar prints it, and the text the agent wrote.
 
-use std::cell::RefCell;
-use std::rc::Rc;
+use std::sync::{Arc, Mutex};
 
 use tern_runtime::trace::{TraceEvent, TraceSink, format_decision};
 
@@ -14,11 +13,11 @@ pub struct Recorded {
 }
 
 /// Records into a [`Recorded`] the test keeps a handle on.
-pub struct Recorder(pub Rc<RefCell<Recorded>>);
+pub struct Recorder(pub Arc<Mutex<Recorded>>);
 
 impl TraceSink for Recorder {
     fn event(&mut self, event: TraceEvent) {
-        let mut recorded = self.0.borrow_mut();
+        let mut recorded = self.0.lock().unwrap();
         match event {
             TraceEvent::Decision { cycle, depth, decision } => {
                 recorded.decisions.push(format_decision(cycle, depth, &decision))

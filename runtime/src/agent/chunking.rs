@@ -890,7 +890,7 @@ impl Agent {
             if match_level >= 2 { self.compute_traces(&wmes, match_level) } else { Vec::new() };
         self.instantiation_serial += 1;
         let serial = self.instantiation_serial;
-        let rule: std::rc::Rc<str> = self
+        let rule: std::sync::Arc<str> = self
             .productions
             .info(production)
             .map(|info| info.name.as_str())

@@ -230,7 +230,7 @@ impl Agent {
             tern_compiler::ir::DeclaredSupport::None => o_supported_wave,
         };
         let operator = self.symbols.constants.symbol("operator");
-        let rule_name: std::rc::Rc<str> = match self.productions.info(production) {
+        let rule_name: std::sync::Arc<str> = match self.productions.info(production) {
             Some(info) => info.shared_name.clone(),
             None => rule.name.as_str().into(),
         };

@@ -133,7 +133,8 @@ pub struct Stats {
     pub productions_excised: u64,
 }
 
-/// What the environment sees of the agent in the input and output phases.
+/// What the environment sees of the agent in the input and output phases. The agent holds it
+/// as `Box<dyn Environment + Send>`, like its other hooks, so that it can run on any thread.
 pub trait Environment {
     /// Called at the start of every input phase: add and remove WMEs under the input link.
     fn input(&mut self, io: &mut crate::io::InputLink<'_>);
@@ -142,8 +143,8 @@ pub trait Environment {
 }
 
 /// Runs a command line for the RHS function `cmd` and returns its reply. It sees the agent as
-/// it is when the rule fires and may not change it.
-pub type CommandInterpreter = Box<dyn Fn(&Agent, &str) -> Result<String, String>>;
+/// it is when the rule fires and may not change it. `Send`, like the agent's other hooks.
+pub type CommandInterpreter = Box<dyn Fn(&Agent, &str) -> Result<String, String> + Send>;
 
 /// The outcome of adding a production.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -157,6 +158,10 @@ pub enum Loaded {
 }
 
 /// A Soar agent.
+///
+/// An agent is `Send`: its trace sink, environment, command interpreter and RHS functions are
+/// all `Send`, and names it shares among its records are `Arc<str>`, so an experiment can run
+/// one agent a thread. It is not `Sync`; one thread runs it at a time.
 pub struct Agent {
     pub(crate) symbols: SymbolTable,
     pub(crate) memory: WorkingMemory,
@@ -204,8 +209,8 @@ pub struct Agent {
     pub(crate) cycle: cycle::CycleState,
     pub(crate) halted: bool,
     pub(crate) stop_requested: bool,
-    pub(crate) sink: Box<dyn TraceSink>,
-    pub(crate) environment: Option<Box<dyn Environment>>,
+    pub(crate) sink: Box<dyn TraceSink + Send>,
+    pub(crate) environment: Option<Box<dyn Environment + Send>>,
     /// Set from outside (Ctrl-C in the REPL) to stop a run at the end of the current phase.
     pub(crate) interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     /// Runs the commands of the RHS function `cmd`, reading the agent as it is when the rule
@@ -295,7 +300,7 @@ impl Agent {
         agent
     }
 
-    pub fn set_trace_sink(&mut self, sink: Box<dyn TraceSink>) {
+    pub fn set_trace_sink(&mut self, sink: Box<dyn TraceSink + Send>) {
         self.sink = sink;
     }
 
@@ -312,7 +317,7 @@ impl Agent {
         self.interrupt = flag;
     }
 
-    pub fn set_environment(&mut self, environment: Option<Box<dyn Environment>>) {
+    pub fn set_environment(&mut self, environment: Option<Box<dyn Environment + Send>>) {
         self.environment = environment;
     }
 
@@ -599,5 +604,26 @@ struct LiteralIdentifiers<'a> {
 impl IdentifierResolver for LiteralIdentifiers<'_> {
     fn resolve(&self, identifier: ast::IdentifierRef) -> Option<Symbol> {
         self.identifiers.find(&format!("{}{}", identifier.letter, identifier.number))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Agent;
+
+    fn assert_send<T: Send>() {}
+
+    /// An experiment runs agents on several threads, so an agent moves to another thread with
+    /// every hook it holds (trace sink, environment, command interpreter, RHS functions).
+    #[test]
+    fn an_agent_is_send() {
+        assert_send::<Agent>();
+        let agent = Agent::new();
+        let decisions = std::thread::spawn(move || {
+            let mut agent = agent;
+            agent.run(crate::RunUnit::Decisions, Some(3));
+            agent.decision_cycle()
+        });
+        assert!(decisions.join().is_ok_and(|cycle| cycle > 1), "the agent ran on its thread");
     }
 }

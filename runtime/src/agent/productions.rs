@@ -1,7 +1,7 @@
 //! Production memory as the user sees it: names, kinds, firing counts, and the source of each
 //! rule (for `print`).
 
-use std::rc::Rc;
+use std::sync::Arc;
 
 use rustc_hash::FxHashMap;
 use tern_compiler::ProductionId;
@@ -29,7 +29,7 @@ pub struct ProductionInfo {
     pub shape: u64,
     /// The name once more, shared by every instantiation of the rule (so that a firing
     /// copies a pointer instead of the text).
-    pub(crate) shared_name: Rc<str>,
+    pub(crate) shared_name: Arc<str>,
 }
 
 /// How a rule was learned: the firings of the substate it was built from, and which WME
@@ -79,7 +79,7 @@ pub struct NegationExplanation {
 #[derive(Debug, Default)]
 pub struct Productions {
     /// Keyed by each rule's shared name, so a rule's name is stored twice, not three times.
-    by_name: FxHashMap<Rc<str>, ProductionId>,
+    by_name: FxHashMap<Arc<str>, ProductionId>,
     info: Vec<Option<ProductionInfo>>,
     next_sequence: u64,
 }
@@ -96,8 +96,8 @@ impl Productions {
             self.info.resize(id.index() + 1, None);
         }
         self.next_sequence += 1;
-        let shared_name: Rc<str> = name.as_str().into();
-        self.by_name.insert(Rc::clone(&shared_name), id);
+        let shared_name: Arc<str> = name.as_str().into();
+        self.by_name.insert(Arc::clone(&shared_name), id);
         self.info[id.index()] = Some(ProductionInfo {
             name,
             kind,

@@ -127,7 +127,7 @@ pub enum Trace {
 #[derive(Debug, Clone)]
 pub struct Instantiation {
     pub production: ProductionId,
-    pub rule: std::rc::Rc<str>,
+    pub rule: std::sync::Arc<str>,
     /// The match while it lasts; `None` once retracted.
     pub match_id: Option<MatchId>,
     /// The deepest state among the identifiers of the matched WMEs, and its level.

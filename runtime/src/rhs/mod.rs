@@ -46,16 +46,16 @@ pub type Builtin = fn(&mut RhsCall<'_>, &[Symbol]) -> Outcome;
 
 /// A function registered by a program embedding Tern, called by `(exec name args...)` or
 /// directly by name.
-pub type UserFunction = Box<dyn FnMut(&mut SymbolTable, &[Symbol]) -> Outcome>;
+pub type UserFunction = Box<dyn FnMut(&mut SymbolTable, &[Symbol]) -> Outcome + Send>;
 
 /// Runs one command line of the command interpreter for `(cmd ...)`: its reply, or its error.
-pub type CommandHook = Box<dyn FnMut(&str) -> Result<String, String>>;
+pub type CommandHook = Box<dyn FnMut(&str) -> Result<String, String> + Send>;
 
 /// Gives `(accept)` its next line of input, or `None` at the end of the input.
-pub type LineSource = Box<dyn FnMut() -> Option<String>>;
+pub type LineSource = Box<dyn FnMut() -> Option<String> + Send>;
 
 /// Tells `(timestamp)` the time.
-pub type Clock = Box<dyn FnMut() -> SystemTime>;
+pub type Clock = Box<dyn FnMut() -> SystemTime + Send>;
 
 /// The number of `log` channels, Soar's `maxAgentTraces`.
 pub const LOG_CHANNELS: usize = 100;

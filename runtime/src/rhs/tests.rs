@@ -604,15 +604,15 @@ fn cmd_needs_a_command_interpreter() {
 #[test]
 fn cmd_runs_the_command_line_and_returns_its_reply() {
     let mut a = Harness::new();
-    let lines = std::rc::Rc::new(std::cell::RefCell::new(Vec::new()));
+    let lines = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
     let seen = lines.clone();
     a.effects.command_hook = Some(Box::new(move |line: &str| {
-        seen.borrow_mut().push(line.to_owned());
+        seen.lock().expect("the list of lines is not poisoned").push(line.to_owned());
         if line.starts_with("print") { Ok("(S1 ^io I1)".to_owned()) } else { Err("no".to_owned()) }
     }));
     assert_eq!(a.typed("cmd", &[S("print"), S("--depth"), I(2), S("s1")]), "string (S1 ^io I1)");
     assert_eq!(a.error("cmd", &[S("frobnicate")]), "no", "a failing command is an error");
-    assert_eq!(*lines.borrow(), ["print --depth 2 s1", "frobnicate"]);
+    assert_eq!(*lines.lock().expect("not poisoned"), ["print --depth 2 s1", "frobnicate"]);
 }
 
 #[test]
