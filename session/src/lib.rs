@@ -10,11 +10,13 @@
 //! diagnostics and where the outputs go are the embedder's to say ([`SessionOptions`]).
 
 mod commands;
+mod loader;
 mod session;
 mod source;
 mod trace_render;
 
 pub use commands::{COMMANDS, CommandSpec, EXPANDING_ALIASES, Resolved, resolve};
+pub use loader::{EmbeddedLoader, FileLoader, LoadedFile, Loader};
 pub use session::{CommandError, Session};
 pub use source::{SourceError, SourceText, diagnostic_json, read_source};
 pub use trace_render::{

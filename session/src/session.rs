@@ -18,7 +18,8 @@ use tern_grammar::ast::{Command, Item, Production};
 use tern_runtime::{Agent, Loaded, RunOutcome};
 
 use crate::commands::{CycleMaxima, CycleSample};
-use crate::source::{SourceText, read_source};
+use crate::loader::{FileLoader, LoadedFile, Loader};
+use crate::source::SourceText;
 use crate::trace_render::{OutputFormat, RenderingSink, SharedOutput, WatchFilter, lock};
 use crate::{ErrorFormat, SessionOptions};
 
@@ -53,9 +54,13 @@ pub struct Session {
     options: SessionOptions,
     /// Which trace categories are shown, shared with the rendering sink.
     pub(crate) watch: WatchFilter,
-    /// The directories of the files being sourced, innermost last.
+    /// Where `source` finds its files.
+    loader: Box<dyn Loader>,
+    /// The directories of the files being sourced, innermost last (as the loader gave them).
     directories: Vec<PathBuf>,
     counts: SourceCounts,
+    /// How many texts `execute_line` has run, to name the next one.
+    lines_executed: usize,
     /// Time spent running the agent, for `stats`.
     pub(crate) kernel_time: Duration,
     /// Per-decision-cycle samples for `stats --cycle` and `--cycle-csv`, while tracking
@@ -103,8 +108,10 @@ impl Session {
             errors: std::sync::Arc::new(std::sync::Mutex::new(std::io::stderr())),
             options,
             watch: WatchFilter::default(),
+            loader: Box::new(FileLoader),
             directories: Vec::new(),
             counts: SourceCounts::default(),
+            lines_executed: 0,
             kernel_time: Duration::ZERO,
             cycles: Vec::new(),
             tracking_cycles: false,
@@ -209,19 +216,22 @@ impl Session {
     // Sourcing
     // -----------------------------------------------------------------------------------------
 
-    /// Sources a file as Soar's `source` does, relative to the file sourcing it.
+    /// Where `source` finds its files from now on (a [`FileLoader`] unless changed).
+    pub fn set_loader(&mut self, loader: impl Loader + 'static) {
+        self.loader = Box::new(loader);
+    }
+
+    /// Sources a file as Soar's `source` does: found by the session's loader, relative to the
+    /// file sourcing it (at the top, as the loader takes it: for the [`FileLoader`], the
+    /// working directory; for an [`crate::EmbeddedLoader`], the tree's root).
     pub fn source_path(&mut self, path: &Path) -> Result<(), CommandError> {
-        let resolved = match self.directories.last() {
-            Some(directory) if path.is_relative() => directory.join(path),
-            _ => path.to_path_buf(),
-        };
-        let source = read_source(&resolved)?;
+        let LoadedFile { source, directory } =
+            self.loader.load(path, self.directories.last().map(PathBuf::as_path))?;
         let top_level = self.directories.is_empty();
         let excised_before = self.agent.stats().productions_excised;
         if top_level {
             self.counts = SourceCounts::default();
         }
-        let directory = resolved.parent().map(Path::to_path_buf).unwrap_or_default();
         self.directories.push(directory);
         self.source_text(&source);
         self.directories.pop();
@@ -243,6 +253,22 @@ impl Session {
             self.reply(&format!("\n{summary}\n"));
         }
         Ok(())
+    }
+
+    /// Executes a command line, or several items given as text (`watch 0`, `smem --add {...}`,
+    /// `sp {...}`), as the items of a sourced file are executed: diagnostics and failed
+    /// commands are reported, and the items after a failing one still run. Diagnostics name
+    /// the text `<line N>`, N counting the texts executed this way. Returns whether it ran
+    /// without an error.
+    pub fn execute_line(&mut self, line: &str) -> bool {
+        self.lines_executed += 1;
+        let source =
+            SourceText { name: format!("<line {}>", self.lines_executed), text: line.to_owned() };
+        let errors_before = std::mem::replace(&mut self.had_errors, false);
+        self.source_text(&source);
+        let clean = !self.had_errors;
+        self.had_errors |= errors_before;
+        clean
     }
 
     /// Parses text and executes its items one at a time, as they are read (as Soar's `source`

@@ -27,6 +27,9 @@ pub enum SourceError {
     NotUtf8 { path: PathBuf, offset: usize },
     #[error("cannot read `{path}`: {source}")]
     Io { path: PathBuf, source: std::io::Error },
+    /// A path that names no file of an embedded tree (see [`crate::EmbeddedLoader`]).
+    #[error("cannot read `{path}`: {root} has no such file")]
+    NotEmbedded { root: String, path: PathBuf },
 }
 
 /// Reads a rule file as UTF-8 text.
