@@ -12,10 +12,10 @@
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 
-use tern_session::{CommandError, Session, SharedOutput, SourceText};
+use tern_session::{CommandError, Session, SharedOutput, SourceText, lock_output, shared_output};
 
 use crate::{ColorChoice, GlobalOptions, OutputFormat};
 
@@ -68,7 +68,7 @@ impl Repl {
         let options = global.session_options(format, global.color == ColorChoice::Always);
         let mut session = Session::new(output, options).with_errors(errors);
         let interrupt = Arc::new(AtomicBool::new(false));
-        session.agent.set_interrupt_flag(Some(interrupt.clone()));
+        session.agent_mut().set_interrupt_flag(Some(interrupt.clone()));
         Repl { session, pending: String::new(), interrupt, lines_read: 0 }
     }
 
@@ -113,8 +113,7 @@ impl Repl {
             let Ok(line) = line else { break };
             if echo {
                 let prompt = self.prompt();
-                let mut output = self.session_output();
-                let _ = writeln!(output, "{prompt}{line}");
+                lock_output(self.session.output()).write_text(&format!("{prompt}{line}\n"));
             }
             if self.feed_line(&line) == LineOutcome::Quit {
                 return;
@@ -125,10 +124,6 @@ impl Repl {
             let source = SourceText { name: "<repl>".into(), text };
             self.session.source_text(&source);
         }
-    }
-
-    fn session_output(&self) -> MutexGuard<'_, dyn Write + Send + 'static> {
-        self.session.output().lock().unwrap_or_else(PoisonError::into_inner)
     }
 }
 
@@ -172,8 +167,8 @@ pub fn run(
     global: GlobalOptions,
 ) -> anyhow::Result<(ExitCode, Session)> {
     use std::io::IsTerminal;
-    let output: SharedOutput = Arc::new(Mutex::new(std::io::stdout()));
-    let errors: SharedOutput = Arc::new(Mutex::new(std::io::stderr()));
+    let output = shared_output(std::io::stdout());
+    let errors = shared_output(std::io::stderr());
     let mut repl = Repl::new(output.clone(), errors, format, global);
     for path in &args.files {
         if let Err(error) = repl.session.source_path(path) {
@@ -185,11 +180,11 @@ pub fn run(
     } else {
         repl.run_reader(std::io::stdin().lock(), false);
     }
-    let _ = output.lock().unwrap_or_else(PoisonError::into_inner).flush();
+    let _ = std::io::stdout().flush();
     if let Err(message) = repl.session.close_long_term_memories() {
         repl.session.error(&CommandError::Usage(message));
     }
-    let code = if repl.session.had_errors && !std::io::stdin().is_terminal() {
+    let code = if repl.session.had_errors() && !std::io::stdin().is_terminal() {
         ExitCode::FAILURE
     } else {
         ExitCode::SUCCESS

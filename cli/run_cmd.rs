@@ -14,12 +14,12 @@
 //! At the end the long-term memories are closed, committing what they wrote, and the session
 //! is handed back to the caller, which may leave it unfreed when the process exits.
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::{Arc, Mutex, PoisonError};
 
 use tern_runtime::StopReason;
-use tern_session::{CommandError, Session, SharedOutput};
+use tern_session::{CommandError, Session, shared_output};
 
 use crate::{GlobalOptions, OutputFormat};
 
@@ -42,17 +42,18 @@ pub fn run(
     format: OutputFormat,
     global: GlobalOptions,
 ) -> anyhow::Result<(ExitCode, Session)> {
-    let output: SharedOutput = Arc::new(Mutex::new(std::io::stdout()));
+    let output = shared_output(std::io::stdout());
+    let errors = shared_output(std::io::stderr());
     let options = global.session_options(format, global.color.for_stderr());
-    let mut session = Session::new(output.clone(), options);
+    let mut session = Session::builder(output).options(options).errors(errors).build();
     for path in &args.files {
         if let Err(error) = session.source_path(path) {
             session.error(&error);
         }
     }
-    let _ = output.lock().unwrap_or_else(PoisonError::into_inner).flush();
+    let _ = std::io::stdout().flush();
     if let Some(path) = &args.save_chunks
-        && let Err(error) = std::fs::write(path, session.agent.learned_rules_source())
+        && let Err(error) = std::fs::write(path, session.agent().learned_rules_source())
     {
         let message = format!("--save-chunks: cannot write `{}`: {error}", path.display());
         session.error(&CommandError::Usage(message));
@@ -63,10 +64,10 @@ pub fn run(
         session.error(&CommandError::Usage(message));
     }
     let runaway = session
-        .runs
+        .runs()
         .iter()
         .any(|run| matches!(run.stop, StopReason::GoalDepth | StopReason::WorkingMemory));
-    let code = if session.had_errors {
+    let code = if session.had_errors() {
         ExitCode::FAILURE
     } else if runaway {
         ExitCode::from(RUNAWAY)

@@ -39,8 +39,8 @@ fn learned_chunks_match_their_snapshots() {
         let mut session =
             Session::new(output.clone(), SessionOptions::default()).with_errors(output);
         session.source_path(&path).expect("the fixture sources");
-        assert!(!session.had_errors, "{name}: the fixture loads and runs without an error");
-        assert!(session.agent.is_halted(), "{name}: the agent halts by itself");
+        assert!(!session.had_errors(), "{name}: the fixture loads and runs without an error");
+        assert!(session.agent().is_halted(), "{name}: the agent halts by itself");
         let run = take(&buffer);
         session.source_text(&SourceText {
             name: "<chunks>".into(),

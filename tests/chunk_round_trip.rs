@@ -20,7 +20,7 @@ use tern_compiler::network::Network;
 use tern_runtime::Agent;
 use tern_runtime::Loaded;
 use tern_runtime::trace::{TraceEvent, TraceSink, format_decision};
-use tern_session::{Session, SessionOptions, SharedOutput, SourceText};
+use tern_session::{Session, SharedOutput, SourceText};
 
 /// The decisions, writes and learned rules of a run, in the order they happened.
 struct Recorder(Arc<Mutex<Vec<String>>>);
@@ -52,18 +52,20 @@ impl Recorded {
         let trace = Arc::new(Mutex::new(Vec::new()));
         let output = Arc::new(Mutex::new(Vec::<u8>::new()));
         let shared: SharedOutput = output.clone();
-        let session = Session::with_sink(
-            shared.clone(),
-            Box::new(Recorder(trace.clone())),
-            SessionOptions::default(),
-        )
-        .with_errors(shared);
+        let session = Session::builder(shared.clone())
+            .trace_sink(Box::new(Recorder(trace.clone())))
+            .errors(shared)
+            .build();
         Recorded { session, trace, output }
     }
 
     fn source(&mut self, name: &str, text: &str) {
         self.session.source_text(&SourceText { name: name.into(), text: text.into() });
-        assert!(!self.session.had_errors, "{name} runs without an error:\n{}", self.take_output());
+        assert!(
+            !self.session.had_errors(),
+            "{name} runs without an error:\n{}",
+            self.take_output()
+        );
     }
 
     fn take_trace(&self) -> Vec<String> {
@@ -127,7 +129,7 @@ fn cases() -> Vec<Case> {
 fn learn(case: &Case) -> Recorded {
     let mut recorded = Recorded::new();
     recorded.session.source_path(&case.driver).expect("the driver sources");
-    assert!(!recorded.session.had_errors, "{}: the driver runs without an error", case.name);
+    assert!(!recorded.session.had_errors(), "{}: the driver runs without an error", case.name);
     recorded.take_trace();
     recorded.take_output();
     recorded
@@ -153,7 +155,7 @@ fn every_learned_chunk_printed_and_reloaded_is_the_same_rule() {
     let mut checked = 0;
     for case in cases() {
         let mut recorded = learn(&case);
-        let agent = &mut recorded.session.agent;
+        let agent = recorded.session.agent_mut();
         let chunks: Vec<(String, String)> = agent
             .productions()
             .in_load_order()
@@ -203,8 +205,8 @@ fn every_learned_chunk_printed_and_reloaded_is_the_same_rule() {
 fn saved_chunks_make_a_fresh_agent_repeat_the_task_as_the_learned_agent_does() {
     for case in cases() {
         let mut learned = learn(&case);
-        let saved = learned.session.agent.learned_rules_source();
-        let n_chunks = learned.session.agent.productions().count_of(RuleKind::Chunk);
+        let saved = learned.session.agent().learned_rules_source();
+        let n_chunks = learned.session.agent().productions().count_of(RuleKind::Chunk);
         learned.source("<repeat>", &format!("init\nsrand 1\n{}", case.task));
         let learned_trace = learned.take_trace();
 
@@ -212,7 +214,7 @@ fn saved_chunks_make_a_fresh_agent_repeat_the_task_as_the_learned_agent_does() {
         fresh.source("<rules>", &case.rules);
         fresh.source("<saved chunks>", &saved);
         assert_eq!(
-            fresh.session.agent.productions().count_of(RuleKind::Chunk),
+            fresh.session.agent().productions().count_of(RuleKind::Chunk),
             n_chunks,
             "{}: every saved chunk loads",
             case.name
@@ -242,7 +244,7 @@ fn learned(name: &str) -> Recorded {
 #[test]
 fn a_rule_equal_to_a_chunk_up_to_names_and_condition_order_is_not_added() {
     let mut recorded = learned("relational-tests");
-    let agent = &mut recorded.session.agent;
+    let agent = recorded.session.agent_mut();
     let (name, source) = agent
         .productions()
         .in_load_order()
@@ -280,7 +282,7 @@ fn a_chunk_learned_twice_in_one_wave_is_added_once() {
     // Both clear blocks of pile 1 are marked by one rule in one wave of decision 3; each firing
     // learns a chunk, and the second is a duplicate of the first.
     let recorded = learned("negation-and-ncc");
-    let agent = &recorded.session.agent;
+    let agent = &recorded.session.agent();
     let chunks: Vec<&str> = agent
         .productions()
         .in_load_order()
@@ -300,11 +302,11 @@ fn rerunning_a_task_after_init_adds_no_chunk() {
     for name in ["earlier-result", "07-tie-chunking", "08-opnochange-result", "rhs-math"] {
         let mut recorded = learned(name);
         let case = cases().into_iter().find(|case| case.name == name).expect("the case exists");
-        let chunks = recorded.session.agent.productions().count_of(RuleKind::Chunk);
+        let chunks = recorded.session.agent().productions().count_of(RuleKind::Chunk);
         assert!(chunks > 0, "{name}: the first run learns");
         recorded.source("<repeat>", &format!("init\nchunk always\n{}", case.task));
         assert_eq!(
-            recorded.session.agent.productions().count_of(RuleKind::Chunk),
+            recorded.session.agent().productions().count_of(RuleKind::Chunk),
             chunks,
             "{name}: the chunk count stays"
         );
@@ -318,7 +320,7 @@ fn rerunning_a_task_after_init_adds_no_chunk() {
 #[test]
 fn sourcing_a_rule_that_duplicates_a_loaded_one_says_so_and_counts_it() {
     let mut recorded = learned("rhs-math");
-    let saved = recorded.session.agent.learned_rules_source();
+    let saved = recorded.session.agent().learned_rules_source();
     // The saved chunks under other names, and a user rule written differently.
     let copies = saved.replace("sp {chunk*", "sp {copy*");
     let user = "sp {orders*propose*finish*again\n   (state <state> ^current 4)\n-->\n   (<state> ^operator <op> +)\n   (<op> ^name finish)\n}\n";
@@ -329,7 +331,7 @@ fn sourcing_a_rule_that_duplicates_a_loaded_one_says_so_and_counts_it() {
     let output = recorded.take_output();
     let chunk_names: Vec<String> = recorded
         .session
-        .agent
+        .agent()
         .productions()
         .in_load_order()
         .into_iter()
@@ -352,7 +354,7 @@ fn sourcing_a_rule_that_duplicates_a_loaded_one_says_so_and_counts_it() {
 #[test]
 fn tern_run_save_chunks_writes_the_learned_chunks() {
     let case = cases().into_iter().find(|case| case.name == "bottom-up").expect("the case exists");
-    let expected = learn(&case).session.agent.learned_rules_source();
+    let expected = learn(&case).session.agent().learned_rules_source();
     let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bottom-up-chunks.soar");
     let _ = std::fs::remove_file(&path);
     let run = std::process::Command::new(env!("CARGO_BIN_EXE_tern"))
@@ -393,7 +395,7 @@ fn the_learning_benchmark_learns_one_chunk_per_situation() {
     let mut recorded = Recorded::new();
     recorded.source("learn.soar", &format!("chunk always\n{source}\nrun\n"));
     let first = recorded.take_trace();
-    let chunks = recorded.session.agent.productions().count_of(RuleKind::Chunk);
+    let chunks = recorded.session.agent().productions().count_of(RuleKind::Chunk);
     assert_eq!(chunks, 20, "one chunk per situation");
     assert_eq!(first.iter().filter(|line| line.contains("no-change")).count(), 20);
     assert_eq!(first.len(), 3 * 20 + 1 + 20 + 2, "decisions, learned rules, the write, the halt");
@@ -401,5 +403,5 @@ fn the_learning_benchmark_learns_one_chunk_per_situation() {
     let second = recorded.take_trace();
     assert!(!second.iter().any(|line| line.contains("no-change")), "no impasse the second time");
     assert_eq!(second.iter().filter(|line| line.contains("   O: ")).count(), 2 * 20 + 1);
-    assert_eq!(recorded.session.agent.productions().count_of(RuleKind::Chunk), 20);
+    assert_eq!(recorded.session.agent().productions().count_of(RuleKind::Chunk), 20);
 }

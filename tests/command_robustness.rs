@@ -285,7 +285,7 @@ fn the_agent_loads_and_learns() {
     let (mut session, buffer) = session();
     session.source_text(&SourceText { name: "<agent>".into(), text: AGENT.into() });
     session.source_text(&SourceText { name: "<run>".into(), text: "run 5\npc\n".into() });
-    assert!(!session.had_errors, "the agent loads and runs");
+    assert!(!session.had_errors(), "the agent loads and runs");
     let text = String::from_utf8(buffer.lock().unwrap().clone()).expect("UTF-8 output");
     assert!(text.contains("moved at cost 3"), "the cheaper operator wins the tie:\n{text}");
     assert!(text.contains("Learned chunk*tie*prefer-cheaper"), "the tie substate learns:\n{text}");

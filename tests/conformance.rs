@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 use serde::Deserialize;
-use tern_session::{Session, SessionOptions, SharedOutput};
+use tern_session::{Session, SharedOutput};
 
 #[derive(Debug, Deserialize)]
 struct Expected {
@@ -50,11 +50,12 @@ fn check_case(name: &str) {
     let recorded = Arc::new(Mutex::new(Recorded::default()));
     let buffer = Arc::new(Mutex::new(Vec::<u8>::new()));
     let output: SharedOutput = buffer.clone();
-    let mut session = Session::with_sink(
-        output.clone(),
-        Box::new(Recorder(recorded.clone())),
-        SessionOptions::default(),
-    );
+    // Errors are not compared; they go to stderr, where a failing case shows them.
+    let errors: SharedOutput = Arc::new(Mutex::new(std::io::stderr()));
+    let mut session = Session::builder(output.clone())
+        .trace_sink(Box::new(Recorder(recorded.clone())))
+        .errors(errors)
+        .build();
     session.source_path(&dir.join("run.soar")).expect("the driver sources");
     check_printed_justifications(name, &dir, &printed(&buffer), &mut session);
 
@@ -68,27 +69,27 @@ fn check_case(name: &str) {
         lines.pop();
     }
     assert_eq!(lines, expected.output, "{name}: the agent's writes");
-    let stats = session.agent.stats();
+    let stats = session.agent().stats();
     assert_eq!(stats.decisions, expected.decisions, "{name}: decisions");
     assert_eq!(stats.firings, expected.firings, "{name}: production firings");
     let runs: Vec<ExpectedRun> = session
-        .runs
+        .runs()
         .iter()
         .map(|run| ExpectedRun { decisions: run.decisions, firings: run.firings })
         .collect();
     assert_eq!(runs, expected.runs, "{name}: the run replies");
     let firing_counts: BTreeMap<String, u64> = session
-        .agent
+        .agent()
         .productions()
         .in_load_order()
         .into_iter()
         .map(|(_, info)| (info.name.clone(), info.firing_count))
         .collect();
     assert_eq!(firing_counts, expected.rule_firings, "{name}: production firing-counts");
-    assert_eq!(session.agent.is_halted(), expected.halted, "{name}: halted");
+    assert_eq!(session.agent().is_halted(), expected.halted, "{name}: halted");
     check_learned_rules(name, &dir, &mut session);
     use tern_compiler::ir::RuleKind;
-    let productions = session.agent.productions();
+    let productions = session.agent().productions();
     if let Some(chunks) = expected.chunks {
         assert_eq!(productions.count_of(RuleKind::Chunk) as u64, chunks, "{name}: chunks");
     }
@@ -159,7 +160,7 @@ fn check_printed_justifications(name: &str, dir: &Path, ours: &str, session: &mu
         let (production, diagnostics) = tern_grammar::parse_production(&text);
         let production = production
             .unwrap_or_else(|| panic!("{name}: {whose} justification parses: {diagnostics:?}"));
-        let (rule, diagnostics) = session.agent.lower(&production);
+        let (rule, diagnostics) = session.agent_mut().lower(&production);
         let rule =
             rule.unwrap_or_else(|| panic!("{name}: {whose} justification checks: {diagnostics:?}"));
         (production.name.text.to_string(), rule)
@@ -208,21 +209,21 @@ fn check_learned_rules(name: &str, dir: &Path, session: &mut Session) {
         let production =
             production.unwrap_or_else(|| panic!("{name}: Soar's chunk parses: {diagnostics:?}"));
         let chunk_name = production.name.text.clone();
-        let (soar_rule, diagnostics) = session.agent.lower(&production);
+        let (soar_rule, diagnostics) = session.agent_mut().lower(&production);
         let soar_rule =
             soar_rule.unwrap_or_else(|| panic!("{name}: Soar's chunk checks: {diagnostics:?}"));
         let ours = session
-            .agent
+            .agent()
             .productions()
             .by_name(&chunk_name)
             .unwrap_or_else(|| panic!("{name}: Tern learned no rule named {chunk_name}"));
-        let our_rule = session.agent.rule(ours).expect("a loaded production has a rule");
+        let our_rule = session.agent().rule(ours).expect("a loaded production has a rule");
         assert!(
             tern_compiler::equivalence::equivalent(our_rule, &soar_rule),
             "{name}: {chunk_name} differs from Soar's:\n{}\nTern learned:\n{}",
             text,
             tern_grammar::print_production(
-                &session.agent.productions().info(ours).expect("loaded").source
+                &session.agent().productions().info(ours).expect("loaded").source
             )
         );
     }

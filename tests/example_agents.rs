@@ -16,7 +16,7 @@ use std::sync::{Arc, Mutex};
 mod recorder;
 
 use recorder::{Recorded, Recorder};
-use tern_session::{Session, SessionOptions, SharedOutput};
+use tern_session::{Session, SharedOutput};
 
 /// What a run of an agent file showed.
 struct Run {
@@ -37,9 +37,9 @@ fn run_file(relative: &str) -> Run {
     let recorded = Arc::new(Mutex::new(Recorded::default()));
     let output: SharedOutput = Arc::new(Mutex::new(Vec::<u8>::new()));
     let mut session =
-        Session::with_sink(output, Box::new(Recorder(recorded.clone())), SessionOptions::default());
+        Session::builder(output).trace_sink(Box::new(Recorder(recorded.clone()))).build();
     session.source_path(&path(relative)).unwrap_or_else(|error| panic!("{relative}: {error}"));
-    assert!(!session.had_errors, "{relative}: a rule or command had an error");
+    assert!(!session.had_errors(), "{relative}: a rule or command had an error");
     let recorded = recorded.lock().unwrap();
     Run {
         decisions: recorded.decisions.clone(),
@@ -49,8 +49,8 @@ fn run_file(relative: &str) -> Run {
             .filter(|line| !line.is_empty())
             .map(str::to_owned)
             .collect(),
-        halted: session.agent.is_halted(),
-        decision_count: session.agent.stats().decisions,
+        halted: session.agent().is_halted(),
+        decision_count: session.agent().stats().decisions,
     }
 }
 

@@ -7,21 +7,45 @@
 //! simulated building, is another.
 //!
 //! The crate knows no command line and no terminal: which format to write, whether to colour
-//! diagnostics and where the outputs go are the embedder's to say ([`SessionOptions`]).
+//! diagnostics and where the outputs go are the embedder's to say ([`SessionOptions`],
+//! [`Output`]). A session is `Send`, so that an experiment can run one a thread.
+//!
+//! A program that carries its rule files and reads the replies as values:
+//!
+//! ```
+//! use std::path::Path;
+//! use tern_session::{EmbeddedLoader, MemoryOutput, Session};
+//!
+//! static TREE: &[(&str, &str)] = &[
+//!     ("hello/load.soar", "source rules.soar\n"),
+//!     ("hello/rules.soar", "sp {hello (state <s> ^superstate nil) --> (write |hello|) (halt)}\n"),
+//! ];
+//! let memory = MemoryOutput::shared();
+//! let mut session =
+//!     Session::builder(memory.clone()).loader(EmbeddedLoader::new("stdlib", TREE)).build();
+//! session.source_path(Path::new("hello/load.soar")).expect("the tree has the file");
+//! assert!(session.execute_line("watch 0\nrun 1"));
+//! assert!(session.agent().is_halted() && !session.had_errors());
+//! let memory = memory.lock().unwrap();
+//! let commands: Vec<&str> = memory.replies().iter().map(|reply| reply.command).collect();
+//! assert_eq!(commands, ["source", "watch", "run"]);
+//! ```
 
 mod commands;
 mod loader;
+mod output;
 mod session;
 mod source;
 mod trace_render;
 
 pub use commands::{COMMANDS, CommandSpec, EXPANDING_ALIASES, Resolved, resolve};
 pub use loader::{EmbeddedLoader, FileLoader, LoadedFile, Loader};
-pub use session::{CommandError, Session};
-pub use source::{SourceError, SourceText, diagnostic_json, read_source};
-pub use trace_render::{
-    OutputFormat, RenderingSink, SharedOutput, WatchCategories, WatchFilter, render_text,
+pub use output::{
+    MemoryOutput, Output, Reply, ReplyBody, SharedOutput, lock_output, shared_output,
 };
+pub use session::{CommandError, Session, SessionBuilder};
+pub use source::{SourceError, SourceText, diagnostic_json, read_source};
+pub use trace_render::{OutputFormat, RenderingSink, WatchCategories, WatchFilter, render_text};
 
 /// How diagnostics are written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

@@ -1,13 +1,14 @@
 //! The command interpreter: an agent and the Soar commands that drive it.
 //!
-//! `tern run` and the REPL both execute items through a [`Session`]: productions are added,
-//! commands are run with Soar's names, aliases and options (see [`crate::commands`], one
-//! method per command). Replies and the agent's trace go to one shared output as they happen
-//! (Soar's command-line tool holds replies back until a sourced file is done; Tern does not);
-//! diagnostics and command errors go to the error output, one line per error. A command that
-//! fails is reported and the next one runs.
+//! `tern run`, the REPL and the robot all execute items through a [`Session`]: productions
+//! are added, commands are run with Soar's names, aliases and options (see
+//! [`crate::commands`], one method per command), files are found by the session's
+//! [`Loader`]. Each reply is a [`Reply`] handed to the session's output as it happens, in
+//! order with the rendered trace (Soar's command-line tool holds replies back until a sourced
+//! file is done; Tern does not); diagnostics and command errors go to the error output. A
+//! command that fails is reported and the next one runs.
 //!
-//! With `--format json` every reply is one JSON object per line, like the trace: inspection
+//! In JSON format every reply is one JSON object per line, like the trace: inspection
 //! commands give their data (`{"command":"print","objects":[...]}`), the others their text
 //! (`{"command":"srand","text":"..."}`).
 
@@ -15,12 +16,14 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use tern_grammar::ast::{Command, Item, Production};
+use tern_runtime::trace::TraceSink;
 use tern_runtime::{Agent, Loaded, RunOutcome};
 
 use crate::commands::{CycleMaxima, CycleSample};
 use crate::loader::{FileLoader, LoadedFile, Loader};
+use crate::output::{Reply, SharedOutput, lock_output};
 use crate::source::SourceText;
-use crate::trace_render::{OutputFormat, RenderingSink, SharedOutput, WatchFilter, lock};
+use crate::trace_render::{RenderingSink, WatchFilter};
 use crate::{ErrorFormat, SessionOptions};
 
 /// Why a command failed. The message names what was wrong and what would be valid.
@@ -44,12 +47,13 @@ struct SourceCounts {
     ignored: usize,
 }
 
-/// An agent with its command interpreter.
+/// An agent with its command interpreter. See the module's header.
 pub struct Session {
-    pub agent: Agent,
-    pub(crate) output: SharedOutput,
-    /// Where command errors and diagnostics go (stderr unless a caller says otherwise).
-    pub(crate) errors: SharedOutput,
+    pub(crate) agent: Agent,
+    /// Where replies and the rendered trace go, and errors unless `errors` is set.
+    output: SharedOutput,
+    /// Where command errors and diagnostics go, when not to the output's error side.
+    errors: Option<SharedOutput>,
     /// The formats and colour the embedder chose.
     options: SessionOptions,
     /// Which trace categories are shown, shared with the rendering sink.
@@ -69,12 +73,12 @@ pub struct Session {
     pub(crate) tracking_cycles: bool,
     /// The largest cycles, for `stats --max`, always kept.
     pub(crate) maxima: CycleMaxima,
-    /// The command being run, for JSON replies.
+    /// The command being run, which its replies name.
     pub(crate) current_command: &'static str,
     /// Whether any error (diagnostic or failed command) was reported.
-    pub had_errors: bool,
+    had_errors: bool,
     /// Every run's outcome, in order.
-    pub runs: Vec<RunOutcome>,
+    pub(crate) runs: Vec<RunOutcome>,
 }
 
 impl std::fmt::Debug for Session {
@@ -83,32 +87,64 @@ impl std::fmt::Debug for Session {
     }
 }
 
-impl Session {
-    /// A session whose trace is rendered to `output` in the options' format.
-    pub fn new(output: SharedOutput, options: SessionOptions) -> Session {
-        let watch = WatchFilter::default();
-        let sink = Box::new(RenderingSink::new(output.clone(), options.format, watch.clone()));
-        let mut session = Session::with_sink(output, sink, options);
-        session.watch = watch;
-        session
+/// Builds a [`Session`] whose parts differ from [`Session::new`]'s: an error output of its
+/// own, a trace sink instead of the rendered trace, a loader other than the disk.
+pub struct SessionBuilder {
+    output: SharedOutput,
+    errors: Option<SharedOutput>,
+    options: SessionOptions,
+    sink: Option<Box<dyn TraceSink + Send>>,
+    loader: Box<dyn Loader>,
+}
+
+impl std::fmt::Debug for SessionBuilder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SessionBuilder").field("options", &self.options).finish_non_exhaustive()
+    }
+}
+
+impl SessionBuilder {
+    /// The formats and colour (the default: Soar's text, ariadne's reports, no colour).
+    pub fn options(mut self, options: SessionOptions) -> SessionBuilder {
+        self.options = options;
+        self
     }
 
-    /// A session whose trace goes to `sink` instead of being rendered to the output.
-    pub fn with_sink(
-        output: SharedOutput,
-        sink: Box<dyn tern_runtime::trace::TraceSink + Send>,
-        options: SessionOptions,
-    ) -> Session {
+    /// Where command errors and diagnostics go (the default: the output's error side).
+    pub fn errors(mut self, errors: SharedOutput) -> SessionBuilder {
+        self.errors = Some(errors);
+        self
+    }
+
+    /// Where the agent's trace events go, instead of being rendered to the output. `watch`
+    /// still sets the agent's trace level; the categories it turns off are the sink's to drop.
+    pub fn trace_sink(mut self, sink: Box<dyn TraceSink + Send>) -> SessionBuilder {
+        self.sink = Some(sink);
+        self
+    }
+
+    /// Where `source` finds its files (the default: a [`FileLoader`]).
+    pub fn loader(mut self, loader: impl Loader + 'static) -> SessionBuilder {
+        self.loader = Box::new(loader);
+        self
+    }
+
+    pub fn build(self) -> Session {
+        let SessionBuilder { output, errors, options, sink, loader } = self;
+        let watch = WatchFilter::default();
+        let sink = sink.unwrap_or_else(|| {
+            Box::new(RenderingSink::new(output.clone(), options.format, watch.clone()))
+        });
         let mut agent = Agent::new();
         agent.set_trace_sink(sink);
         agent.set_command_interpreter(Some(Box::new(crate::commands::rule_command)));
         Session {
             agent,
             output,
-            errors: std::sync::Arc::new(std::sync::Mutex::new(std::io::stderr())),
+            errors,
             options,
-            watch: WatchFilter::default(),
-            loader: Box::new(FileLoader),
+            watch,
+            loader,
             directories: Vec::new(),
             counts: SourceCounts::default(),
             lines_executed: 0,
@@ -121,11 +157,52 @@ impl Session {
             runs: Vec::new(),
         }
     }
+}
 
-    /// Sends command errors and diagnostics to `errors` instead of stderr.
+impl Session {
+    /// A session that writes everything to `output`: replies, the trace rendered in the
+    /// options' format, and errors; files are read from disk.
+    pub fn new(output: SharedOutput, options: SessionOptions) -> Session {
+        Session::builder(output).options(options).build()
+    }
+
+    /// A builder for a session that writes to `output`.
+    pub fn builder(output: SharedOutput) -> SessionBuilder {
+        SessionBuilder {
+            output,
+            errors: None,
+            options: SessionOptions::default(),
+            sink: None,
+            loader: Box::new(FileLoader),
+        }
+    }
+
+    /// Sends command errors and diagnostics to `errors` from now on.
     pub fn with_errors(mut self, errors: SharedOutput) -> Session {
-        self.errors = errors;
+        self.errors = Some(errors);
         self
+    }
+
+    pub fn agent(&self) -> &Agent {
+        &self.agent
+    }
+
+    pub fn agent_mut(&mut self) -> &mut Agent {
+        &mut self.agent
+    }
+
+    /// Whether any error (a diagnostic or a failed command) has been reported.
+    pub fn had_errors(&self) -> bool {
+        self.had_errors
+    }
+
+    /// What every run so far (`run`, `step`, ...) did, in order.
+    pub fn runs(&self) -> &[RunOutcome] {
+        &self.runs
+    }
+
+    pub fn options(&self) -> SessionOptions {
+        self.options
     }
 
     /// The output replies and the rendered trace go to.
@@ -133,45 +210,36 @@ impl Session {
         &self.output
     }
 
-    /// Writes a reply: the text itself, or with `--format json` a JSON line holding it.
+    /// Replies with text, for the command being run.
     pub(crate) fn reply(&mut self, text: &str) {
-        if self.options.format == OutputFormat::Json {
-            if !text.is_empty() {
-                let value = serde_json::json!({ "command": self.current_command, "text": text });
-                self.write_output(&format!("{value}\n"));
-            }
-            return;
-        }
-        self.write_output(text);
+        self.reply_as(self.current_command, text);
     }
 
-    /// Writes a reply that is data: its JSON line with `--format json`, else its text.
-    pub(crate) fn reply_data(&mut self, json: serde_json::Value, text: impl FnOnce() -> String) {
-        if self.options.format == OutputFormat::Json {
-            let mut json = json;
-            if let Some(object) = json.as_object_mut() {
-                object.insert("command".into(), self.current_command.into());
-            }
-            self.write_output(&format!("{json}\n"));
-        } else {
-            let text = text();
-            self.write_output(&text);
+    /// Replies with text for `command`; an empty text is no reply.
+    pub(crate) fn reply_as(&mut self, command: &'static str, text: &str) {
+        if !text.is_empty() {
+            self.deliver(Reply::text(command, text));
         }
     }
 
-    fn write_output(&mut self, text: &str) {
-        let mut output = lock(&self.output);
-        // A closed output (a broken pipe) leaves nowhere to write to; carry on.
-        let _ = output.write_all(text.as_bytes());
-        let _ = output.flush();
+    /// Replies with data and the text that shows it, for the command being run.
+    pub(crate) fn reply_data(&mut self, json: serde_json::Value, text: String) {
+        self.deliver(Reply::data(self.current_command, json, text));
+    }
+
+    fn deliver(&mut self, reply: Reply) {
+        lock_output(&self.output).reply(reply, self.options.format);
+    }
+
+    /// Writes to the error output.
+    fn write_error(&self, text: &str) {
+        lock_output(self.errors.as_ref().unwrap_or(&self.output)).write_error(text);
     }
 
     /// Reports a failed command on one line of the error output.
     pub fn error(&mut self, error: &CommandError) {
         self.had_errors = true;
-        let mut errors = lock(&self.errors);
-        let _ = writeln!(errors, "error: {error}");
-        let _ = errors.flush();
+        self.write_error(&format!("error: {error}\n"));
     }
 
     /// Reports diagnostics: rendered to the error output, or as JSON lines on the output with
@@ -187,16 +255,14 @@ impl Session {
         }
         match self.options.error_format {
             ErrorFormat::Human => {
-                let text = renderer.render(diagnostics, self.options.color);
-                let mut errors = lock(&self.errors);
-                let _ = errors.write_all(text.as_bytes());
+                self.write_error(&renderer.render(diagnostics, self.options.color))
             }
             ErrorFormat::Json => {
                 let lines: String = diagnostics
                     .iter()
                     .map(|d| format!("{}\n", crate::source::diagnostic_json(d, source)))
                     .collect();
-                self.write_output(&lines);
+                lock_output(&self.output).write_text(&lines);
             }
         }
     }
@@ -249,8 +315,7 @@ impl Session {
             if ignored > 0 {
                 summary.push_str(&format!(" {ignored} {} ignored.", plural(ignored, "production")));
             }
-            self.current_command = "source";
-            self.reply(&format!("\n{summary}\n"));
+            self.reply_as("source", &format!("\n{summary}\n"));
         }
         Ok(())
     }
@@ -298,7 +363,7 @@ impl Session {
                 self.load_production(production, source, renderer);
             }
             Item::SmemAdd(add) => match crate::commands::memory::smem_add(&mut self.agent, &add) {
-                Ok(reply) => self.reply(&reply),
+                Ok(reply) => self.reply_as("smem", &reply),
                 Err(error) => self.error(&error),
             },
             Item::Command(command) => {
@@ -325,7 +390,10 @@ impl Session {
             Loaded::Added { .. } => self.counts.sourced += 1,
             Loaded::Duplicate { of } => {
                 self.counts.ignored += 1;
-                self.reply(&format!("Ignoring {name} because it is a duplicate of {of}\n"));
+                self.reply_as(
+                    "sp",
+                    &format!("Ignoring {name} because it is a duplicate of {of}\n"),
+                );
             }
             Loaded::Rejected => {}
         }

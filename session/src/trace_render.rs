@@ -8,11 +8,12 @@
 //! the agent produces events up to the deepest level a shown category needs, and the sink
 //! drops the categories that are off.
 
-use std::io::Write;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicU8, Ordering};
-use std::sync::{Arc, Mutex};
 
 use tern_runtime::trace::{TraceEvent, TraceSink, format_decision};
+
+use crate::output::{SharedOutput, lock_output};
 
 /// How the trace and the commands' replies are written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -141,16 +142,6 @@ impl Default for WatchFilter {
     }
 }
 
-/// An output stream shared by the agent's trace and the commands' replies. A mutex, not a
-/// `RefCell`, so that a session and its agent can move to another thread.
-pub type SharedOutput = Arc<Mutex<dyn Write + Send>>;
-
-/// Locks a shared output. A writer that panicked while it held the lock leaves at worst a
-/// partial line, which is no reason to stop writing.
-pub(crate) fn lock(output: &SharedOutput) -> std::sync::MutexGuard<'_, dyn Write + Send + 'static> {
-    output.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
-}
-
 /// A sink that renders events to a shared output.
 pub struct RenderingSink {
     output: SharedOutput,
@@ -195,8 +186,7 @@ impl TraceSink for RenderingSink {
                 text
             }
         };
-        // A closed output (a broken pipe) leaves nowhere to write to; the run goes on.
-        let _ = lock(&self.output).write_all(text.as_bytes());
+        lock_output(&self.output).write_text(&text);
     }
 }
 

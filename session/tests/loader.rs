@@ -50,8 +50,8 @@ fn an_embedded_file_sources_its_neighbours_and_runs() {
     let (mut session, output, errors) = session();
     session.source_path(Path::new("greet/load.soar")).expect("the tree has the file");
     assert_eq!(text(&errors), "");
-    assert!(!session.had_errors);
-    assert_eq!(session.agent.productions().count(), 2, "both rules loaded");
+    assert!(!session.had_errors());
+    assert_eq!(session.agent().productions().count(), 2, "both rules loaded");
     assert!(session.execute_line("run 5"), "run is a good command");
     let output = text(&output);
     assert!(output.contains("Total: 2 productions sourced."), "{output}");
@@ -62,17 +62,17 @@ fn an_embedded_file_sources_its_neighbours_and_runs() {
 fn diagnostics_name_the_embedded_file() {
     let (mut session, _, errors) = session();
     session.source_path(Path::new("broken.soar")).expect("the tree has the file");
-    assert!(session.had_errors);
+    assert!(session.had_errors());
     let errors = text(&errors);
     assert!(errors.contains("<stdlib/broken.soar>:2:"), "{errors}");
-    assert_eq!(session.agent.productions().count(), 2, "the good rules still loaded");
+    assert_eq!(session.agent().productions().count(), 2, "the good rules still loaded");
 }
 
 #[test]
 fn a_missing_embedded_file_is_a_command_error() {
     let (mut session, _, errors) = session();
     assert!(!session.execute_line("source greet/nope.soar\necho after"));
-    assert!(session.had_errors);
+    assert!(session.had_errors());
     assert_eq!(text(&errors), "error: cannot read `greet/nope.soar`: stdlib has no such file\n");
 }
 
@@ -82,7 +82,7 @@ fn executed_lines_are_named_in_diagnostics_and_errors_do_not_stick() {
     assert!(session.execute_line("watch 0"));
     assert!(!session.execute_line("sp {bad (state <s>) --> (<x> ^a 1)}"));
     assert!(session.execute_line("echo fine"), "a later good line reports no error");
-    assert!(session.had_errors, "the session remembers that something failed");
+    assert!(session.had_errors(), "the session remembers that something failed");
     assert!(text(&errors).contains("<line 2>:1:"), "{}", text(&errors));
     assert!(text(&output).ends_with("fine\n"));
 }

@@ -167,7 +167,7 @@ impl Session {
             "learned": outcome.chunks,
             "stop": stop,
         });
-        self.reply_data(json, || text);
+        self.reply_data(json, text);
     }
 
     pub(crate) fn init(&mut self, args: &[&str]) -> Result<(), CommandError> {

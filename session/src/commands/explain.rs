@@ -45,7 +45,7 @@ impl Session {
             }
             text
         };
-        self.reply_data(json!({ "rules": names }), || text);
+        self.reply_data(json!({ "rules": names }), text);
     }
 
     fn explain_rule(&mut self, name: &str) -> Result<(), CommandError> {
@@ -63,7 +63,7 @@ impl Session {
         let kind = kind_name(info.kind);
         let json = explanation_json(name, kind, explanation);
         let text = explanation_text(name, kind, explanation);
-        self.reply_data(json, || text);
+        self.reply_data(json, text);
         Ok(())
     }
 }

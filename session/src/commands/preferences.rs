@@ -101,7 +101,7 @@ impl Session {
         let json = json!({
             "slots": slots.iter().map(|slot| self.slot_json(slot)).collect::<Vec<_>>(),
         });
-        self.reply_data(json, || text);
+        self.reply_data(json, text);
         Ok(())
     }
 

@@ -62,7 +62,7 @@ impl Session {
             return Ok(());
         }
         let Printed { json, text } = View::new(&self.agent).print(args)?;
-        self.reply_data(json, || text);
+        self.reply_data(json, text);
         Ok(())
     }
 

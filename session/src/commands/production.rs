@@ -59,7 +59,7 @@ impl Session {
         for (count, name) in &rows {
             text.push_str(&format!("{count:>6}:  {name}\n"));
         }
-        self.reply_data(json, || text);
+        self.reply_data(json, text);
         Ok(())
     }
 
@@ -149,7 +149,7 @@ impl Session {
         let count = names.len();
         let text =
             format!("{count} {} excised.\n", if count == 1 { "production" } else { "productions" });
-        self.reply_data(json!({ "excised": names }), || text);
+        self.reply_data(json!({ "excised": names }), text);
         Ok(())
     }
 
@@ -217,7 +217,7 @@ impl Session {
                 entries.iter().map(|entry| self.match_set_json(entry)).collect::<Vec<_>>().into(),
             );
         }
-        self.reply_data(json.into(), || text);
+        self.reply_data(json.into(), text);
     }
 
     fn match_set_line(&self, entry: &MatchSetEntry, detail: Detail) -> String {
@@ -333,7 +333,7 @@ impl Session {
                 wmes.iter().flatten().map(|&wme| self.wme_json(wme)).collect::<Vec<_>>()
             }).collect::<Vec<_>>(),
         });
-        self.reply_data(json, || text);
+        self.reply_data(json, text);
     }
 
     /// A rule's conditions in match order; see [`condition_lines`].

@@ -153,7 +153,7 @@ impl Session {
             "wm_size": { "current": current, "mean": mean, "maximum": stats.wm_size_max },
             "kernel_seconds": self.kernel_time.as_secs_f64(),
         });
-        self.reply_data(json, || text);
+        self.reply_data(json, text);
     }
 
     fn stats_rete(&mut self) {
@@ -195,7 +195,7 @@ impl Session {
             "alpha_items": matcher.alpha_items,
             "join_results": matcher.join_results,
         });
-        self.reply_data(json, || text);
+        self.reply_data(json, text);
     }
 
     fn stats_memory(&mut self) {
@@ -219,7 +219,7 @@ impl Session {
             "items": rows.iter().map(|(name, count, size)| json!({"name": name, "count": count, "bytes": count * size})).collect::<Vec<_>>(),
             "bytes": total,
         });
-        self.reply_data(json, || text);
+        self.reply_data(json, text);
     }
 
     fn stats_max(&mut self) {
@@ -243,7 +243,7 @@ impl Session {
             "wme_changes": sample_json(changes, changes.map(|s| s.wme_changes).into()),
             "firings": sample_json(firings, firings.map(|s| s.firings).into()),
         });
-        self.reply_data(json, || text);
+        self.reply_data(json, text);
     }
 
     fn stats_cycles(&mut self, csv: bool) {
@@ -283,6 +283,6 @@ impl Session {
                 "firings": s.firings, "wm_size": s.wm_size,
             })).collect::<Vec<_>>(),
         });
-        self.reply_data(json, || text);
+        self.reply_data(json, text);
     }
 }
