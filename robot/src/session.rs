@@ -1,0 +1,227 @@
+//! The robot session: an agent with the standard library, in a world, answering requests.
+//!
+//! [`RobotSession::new`] makes a `tern_session::Session`, turns on semantic and episodic
+//! memory, loads semantic memory with what the robot knows before it starts (the building's
+//! locations and the map's facts), sources `stdlib/robot.soar` from the embedded standard
+//! library and attaches the [`Bridge`]. [`RobotSession::find`] puts one find request to the
+//! robot and runs decisions until the agent reports it done.
+
+use std::fmt::Write as _;
+use std::sync::Arc;
+
+use tern_runtime::RunUnit;
+use tern_session::{Session, SessionOptions, SharedOutput};
+use tern_world::{Entity, Fact, Map, Scenario, World};
+
+use crate::bridge::{Bridge, Event, Request, RobotHandle, Strategies};
+
+/// The file of the standard library that sources the whole robot agent.
+pub const ROBOT_AGENT: &str = "robot.soar";
+
+/// How a robot session is set up.
+#[derive(Debug, Clone)]
+pub struct RobotOptions {
+    pub map: Arc<Map>,
+    pub scenario: Scenario,
+    pub seed: u64,
+    pub strategies: Strategies,
+    /// World steps per decision cycle.
+    pub steps_per_decision: u32,
+    /// Decisions a request may take before the session gives up on it.
+    pub max_decisions: u64,
+    /// Soar's watch level for the agent's trace (0 for none).
+    pub watch: u8,
+}
+
+impl RobotOptions {
+    /// The default building with its scenario, every strategy, and `seed`.
+    pub fn default_building(seed: u64) -> RobotOptions {
+        let map = Arc::new(Map::default_building());
+        let scenario = Scenario::default_building(&map).unwrap_or_else(|_| Scenario::empty());
+        RobotOptions {
+            map,
+            scenario,
+            seed,
+            strategies: Strategies::ALL,
+            steps_per_decision: 1,
+            max_decisions: 20_000,
+            watch: 0,
+        }
+    }
+}
+
+/// Why a robot session could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum RobotError {
+    #[error("the standard library does not load: {0}")]
+    Stdlib(String),
+    #[error("semantic memory refused the map's facts: {0}")]
+    Facts(String),
+}
+
+/// How one find request went.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FindOutcome {
+    pub request: u64,
+    /// The map id asked for.
+    pub target: String,
+    /// Whether the agent reported it found, naming the target.
+    pub found: bool,
+    /// The object the agent said it found, if any.
+    pub reported: Option<String>,
+    /// Where the target is at the end.
+    pub location: String,
+    /// Rooms searched (the world's metric since the request began).
+    pub rooms: usize,
+    /// Metres driven.
+    pub distance: f64,
+    /// Simulated seconds.
+    pub time: f64,
+    /// Decision cycles the request took.
+    pub decisions: u64,
+    /// Whether the run stopped at the decision limit (or the agent halted) before a report.
+    pub timed_out: bool,
+}
+
+/// An agent with the standard library in a world. See the module's header.
+#[derive(Debug)]
+pub struct RobotSession {
+    pub session: Session,
+    robot: RobotHandle,
+    max_decisions: u64,
+}
+
+impl RobotSession {
+    /// Starts a robot: see the module's header. `output` receives the agent's trace and the
+    /// replies of commands, `errors` its diagnostics.
+    pub fn new(
+        options: &RobotOptions,
+        output: SharedOutput,
+        errors: SharedOutput,
+    ) -> Result<RobotSession, RobotError> {
+        let mut session = Session::new(output, SessionOptions::default()).with_errors(errors);
+        let world =
+            World::new(options.map.clone(), options.seed).with_scenario(options.scenario.clone());
+        let setup = format!(
+            "watch {watch}\n\
+             smem --enable\n\
+             epmem --set learning on\n\
+             epmem --set exclusions io\n\
+             epmem --set exclusions percept\n\
+             epmem --set exclusions top-state\n",
+            watch = options.watch
+        );
+        if !session.execute_line(&setup) {
+            return Err(RobotError::Stdlib("the robot's settings were refused".into()));
+        }
+        if !session.execute_line(&facts_source(&options.map)) {
+            return Err(RobotError::Facts("see the errors above".into()));
+        }
+        crate::stdlib::source_into(&mut session, ROBOT_AGENT).map_err(RobotError::Stdlib)?;
+        if session.had_errors() {
+            return Err(RobotError::Stdlib("see the errors above".into()));
+        }
+        let (bridge, robot) = Bridge::new(world, options.strategies, options.steps_per_decision);
+        session.agent_mut().set_environment(Some(Box::new(bridge)));
+        Ok(RobotSession { session, robot, max_decisions: options.max_decisions })
+    }
+
+    /// The world, the requests and what happened, shared with the bridge.
+    pub fn robot(&self) -> &RobotHandle {
+        &self.robot
+    }
+
+    /// Puts a find request for `target` to the robot and runs until the agent reports it
+    /// done, or the decision limit. `on_events` sees what the robot does as it happens.
+    pub fn find(&mut self, target: Entity, mut on_events: impl FnMut(&[Event])) -> FindOutcome {
+        let request = {
+            let mut state = self.robot.lock();
+            state.world.begin_request();
+            state.request(Request::Find(target))
+        };
+        let start = self.session.agent().decision_cycle();
+        let mut timed_out = true;
+        while self.session.agent().decision_cycle() - start < self.max_decisions {
+            let outcome = self.session.agent_mut().run(RunUnit::Decisions, Some(1));
+            let events = self.robot.lock().take_events();
+            if !events.is_empty() {
+                on_events(&events);
+            }
+            if self.robot.lock().outcome(request).is_some() {
+                timed_out = false;
+                break;
+            }
+            if outcome.decisions == 0 {
+                // Halted or interrupted: nothing more will happen.
+                break;
+            }
+        }
+        let decisions = self.session.agent().decision_cycle() - start;
+        let state = self.robot.lock();
+        let world = &state.world;
+        let map = world.map();
+        let key = world.key(target).to_owned();
+        let location = map.location(world.location_of(target)).key.clone();
+        let reported = state
+            .outcome(request)
+            .and_then(|outcome| if outcome.found { outcome.object.clone() } else { None });
+        let metrics = world.metrics();
+        FindOutcome {
+            request,
+            found: reported.as_deref() == Some(key.as_str()),
+            target: key,
+            reported,
+            location,
+            rooms: metrics.rooms_searched(),
+            distance: metrics.distance,
+            time: metrics.time,
+            decisions,
+            timed_out,
+        }
+    }
+}
+
+/// The `smem --add` that gives the robot what it knows before it starts: one long-term
+/// identifier per location, and one per fact of the map.
+pub fn facts_source(map: &Map) -> String {
+    let mut text = String::from("smem --add {\n");
+    for location in map.locations() {
+        let _ = writeln!(
+            text,
+            "  (<l{}> ^type location ^id {} ^name {} ^kind {})",
+            location.id.index(),
+            quoted(&location.key),
+            quoted(&location.name),
+            location.kind
+        );
+    }
+    for (index, fact) in map.facts().iter().enumerate() {
+        match *fact {
+            Fact::Storage { object, location } => {
+                let _ = writeln!(
+                    text,
+                    "  (<f{index}> ^type object ^id {} ^storage {})",
+                    quoted(&map.object(object).description.key),
+                    quoted(&map.location(location).key)
+                );
+            }
+            Fact::Office { person, location } => {
+                let description = &map.person(person).description;
+                let _ = writeln!(
+                    text,
+                    "  (<f{index}> ^type person ^id {} ^name {} ^office {})",
+                    quoted(&description.key),
+                    quoted(&description.name),
+                    quoted(&map.location(location).key)
+                );
+            }
+        }
+    }
+    text.push_str("}\n");
+    text
+}
+
+/// A symbol written so that the parser reads it back as the same string.
+fn quoted(text: &str) -> String {
+    format!("|{}|", text.replace('|', "\\|"))
+}
