@@ -12,7 +12,9 @@ use tern_session::{Session, SessionOptions};
 pub mod bench_cmd;
 pub mod check;
 pub mod compile_cmd;
+pub mod experiment_cmd;
 pub mod repl;
+pub mod robot_cmd;
 pub mod run_cmd;
 pub mod source_files;
 pub mod world_cmd;
@@ -51,6 +53,12 @@ pub enum Command {
     /// The simulated building: show a map, validate a map file.
     #[command(subcommand)]
     World(world_cmd::WorldCommand),
+    /// The robot agent: find objects and people in the building by the standard library.
+    #[command(subcommand)]
+    Robot(robot_cmd::RobotCommand),
+    /// The paper's experiments, over many seeds, with tables and figures.
+    #[command(subcommand)]
+    Experiment(experiment_cmd::ExperimentCommand),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -148,6 +156,8 @@ pub fn finish(cli: Cli) -> anyhow::Result<Finished> {
         Some(Command::Check(args)) => check::run(&args, global)?,
         Some(Command::Compile(args)) => compile_cmd::run(&args, global)?,
         Some(Command::World(command)) => world_cmd::run(command, global)?,
+        Some(Command::Robot(command)) => robot_cmd::run(command, global)?,
+        Some(Command::Experiment(command)) => experiment_cmd::run(command, global)?,
     };
     Ok(Finished { code, session: None })
 }

@@ -259,6 +259,13 @@ impl Environment for Bridge {
                     && state.world.current() == Some(action)
                 {
                     state.world.stop();
+                    let time = state.world.time();
+                    let text = tern_world::text::describe_action(
+                        state.world.map(),
+                        &state.world.record(action).action,
+                    );
+                    let status = state.world.status(action).clone();
+                    state.events.push(Event::Ended { time, action, text, status });
                 }
             }
         }

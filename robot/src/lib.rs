@@ -10,8 +10,10 @@
 pub mod bridge;
 pub mod commands;
 pub mod links;
+pub mod runner;
 pub mod session;
 pub mod stdlib;
 
 pub use bridge::{Bridge, Event, Request, RequestOutcome, RobotHandle, RobotState, Strategies};
+pub use runner::RobotRunner;
 pub use session::{FindOutcome, RobotError, RobotOptions, RobotSession};

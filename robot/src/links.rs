@@ -27,14 +27,12 @@ impl Value {
     /// A float rounded to `step` (metres to centimetres, degrees to tenths), so that a change
     /// smaller than a sensor's resolution does not change working memory.
     pub fn rounded(value: f64, step: f64) -> Value {
-        let rounded = (value / step).round() * step;
-        // Rounding keeps noise in the last digits (0.30000000000000004); print-and-parse
-        // through a fixed number of decimals gives the value a person would write.
-        let decimals = (-step.log10()).ceil().max(0.0) as usize;
-        let text = format!("{rounded:.decimals$}");
-        let value = text.parse::<f64>().unwrap_or(rounded);
+        // Dividing the rounded count by the whole number of steps per unit gives the double
+        // nearest the decimal (0.3, not 0.30000000000000004), as parsing `0.3` would.
+        let per_unit = (1.0 / step).round();
+        let rounded = (value * per_unit).round() / per_unit;
         // -0.0 and 0.0 are one reading.
-        Value::Float(if value == 0.0 { 0.0 } else { value })
+        Value::Float(if rounded == 0.0 { 0.0 } else { rounded })
     }
 
     fn as_input(&self) -> InputValue<'_> {

@@ -8,9 +8,12 @@
 
 use std::fmt::Write as _;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use tern_runtime::RunUnit;
-use tern_session::{Session, SessionOptions, SharedOutput};
+use tern_session::{
+    Output, OutputFormat, Reply, Session, SessionOptions, SharedOutput, lock_output,
+};
 use tern_world::{Entity, Fact, Map, Scenario, World};
 
 use crate::bridge::{Bridge, Event, Request, RobotHandle, Strategies};
@@ -99,6 +102,9 @@ impl RobotSession {
         output: SharedOutput,
         errors: SharedOutput,
     ) -> Result<RobotSession, RobotError> {
+        let quiet = Arc::new(AtomicBool::new(true));
+        let output =
+            tern_session::shared_output(TraceOutput { inner: output, quiet: quiet.clone() });
         let mut session = Session::new(output, SessionOptions::default()).with_errors(errors);
         let world =
             World::new(options.map.clone(), options.seed).with_scenario(options.scenario.clone());
@@ -106,6 +112,7 @@ impl RobotSession {
             "watch {watch}\n\
              smem --enable\n\
              epmem --set learning on\n\
+             epmem --set trigger output\n\
              epmem --set exclusions io\n\
              epmem --set exclusions percept\n\
              epmem --set exclusions top-state\n",
@@ -123,6 +130,8 @@ impl RobotSession {
         }
         let (bridge, robot) = Bridge::new(world, options.strategies, options.steps_per_decision);
         session.agent_mut().set_environment(Some(Box::new(bridge)));
+        // From now on, the replies of commands are shown.
+        quiet.store(false, Ordering::Relaxed);
         Ok(RobotSession { session, robot, max_decisions: options.max_decisions })
     }
 
@@ -224,4 +233,34 @@ pub fn facts_source(map: &Map) -> String {
 /// A symbol written so that the parser reads it back as the same string.
 fn quoted(text: &str) -> String {
     format!("|{}|", text.replace('|', "\\|"))
+}
+
+/// The robot's output: the agent's trace and errors always, the replies of commands only once
+/// the robot has started (the replies to its own setup, such as `Semantic memory enabled.`,
+/// are of no interest to whoever watches the robot).
+struct TraceOutput {
+    inner: SharedOutput,
+    quiet: Arc<AtomicBool>,
+}
+
+impl std::fmt::Debug for TraceOutput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("TraceOutput").field("quiet", &self.quiet).finish_non_exhaustive()
+    }
+}
+
+impl Output for TraceOutput {
+    fn reply(&mut self, reply: Reply, format: OutputFormat) {
+        if !self.quiet.load(Ordering::Relaxed) {
+            lock_output(&self.inner).reply(reply, format);
+        }
+    }
+
+    fn write_text(&mut self, text: &str) {
+        lock_output(&self.inner).write_text(text);
+    }
+
+    fn write_error(&mut self, text: &str) {
+        lock_output(&self.inner).write_error(text);
+    }
 }

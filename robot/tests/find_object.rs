@@ -84,30 +84,29 @@ fn an_object_in_view_is_found_at_once() {
 
 #[test]
 fn an_object_seen_earlier_in_this_room_is_faced() {
-    // Scanning the lobby for the orange soda shows the red box too; the robot stops facing
-    // the soda, with the box behind it.
-    let mut robot = Harness::new(Harness::strategies("S,E"));
+    // Looking around the lobby when it starts, the robot sees the orange soda behind it.
+    let mut robot = Harness::new(Harness::strategies("S"));
     let (outcome, strategies) = robot.find("orange-soda");
-    assert!(outcome.found, "{outcome:?}");
-    assert_eq!(strategies, ["scan"]);
-    let (outcome, strategies) = robot.find("red-box");
     assert!(outcome.found, "{outcome:?}");
     assert_eq!(strategies, ["face"]);
     assert_eq!(outcome.rooms, 1);
+    // Facing the soda, it has the large package behind it.
+    let (outcome, strategies) = robot.find("large-package");
+    assert!(outcome.found, "{outcome:?}");
+    assert_eq!(strategies, ["face"]);
 }
 
 #[test]
 fn an_object_seen_in_another_room_is_recalled() {
-    // The lobby's red box is seen while looking for the orange soda, then forgotten when the
-    // robot explores for the green box in the lounge; episodic memory still has it.
+    // The lobby's red box, seen when the robot starts, is forgotten when the robot explores
+    // for the green box in the lounge; episodic memory still has it.
     let mut robot = Harness::new(Harness::strategies("L,E"));
-    assert!(robot.find("orange-soda").0.found);
     let (outcome, _) = robot.find("green-box");
     assert!(outcome.found, "{outcome:?}");
     assert_eq!(outcome.location, "R8");
     let (outcome, strategies) = robot.find("red-box");
     assert!(outcome.found, "{outcome:?}");
-    assert_eq!(strategies, ["recall", "go-to-location"]);
+    assert_eq!(strategies, ["think", "recall", "go-to-location"]);
     assert_eq!(outcome.rooms, 2, "the lounge, where the robot was, and the lobby");
 }
 
@@ -116,7 +115,7 @@ fn a_soda_is_found_where_semantic_memory_says_it_is_kept() {
     let mut robot = Harness::new(Harness::strategies("L"));
     let (outcome, strategies) = robot.find("red-soda");
     assert!(outcome.found, "{outcome:?}");
-    assert_eq!(strategies, ["recall", "think", "go-to-location"]);
+    assert_eq!(strategies, ["think", "go-to-location"]);
     assert_eq!(outcome.location, "R1");
     assert_eq!(outcome.rooms, 2, "the lobby and the kitchen");
 }
@@ -129,7 +128,7 @@ fn bob_is_found_in_his_office() {
     let mut robot = Harness::new(options);
     let (outcome, strategies) = robot.find("bob");
     assert!(outcome.found, "{outcome:?}");
-    assert_eq!(strategies, ["recall", "think", "go-to-location"]);
+    assert_eq!(strategies, ["think", "go-to-location"]);
     assert_eq!(outcome.location, "R4");
 }
 
@@ -138,7 +137,7 @@ fn an_object_nowhere_known_is_found_by_exploring() {
     let mut robot = Harness::new(Harness::strategies("S,L,E"));
     let (outcome, strategies) = robot.find("green-box");
     assert!(outcome.found, "{outcome:?}");
-    assert_eq!(strategies, ["recall", "think", "scan", "explore"]);
+    assert_eq!(strategies, ["think", "recall", "scan", "explore"]);
     assert_eq!(outcome.location, "R8");
     assert!(outcome.rooms >= 2, "{outcome:?}");
 }
@@ -151,7 +150,7 @@ fn a_wrong_belief_falls_back_to_the_next_strategy() {
     let mut robot = Harness::new(options);
     let (outcome, strategies) = robot.find("red-soda");
     assert!(outcome.found, "{outcome:?}");
-    assert_eq!(strategies[..3], ["recall", "think", "go-to-location"]);
+    assert_eq!(strategies[..2], ["think", "go-to-location"]);
     assert_eq!(strategies.last().map(String::as_str), Some("explore"));
     assert_eq!(outcome.location, "R8");
 }
