@@ -14,7 +14,7 @@ use std::sync::Arc;
 
 use anyhow::{Context, bail};
 use tern_robot::{Event, FindOutcome, RobotOptions, RobotSession, Strategies};
-use tern_world::{ActionStatus, Entity, Map, Scenario};
+use tern_world::{ActionStatus, Entity, FailureReason, Map, Scenario};
 
 use crate::GlobalOptions;
 
@@ -194,6 +194,7 @@ fn print_events(events: &[Event]) {
                 let how = match status {
                     ActionStatus::Running => "running".to_owned(),
                     ActionStatus::Success => "done".to_owned(),
+                    ActionStatus::Failure(FailureReason::Interrupted) => "stopped".to_owned(),
                     ActionStatus::Failure(reason) => format!("failed ({reason})"),
                 };
                 format!("{time:>7.1} s  end    {text}: {how}")
