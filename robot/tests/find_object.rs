@@ -173,3 +173,32 @@ fn with_no_strategy_left_the_robot_asks_for_help() {
         .collect();
     assert_eq!(said, ["I can't find the green box. Can you help?"]);
 }
+
+#[test]
+fn the_instructor_says_where_to_look() {
+    let mut options = Harness::strategies("I");
+    options.scenario = tern_world::Scenario::from_toml(
+        "[[answer]]\nwho = \"instructor\"\nquestion = \"Where is the green box?\"\nanswer = \"It is in the lounge.\"\n",
+        &options.map,
+    )
+    .expect("a scenario of the default building");
+    let mut robot = Harness::new(options);
+    let (outcome, strategies) = robot.find("green-box");
+    assert!(outcome.found, "{outcome:?}");
+    assert_eq!(strategies, ["ask", "go-to-location"]);
+    assert_eq!(outcome.rooms, 2, "the lobby and the lounge");
+    let state = robot.robot.robot().lock();
+    let dialogue: Vec<&str> = state.world.dialogue().iter().map(|u| u.text.as_str()).collect();
+    assert_eq!(dialogue, ["Where is the green box?", "It is in the lounge."]);
+}
+
+#[test]
+fn people_the_robot_meets_are_stored_in_semantic_memory() {
+    // Henry, who has no office, is in the lobby where the robot starts.
+    let mut robot = Harness::new(Harness::strategies("S"));
+    let (outcome, _) = robot.find("henry");
+    assert!(outcome.found, "{outcome:?}");
+    assert!(robot.robot.session.execute_line("smem --query {(<p> ^type person ^id henry)}"));
+    let text = String::from_utf8_lossy(&robot.trace.lock().unwrap()[robot.read..]).into_owned();
+    assert!(text.contains("^name Henry"), "{text}");
+}
