@@ -149,3 +149,36 @@ fn doubling_working_memory_stops_at_max_wm_size_with_a_message() {
         "still here",
     ]);
 }
+
+#[test]
+fn a_file_that_sources_itself_is_refused_with_the_cycle_named() {
+    let run = outcome(tern_run(&[&fixture("source-self.soar")]));
+    assert_eq!(run.code, Some(1), "stderr: {}", run.stderr);
+    let file = fixture("source-self.soar");
+    let message = format!("`source` would loop: `{file}` sources `{file}`; the file is not");
+    assert!(run.stderr.contains(&message), "stderr: {}", run.stderr);
+    assert_eq!(run.stdout.matches("still here").count(), 1, "stdout: {}", run.stdout);
+}
+
+#[test]
+fn two_files_that_source_each_other_are_refused_with_the_cycle_named() {
+    let run = outcome(tern_run(&[&fixture("source-a.soar")]));
+    assert_eq!(run.code, Some(1), "stderr: {}", run.stderr);
+    let (a, b) = (fixture("source-a.soar"), fixture("source-b.soar"));
+    let message = format!("`source` would loop: `{a}` sources `{b}` sources `{a}`");
+    assert!(run.stderr.contains(&message), "stderr: {}", run.stderr);
+    assert!(run.stdout.contains("still here"), "stdout: {}", run.stdout);
+}
+
+#[test]
+fn a_cycle_under_ever_longer_paths_stops_at_the_nesting_limit() {
+    let run = outcome(tern_run(&[&fixture("source-respelled.soar")]));
+    assert_eq!(run.code, Some(1), "stderr: {}", run.stderr);
+    assert!(
+        run.stderr.contains("`source` nests deeper than 100 files: `tests/fixtures/bad_input/source-respelled.soar` sources ... "),
+        "stderr: {}",
+        run.stderr
+    );
+    // Each of the hundred files goes on after the refused `source`.
+    assert_eq!(run.stdout.matches("still here").count(), 100, "stdout: {}", run.stdout);
+}

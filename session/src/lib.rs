@@ -43,7 +43,7 @@ pub use loader::{EmbeddedLoader, FileLoader, LoadedFile, Loader};
 pub use output::{
     MemoryOutput, Output, Reply, ReplyBody, SharedOutput, lock_output, shared_output,
 };
-pub use session::{CommandError, Session, SessionBuilder};
+pub use session::{CommandError, MAX_SOURCE_DEPTH, Session, SessionBuilder};
 pub use source::{SourceError, SourceText, diagnostic_json, read_source};
 pub use trace_render::{OutputFormat, RenderingSink, WatchCategories, WatchFilter, render_text};
 

@@ -37,7 +37,19 @@ pub enum CommandError {
     Usage(String),
     #[error("{0}")]
     Source(#[from] crate::source::SourceError),
+    /// A file sourced while it is already being sourced: the chain from its first `source`.
+    #[error("`source` would loop: {chain}; the file is not sourced again")]
+    SourceCycle { chain: String },
+    /// Sources nested deeper than [`MAX_SOURCE_DEPTH`], which only a cycle whose paths are
+    /// spelled differently each time (`../dir/a.soar`) reaches.
+    #[error("`source` nests deeper than {MAX_SOURCE_DEPTH} files: {chain}; is there a cycle?")]
+    SourceTooDeep { chain: String },
 }
+
+/// How deep `source` may nest: a file sourcing one that sources another, and so on. A cycle
+/// is refused as soon as a file comes round again; the limit stops those whose paths are
+/// spelled differently each time, before the stack runs out. Real agents nest a few deep.
+pub const MAX_SOURCE_DEPTH: usize = 100;
 
 /// Counts kept while a top-level `source` runs, for its summary line.
 #[derive(Debug, Default, Clone, Copy)]
@@ -62,6 +74,8 @@ pub struct Session {
     loader: Box<dyn Loader>,
     /// The directories of the files being sourced, innermost last (as the loader gave them).
     directories: Vec<PathBuf>,
+    /// The names of the files being sourced, innermost last, to refuse a cycle.
+    sourcing: Vec<String>,
     counts: SourceCounts,
     /// How many texts `execute_line` has run, to name the next one.
     lines_executed: usize,
@@ -146,6 +160,7 @@ impl SessionBuilder {
             watch,
             loader,
             directories: Vec::new(),
+            sourcing: Vec::new(),
             counts: SourceCounts::default(),
             lines_executed: 0,
             kernel_time: Duration::ZERO,
@@ -293,13 +308,16 @@ impl Session {
     pub fn source_path(&mut self, path: &Path) -> Result<(), CommandError> {
         let LoadedFile { source, directory } =
             self.loader.load(path, self.directories.last().map(PathBuf::as_path))?;
+        self.check_nesting(&source.name)?;
         let top_level = self.directories.is_empty();
         let excised_before = self.agent.stats().productions_excised;
         if top_level {
             self.counts = SourceCounts::default();
         }
         self.directories.push(directory);
+        self.sourcing.push(source.name.clone());
         self.source_text(&source);
+        self.sourcing.pop();
         self.directories.pop();
         if top_level {
             // Every production removed while the file was sourced: rules replaced by name and
@@ -316,6 +334,31 @@ impl Session {
                 summary.push_str(&format!(" {ignored} {} ignored.", plural(ignored, "production")));
             }
             self.reply_as("source", &format!("\n{summary}\n"));
+        }
+        Ok(())
+    }
+
+    /// Refuses to source `name` when it is already being sourced (compared as paths, so
+    /// `dir/./a.soar` is `dir/a.soar`), or when sources already nest [`MAX_SOURCE_DEPTH`] deep.
+    fn check_nesting(&self, name: &str) -> Result<(), CommandError> {
+        let quoted = |names: &[String]| {
+            names.iter().map(|name| format!("`{name}`")).collect::<Vec<_>>().join(" sources ")
+        };
+        if let Some(first) =
+            self.sourcing.iter().position(|open| Path::new(open) == Path::new(name))
+        {
+            let chain = quoted(&self.sourcing[first..]);
+            return Err(CommandError::SourceCycle { chain: format!("{chain} sources `{name}`") });
+        }
+        if self.sourcing.len() >= MAX_SOURCE_DEPTH {
+            // The outermost file and the innermost two are enough to find the loop.
+            let innermost = &self.sourcing[self.sourcing.len() - 2..];
+            let chain = format!(
+                "`{}` sources ... {} sources `{name}`",
+                self.sourcing[0],
+                quoted(innermost)
+            );
+            return Err(CommandError::SourceTooDeep { chain });
         }
         Ok(())
     }
