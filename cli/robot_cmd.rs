@@ -97,8 +97,7 @@ fn find(args: &FindArgs) -> anyhow::Result<ExitCode> {
 
 fn requests(args: &RequestsArgs) -> anyhow::Result<ExitCode> {
     let options = options(&args.world)?;
-    let text = std::fs::read_to_string(&args.file)
-        .with_context(|| format!("cannot read {}", args.file.display()))?;
+    let text = read(&args.file)?;
     let mut targets = Vec::new();
     for (number, line) in text.lines().enumerate() {
         let line = line.split('#').next().unwrap_or("").trim();
@@ -129,32 +128,16 @@ fn options(args: &WorldArgs) -> anyhow::Result<RobotOptions> {
     let strategies = Strategies::parse(&args.strategies).map_err(anyhow::Error::msg)?;
     let map = match &args.map {
         None => Map::default_building(),
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read {}", path.display()))?;
-            Map::from_toml(&text).map_err(|errors| {
-                let lines: Vec<String> = errors
-                    .0
-                    .iter()
-                    .map(|e| format!("{}:{}: {}", path.display(), e.line(), e.message()))
-                    .collect();
-                anyhow::anyhow!("the map has problems:\n{}", lines.join("\n"))
-            })?
-        }
+        Some(path) => Map::from_toml(&read(path)?).map_err(|errors| {
+            let problems = errors.0.iter().map(|e| (e.line(), e.message()));
+            problem_list("the map has problems", path, problems)
+        })?,
     };
     let scenario = match (&args.scenario, &args.map) {
-        (Some(path), _) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read {}", path.display()))?;
-            Scenario::from_toml(&text, &map).map_err(|errors| {
-                let lines: Vec<String> = errors
-                    .0
-                    .iter()
-                    .map(|e| format!("{}:{}: {}", path.display(), e.line(), e.message()))
-                    .collect();
-                anyhow::anyhow!("the scenario does not fit the map:\n{}", lines.join("\n"))
-            })?
-        }
+        (Some(path), _) => Scenario::from_toml(&read(path)?, &map).map_err(|errors| {
+            let problems = errors.0.iter().map(|e| (e.line(), e.message()));
+            problem_list("the scenario does not fit the map", path, problems)
+        })?,
         (None, None) => Scenario::default_building(&map).map_err(|_| {
             anyhow::anyhow!("the default scenario does not fit the default building")
         })?,
@@ -167,6 +150,21 @@ fn options(args: &WorldArgs) -> anyhow::Result<RobotOptions> {
     options.watch = args.watch;
     options.max_decisions = args.max_decisions;
     Ok(options)
+}
+
+fn read(path: &Path) -> anyhow::Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
+}
+
+/// An error listing a file's problems, one `FILE:LINE: message` a line.
+fn problem_list(
+    what: &str,
+    path: &Path,
+    problems: impl Iterator<Item = (usize, String)>,
+) -> anyhow::Error {
+    let lines: Vec<String> =
+        problems.map(|(line, message)| format!("{}:{line}: {message}", path.display())).collect();
+    anyhow::anyhow!("{what}:\n{}", lines.join("\n"))
 }
 
 fn entity(map: &Map, key: &str) -> anyhow::Result<Entity> {

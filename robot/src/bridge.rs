@@ -449,15 +449,9 @@ impl Links {
     }
 
     fn update_objects(&mut self, io: &mut InputLink<'_>, percepts: &Percepts, map: &Map) {
-        let visible: Vec<usize> = percepts.objects.iter().map(|object| object.id.index()).collect();
         // Objects that left the view go first, with everything under them.
-        let gone: Vec<usize> =
-            self.object_nodes.keys().copied().filter(|id| !visible.contains(id)).collect();
-        for id in gone {
-            if let Some(mut node) = self.object_nodes.remove(&id) {
-                node.clear(io);
-            }
-        }
+        let visible: Vec<usize> = percepts.objects.iter().map(|object| object.id.index()).collect();
+        drop_gone(&mut self.object_nodes, &visible, io);
         for object in &percepts.objects {
             let node = self.object_nodes.entry(object.id.index()).or_insert_with(|| {
                 let mut node = Node::new(io, b'O');
@@ -470,19 +464,8 @@ impl Links {
                 node.set_all(io, "property", &properties);
                 node
             });
-            node.set(
-                io,
-                "location",
-                Some(Value::symbol(map.location(object.location).key.clone())),
-            );
-            node.set(io, "x", Some(Value::rounded(object.position.x, POSITION_STEP)));
-            node.set(io, "y", Some(Value::rounded(object.position.y, POSITION_STEP)));
-            node.set(io, "distance", Some(Value::rounded(object.distance, DISTANCE_STEP)));
-            node.set(
-                io,
-                "bearing",
-                Some(Value::rounded(object.bearing.to_degrees(), BEARING_STEP)),
-            );
+            let place = Place { location: object.location, position: object.position };
+            set_place(node, io, map, place, object.distance, object.bearing);
             let holder = object.held_by.map(|holder| match holder {
                 Holder::Robot => Value::symbol("robot"),
                 Holder::Person(person) => Value::symbol(map.person(person).description.key.clone()),
@@ -496,13 +479,7 @@ impl Links {
 
     fn update_people(&mut self, io: &mut InputLink<'_>, percepts: &Percepts, map: &Map) {
         let visible: Vec<usize> = percepts.people.iter().map(|person| person.id.index()).collect();
-        let gone: Vec<usize> =
-            self.person_nodes.keys().copied().filter(|id| !visible.contains(id)).collect();
-        for id in gone {
-            if let Some(mut node) = self.person_nodes.remove(&id) {
-                node.clear(io);
-            }
-        }
+        drop_gone(&mut self.person_nodes, &visible, io);
         for person in &percepts.people {
             let node = self.person_nodes.entry(person.id.index()).or_insert_with(|| {
                 let mut node = Node::new(io, b'P');
@@ -510,19 +487,8 @@ impl Links {
                 node.set(io, "name", Some(Value::symbol(person.description.name.clone())));
                 node
             });
-            node.set(
-                io,
-                "location",
-                Some(Value::symbol(map.location(person.location).key.clone())),
-            );
-            node.set(io, "x", Some(Value::rounded(person.position.x, POSITION_STEP)));
-            node.set(io, "y", Some(Value::rounded(person.position.y, POSITION_STEP)));
-            node.set(io, "distance", Some(Value::rounded(person.distance, DISTANCE_STEP)));
-            node.set(
-                io,
-                "bearing",
-                Some(Value::rounded(person.bearing.to_degrees(), BEARING_STEP)),
-            );
+            let place = Place { location: person.location, position: person.position };
+            set_place(node, io, map, place, person.distance, person.bearing);
             let holding: Vec<Value> = person
                 .holding
                 .iter()
@@ -587,6 +553,39 @@ impl Links {
         self.input.set(io, "request", Some(Value::Identifier(node.id())));
         self.request = Some((number, node, description));
     }
+}
+
+/// Takes the nodes of things no longer visible off the input link.
+fn drop_gone(nodes: &mut BTreeMap<usize, Node>, visible: &[usize], io: &mut InputLink<'_>) {
+    nodes.retain(|id, node| {
+        let keep = visible.contains(id);
+        if !keep {
+            node.clear(io);
+        }
+        keep
+    });
+}
+
+/// Where a seen thing is.
+struct Place {
+    location: tern_world::LocationId,
+    position: tern_world::Point,
+}
+
+/// The fields every percept has: its location, position, distance and bearing.
+fn set_place(
+    node: &mut Node,
+    io: &mut InputLink<'_>,
+    map: &Map,
+    place: Place,
+    distance: f64,
+    bearing: f64,
+) {
+    node.set(io, "location", Some(Value::symbol(map.location(place.location).key.clone())));
+    node.set(io, "x", Some(Value::rounded(place.position.x, POSITION_STEP)));
+    node.set(io, "y", Some(Value::rounded(place.position.y, POSITION_STEP)));
+    node.set(io, "distance", Some(Value::rounded(distance, DISTANCE_STEP)));
+    node.set(io, "bearing", Some(Value::rounded(bearing.to_degrees(), BEARING_STEP)));
 }
 
 /// The topological map the agent starts with; it never changes.

@@ -533,6 +533,25 @@ impl World {
         if motions.is_empty() { done(Ok(())) } else { Ok(running) }
     }
 
+    /// The motions of a drive along the shortest route to a waypoint: turn towards each
+    /// waypoint of the route, then drive to it. `name` names the goal when there is no route.
+    fn drive_to(
+        &self,
+        goal: crate::topology::NodeIndex,
+        name: impl FnOnce() -> String,
+    ) -> Result<VecDeque<Motion>, FailureReason> {
+        let route = self
+            .map
+            .topology()
+            .route_to_waypoint(self.robot.position, self.robot.location, goal)
+            .ok_or_else(|| FailureReason::NoRoute { location: name() })?;
+        Ok(route
+            .points
+            .iter()
+            .flat_map(|&point| [Motion::FacePoint(point), Motion::MoveTo(point)])
+            .collect())
+    }
+
     /// The first step of an action: either its motion (for driving and turning) or its whole
     /// effect (`Ok(None)`).
     fn begin(
@@ -542,31 +561,11 @@ impl World {
     ) -> Result<Option<VecDeque<Motion>>, FailureReason> {
         let motions = match action {
             Action::DriveTo(target) => {
-                let route = self
-                    .map
-                    .topology()
-                    .route_from(self.robot.position, self.robot.location, *target)
-                    .ok_or_else(|| FailureReason::NoRoute {
-                        location: self.map.location(*target).key.clone(),
-                    })?;
-                route
-                    .points
-                    .iter()
-                    .flat_map(|&point| [Motion::FacePoint(point), Motion::MoveTo(point)])
-                    .collect()
+                let centre = self.map.topology().centre(*target);
+                self.drive_to(centre, || self.map.location(*target).key.clone())?
             }
             Action::GoToWaypoint(goal) => {
-                let topology = self.map.topology();
-                let route = topology
-                    .route_to_waypoint(self.robot.position, self.robot.location, *goal)
-                    .ok_or_else(|| FailureReason::NoRoute {
-                        location: format!("waypoint {}", goal.index()),
-                    })?;
-                route
-                    .points
-                    .iter()
-                    .flat_map(|&point| [Motion::FacePoint(point), Motion::MoveTo(point)])
-                    .collect()
+                self.drive_to(*goal, || format!("waypoint {}", goal.index()))?
             }
             Action::Turn(angle) => {
                 if !angle.is_finite() {
