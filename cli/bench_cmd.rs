@@ -21,6 +21,7 @@ use tern_session::{SourceText, read_source};
 
 use crate::GlobalOptions;
 use crate::source_files::report_diagnostics;
+use crate::stdout::OutputError;
 
 /// The benchmark agents built into the binary.
 const BUILT_IN: [(&str, &str); 2] = [
@@ -73,13 +74,15 @@ pub fn run(args: &BenchArgs, global: GlobalOptions) -> anyhow::Result<ExitCode> 
         sources.push((name, source));
     }
     if cfg!(debug_assertions) {
-        println!("note: this is a debug build; build with --release for meaningful figures");
+        crate::stdout::write_line(
+            "note: this is a debug build; build with --release for meaningful figures",
+        )?;
     }
     let mut timings = Vec::new();
     let mut failed = false;
     for (name, source) in &sources {
         // Load once to check the file; a file with errors is reported and skipped.
-        if load(source, global).is_none() {
+        if load(source, global)?.is_none() {
             eprintln!("error: {name}: the rules have errors; `tern check {name}` lists them");
             failed = true;
             continue;
@@ -89,7 +92,7 @@ pub fn run(args: &BenchArgs, global: GlobalOptions) -> anyhow::Result<ExitCode> 
         let mut firings = 0;
         let mut halted = true;
         for _ in 0..args.runs {
-            let Some(mut agent) = load(source, global) else { break };
+            let Some(mut agent) = load(source, global)? else { break };
             let started = Instant::now();
             let outcome = agent.run(RunUnit::Decisions, Some(args.max_decisions));
             let elapsed = started.elapsed();
@@ -116,17 +119,17 @@ pub fn run(args: &BenchArgs, global: GlobalOptions) -> anyhow::Result<ExitCode> 
             halted,
         });
     }
-    print!("{}", render(&timings, args.runs));
+    crate::stdout::write(&render(&timings, args.runs))?;
     Ok(if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS })
 }
 
 /// A fresh agent with the trace off and every production of `source`; `None` when the file
-/// has errors (they are reported).
-fn load(source: &SourceText, global: GlobalOptions) -> Option<Agent> {
+/// has errors (they are reported); the error is stdout's, for diagnostics as JSON lines.
+fn load(source: &SourceText, global: GlobalOptions) -> Result<Option<Agent>, OutputError> {
     let (file, diagnostics) = tern_grammar::parse(&source.text);
     if diagnostics.iter().any(|d| d.is_error()) {
-        report_diagnostics(&diagnostics, source, global);
-        return None;
+        report_diagnostics(&diagnostics, source, global)?;
+        return Ok(None);
     }
     let mut agent = Agent::new();
     agent.settings_mut().watch_level = 0;
@@ -134,12 +137,12 @@ fn load(source: &SourceText, global: GlobalOptions) -> Option<Agent> {
         if let Item::Production(production) = item {
             let (loaded, diagnostics) = agent.add_production(production);
             if matches!(loaded, Loaded::Rejected) {
-                report_diagnostics(&diagnostics, source, global);
-                return None;
+                report_diagnostics(&diagnostics, source, global)?;
+                return Ok(None);
             }
         }
     }
-    Some(agent)
+    Ok(Some(agent))
 }
 
 /// The table of figures.

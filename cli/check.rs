@@ -26,13 +26,13 @@ pub fn run(args: &CheckArgs, global: GlobalOptions) -> anyhow::Result<ExitCode> 
         let source = match read_source(path) {
             Ok(source) => source,
             Err(error) => {
-                report_source_error(&error, path, global);
+                report_source_error(&error, path, global)?;
                 failed_files += 1;
                 continue;
             }
         };
         let (file, diagnostics) = tern_grammar::parse(&source.text);
-        report_diagnostics(&diagnostics, &source, global);
+        report_diagnostics(&diagnostics, &source, global)?;
         let errors = diagnostics.iter().filter(|diagnostic| diagnostic.is_error()).count();
         let warnings = diagnostics.len() - errors;
         if errors > 0 {

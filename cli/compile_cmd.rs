@@ -49,13 +49,13 @@ pub fn run(args: &CompileArgs, global: GlobalOptions) -> anyhow::Result<ExitCode
         let source = match read_source(path) {
             Ok(source) => source,
             Err(error) => {
-                report_source_error(&error, path, global);
+                report_source_error(&error, path, global)?;
                 failed = true;
                 continue;
             }
         };
         let summary = compilation.load(&source);
-        report_diagnostics(&summary.diagnostics, &source, global);
+        report_diagnostics(&summary.diagnostics, &source, global)?;
         if summary.errors() > 0 {
             failed = true;
         }
@@ -65,9 +65,9 @@ pub fn run(args: &CompileArgs, global: GlobalOptions) -> anyhow::Result<ExitCode
         eprintln!("{}", totals.describe(compilation.network()));
     }
     if args.network {
-        print!("{}", compilation.dump());
+        crate::stdout::write(&compilation.dump())?;
     } else if args.dot {
-        print!("{}", compilation.dot());
+        crate::stdout::write(&compilation.dot())?;
     }
     Ok(if failed { ExitCode::FAILURE } else { ExitCode::SUCCESS })
 }

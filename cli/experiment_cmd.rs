@@ -105,10 +105,10 @@ fn strategies(args: &StrategiesArgs) -> anyhow::Result<ExitCode> {
         let progress = |event: &ProgressEvent<'_>| eprintln!("{event}");
         tern_experiment::run(&plan, &runner, args.jobs, &progress)?
     };
-    print!("{}", table::render(&results.summary()));
+    crate::stdout::write(&table::render(&results.summary()))?;
     let written = files::write(&results, &args.out)?;
     for path in written {
-        println!("wrote {}", path.display());
+        crate::stdout::write_line(&format!("wrote {}", path.display()))?;
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -118,9 +118,9 @@ fn merge(args: &MergeArgs) -> anyhow::Result<ExitCode> {
         bail!("the merged output must go to a directory of its own, not one of the slices");
     }
     let results = files::read_and_merge(&args.directories).context("cannot merge the slices")?;
-    print!("{}", table::render(&results.summary()));
+    crate::stdout::write(&table::render(&results.summary()))?;
     for path in files::write(&results, &args.out)? {
-        println!("wrote {}", path.display());
+        crate::stdout::write_line(&format!("wrote {}", path.display()))?;
     }
     Ok(ExitCode::SUCCESS)
 }

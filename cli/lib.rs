@@ -17,6 +17,7 @@ pub mod repl;
 pub mod robot_cmd;
 pub mod run_cmd;
 pub mod source_files;
+pub mod stdout;
 pub mod world_cmd;
 
 /// Tern: a Soar-compatible cognitive architecture.

@@ -14,8 +14,11 @@ fn main() -> ExitCode {
             finished.code
         }
         Err(error) => {
-            eprintln!("error: {error:#}");
-            ExitCode::from(2)
+            let (code, report) = tern::stdout::exit_for(&error);
+            if report {
+                eprintln!("error: {error:#}");
+            }
+            code
         }
     }
 }

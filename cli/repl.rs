@@ -9,7 +9,7 @@
 //! the run at the end of the current phase and leaves the agent as it was; Ctrl-C at the
 //! prompt drops the line being typed.
 
-use std::io::{BufRead, Write};
+use std::io::BufRead;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -17,6 +17,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use tern_session::{CommandError, Session, SharedOutput, SourceText, lock_output, shared_output};
 
+use crate::stdout::{OutputError, SessionStdout};
 use crate::{ColorChoice, GlobalOptions, OutputFormat};
 
 /// The prompt, and the one shown while a production is still open.
@@ -63,11 +64,21 @@ impl Repl {
         format: OutputFormat,
         global: GlobalOptions,
     ) -> Repl {
+        Repl::with_interrupt(output, errors, format, global, Arc::new(AtomicBool::new(false)))
+    }
+
+    /// A REPL whose runs stop when `interrupt` is raised, by Ctrl-C or by the caller.
+    pub fn with_interrupt(
+        output: SharedOutput,
+        errors: SharedOutput,
+        format: OutputFormat,
+        global: GlobalOptions,
+        interrupt: Arc<AtomicBool>,
+    ) -> Repl {
         // The errors go to an output of the caller's, which may not be a terminal: only
         // `--color always` colours them.
         let options = global.session_options(format, global.color == ColorChoice::Always);
         let mut session = Session::new(output, options).with_errors(errors);
-        let interrupt = Arc::new(AtomicBool::new(false));
         session.agent_mut().set_interrupt_flag(Some(interrupt.clone()));
         Repl { session, pending: String::new(), interrupt, lines_read: 0 }
     }
@@ -167,9 +178,12 @@ pub fn run(
     global: GlobalOptions,
 ) -> anyhow::Result<(ExitCode, Session)> {
     use std::io::IsTerminal;
-    let output = shared_output(std::io::stdout());
+    // A failed write to stdout raises the interrupt flag, which stops the run in progress.
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let mut stdout = SessionStdout::new(interrupt.clone());
     let errors = shared_output(std::io::stderr());
-    let mut repl = Repl::new(output.clone(), errors, format, global);
+    let mut repl =
+        Repl::with_interrupt(shared_output(stdout.clone()), errors, format, global, interrupt);
     for path in &args.files {
         if let Err(error) = repl.session.source_path(path) {
             repl.session.error(&error);
@@ -180,9 +194,13 @@ pub fn run(
     } else {
         repl.run_reader(std::io::stdin().lock(), false);
     }
-    let _ = std::io::stdout().flush();
+    let written = stdout.result();
     if let Err(message) = repl.session.close_long_term_memories() {
         repl.session.error(&CommandError::Usage(message));
+    }
+    // A reader that went away ends the REPL quietly; any other failure to write is an error.
+    if let Err(error @ OutputError::Failed(_)) = written {
+        return Err(error.into());
     }
     let code = if repl.session.had_errors() && !std::io::stdin().is_terminal() {
         ExitCode::FAILURE

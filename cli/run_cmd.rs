@@ -9,18 +9,22 @@
 //! good parts still ran); 3 when there was no error but a run was stopped by the goal stack
 //! growing past `max-goal-depth`, or working memory past `max-wm-size` (a runaway agent). A
 //! phase cut short at `max-elaborations` is a warning, as in Soar: the run goes on and the
-//! exit code is not changed. (2 is `tern`'s own: a bad command line or an internal error.)
+//! exit code is not changed. (2 is `tern`'s own: a bad command line, stdout that cannot be
+//! written, or an internal error.) When stdout's reader goes away (a broken pipe), the run
+//! stops and no more files are sourced (see [`crate::stdout`]).
 //!
 //! At the end the long-term memories are closed, committing what they wrote, and the session
 //! is handed back to the caller, which may leave it unfreed when the process exits.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 use tern_runtime::StopReason;
 use tern_session::{CommandError, Session, shared_output};
 
+use crate::stdout::{OutputError, SessionStdout};
 use crate::{GlobalOptions, OutputFormat};
 
 #[derive(Debug, clap::Args)]
@@ -42,16 +46,23 @@ pub fn run(
     format: OutputFormat,
     global: GlobalOptions,
 ) -> anyhow::Result<(ExitCode, Session)> {
-    let output = shared_output(std::io::stdout());
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let mut stdout = SessionStdout::new(interrupt.clone());
+    let output = shared_output(stdout.clone());
     let errors = shared_output(std::io::stderr());
     let options = global.session_options(format, global.color.for_stderr());
     let mut session = Session::builder(output).options(options).errors(errors).build();
+    // A failed write to stdout raises the flag, which stops the run in progress.
+    session.agent_mut().set_interrupt_flag(Some(interrupt));
     for path in &args.files {
+        if stdout.failed() {
+            break;
+        }
         if let Err(error) = session.source_path(path) {
             session.error(&error);
         }
     }
-    let _ = std::io::stdout().flush();
+    let written = stdout.result();
     if let Some(path) = &args.save_chunks
         && let Err(error) = std::fs::write(path, session.agent().learned_rules_source())
     {
@@ -62,6 +73,10 @@ pub fn run(
     // which dropping them could not.
     if let Err(message) = session.close_long_term_memories() {
         session.error(&CommandError::Usage(message));
+    }
+    // A reader that went away ends the run quietly; any other failure to write is an error.
+    if let Err(error @ OutputError::Failed(_)) = written {
+        return Err(error.into());
     }
     let runaway = session
         .runs()

@@ -11,12 +11,18 @@ use std::path::Path;
 use tern_grammar::Diagnostic;
 use tern_session::{SourceError, SourceText, diagnostic_json};
 
+use crate::stdout::OutputError;
 use crate::{ErrorFormat, GlobalOptions};
 
-/// Writes the diagnostics of one file as the global options ask.
-pub fn report_diagnostics(diagnostics: &[Diagnostic], source: &SourceText, global: GlobalOptions) {
+/// Writes the diagnostics of one file as the global options ask; the error is stdout's, for
+/// JSON lines.
+pub fn report_diagnostics(
+    diagnostics: &[Diagnostic],
+    source: &SourceText,
+    global: GlobalOptions,
+) -> Result<(), OutputError> {
     if diagnostics.is_empty() {
-        return;
+        return Ok(());
     }
     match global.error_format {
         ErrorFormat::Human => {
@@ -29,20 +35,29 @@ pub fn report_diagnostics(diagnostics: &[Diagnostic], source: &SourceText, globa
             let mut stderr = std::io::stderr().lock();
             // A closed stderr leaves nowhere to report to; carry on.
             let _ = stderr.write_all(text.as_bytes());
+            Ok(())
         }
         ErrorFormat::Json => {
-            let mut stdout = std::io::stdout().lock();
-            for diagnostic in diagnostics {
-                let _ = writeln!(stdout, "{}", diagnostic_json(diagnostic, source));
-            }
+            let lines: String = diagnostics
+                .iter()
+                .map(|diagnostic| format!("{}\n", diagnostic_json(diagnostic, source)))
+                .collect();
+            crate::stdout::write(&lines)
         }
     }
 }
 
 /// Reports a file that could not be read, as the global options ask.
-pub fn report_source_error(error: &SourceError, path: &Path, global: GlobalOptions) {
+pub fn report_source_error(
+    error: &SourceError,
+    path: &Path,
+    global: GlobalOptions,
+) -> Result<(), OutputError> {
     match global.error_format {
-        ErrorFormat::Human => eprintln!("error: {error}"),
+        ErrorFormat::Human => {
+            eprintln!("error: {error}");
+            Ok(())
+        }
         ErrorFormat::Json => {
             let json = serde_json::json!({
                 "file": path.display().to_string(),
@@ -53,7 +68,7 @@ pub fn report_source_error(error: &SourceError, path: &Path, global: GlobalOptio
                 "notes": [],
                 "help": null,
             });
-            println!("{json}");
+            crate::stdout::write_line(&json.to_string())
         }
     }
 }

@@ -124,7 +124,7 @@ fn show(args: &ShowArgs, global: GlobalOptions) -> anyhow::Result<ExitCode> {
             eprintln!("wrote {}", out.display());
         }
     }
-    print!("{}", tern_world::text::render(&world));
+    crate::stdout::write(&tern_world::text::render(&world))?;
     Ok(ExitCode::SUCCESS)
 }
 
