@@ -182,3 +182,15 @@ fn a_cycle_under_ever_longer_paths_stops_at_the_nesting_limit() {
     // Each of the hundred files goes on after the refused `source`.
     assert_eq!(run.stdout.matches("still here").count(), 100, "stdout: {}", run.stdout);
 }
+
+#[test]
+fn a_rule_flagged_interrupt_stops_the_run_after_it_fires() {
+    let run = outcome(tern_run(&[&fixture("interrupt-rule.soar")]));
+    assert_eq!(run.code, Some(0), "stderr: {}", run.stderr);
+    run.assert_says(&[
+        "interrupted here",
+        "The run was interrupted.",
+        "--> 1 decision cycle executed.",
+        "still here",
+    ]);
+}

@@ -229,6 +229,8 @@ impl Agent {
             tern_compiler::ir::DeclaredSupport::ISupport => false,
             tern_compiler::ir::DeclaredSupport::None => o_supported_wave,
         };
+        // A `:interrupt` rule stops the run at the end of the phase it fires in, as Soar's does.
+        self.effects.interrupt |= rule.interrupt;
         let operator = self.symbols.constants.symbol("operator");
         let rule_name: std::sync::Arc<str> = match self.productions.info(production) {
             Some(info) => info.shared_name.clone(),
