@@ -194,3 +194,57 @@ fn a_rule_flagged_interrupt_stops_the_run_after_it_fires() {
         "still here",
     ]);
 }
+
+#[test]
+fn a_device_is_refused_unread() {
+    let run = outcome(tern_run(&["/dev/zero"]));
+    assert_eq!(run.code, Some(1), "stderr: {}", run.stderr);
+    assert!(
+        run.stderr.contains("cannot read `/dev/zero`: it is a character device, not a file"),
+        "stderr: {}",
+        run.stderr
+    );
+}
+
+#[test]
+fn a_file_of_nul_bytes_is_reported_as_binary() {
+    let directory = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad_input");
+    std::fs::create_dir_all(&directory).expect("a scratch directory");
+    let path = directory.join("nul-bytes.soar");
+    std::fs::write(&path, [0u8; 4096]).expect("a scratch file");
+    let run = outcome(tern_run(&[&path.display().to_string()]));
+    assert_eq!(run.code, Some(1), "stderr: {}", run.stderr);
+    assert!(
+        run.stderr.contains("it is binary, not text (a NUL byte at offset 0)"),
+        "stderr: {}",
+        run.stderr
+    );
+    assert!(!run.stderr.contains("unknown command"), "stderr: {}", run.stderr);
+}
+
+#[test]
+fn a_pipe_that_gives_more_than_the_limit_is_refused() {
+    use std::io::Write;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tern"))
+        .args(["--color", "never", "run", "/dev/stdin"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the tern binary runs");
+    let mut stdin = child.stdin.take().expect("stdin is piped");
+    // Comment lines without end; the writer stops when tern closes the pipe.
+    let writer = std::thread::spawn(move || {
+        let chunk = "# a comment\n".repeat(4096);
+        while stdin.write_all(chunk.as_bytes()).is_ok() {}
+    });
+    let run = outcome(child.wait_with_output().expect("tern ends"));
+    writer.join().expect("the writer ends");
+    assert_eq!(run.code, Some(1), "stderr: {}", run.stderr);
+    assert!(
+        run.stderr.contains("cannot read `/dev/stdin`: it is larger than 64 MiB"),
+        "stderr: {}",
+        run.stderr
+    );
+}

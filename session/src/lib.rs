@@ -44,7 +44,7 @@ pub use output::{
     MemoryOutput, Output, Reply, ReplyBody, SharedOutput, lock_output, shared_output,
 };
 pub use session::{CommandError, MAX_SOURCE_DEPTH, Session, SessionBuilder};
-pub use source::{SourceError, SourceText, diagnostic_json, read_source};
+pub use source::{MAX_SOURCE_BYTES, SourceError, SourceText, diagnostic_json, read_source};
 pub use trace_render::{OutputFormat, RenderingSink, WatchCategories, WatchFilter, render_text};
 
 /// How diagnostics are written.
