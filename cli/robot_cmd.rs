@@ -211,18 +211,22 @@ fn print_events(events: &[Event]) {
 }
 
 fn print_outcome(outcome: &FindOutcome) {
+    let rooms = match outcome.rooms {
+        1 => "1 room searched".to_owned(),
+        rooms => format!("{rooms} rooms searched"),
+    };
     if outcome.found {
         println!(
-            "found {} in {}: {} rooms searched, {:.1} m driven, {:.1} s",
-            outcome.target, outcome.location, outcome.rooms, outcome.distance, outcome.time
+            "found {} in {}: {rooms}, {:.1} m driven, {:.1} s",
+            outcome.target, outcome.location, outcome.distance, outcome.time
         );
     } else if outcome.timed_out {
         println!(
-            "not found: the robot was stopped after {} decisions ({} rooms searched)",
-            outcome.decisions, outcome.rooms
+            "not found: the robot was stopped after {} decisions ({rooms})",
+            outcome.decisions
         );
     } else {
-        println!("not found ({} rooms searched, {:.1} m driven)", outcome.rooms, outcome.distance);
+        println!("not found ({rooms}, {:.1} m driven)", outcome.distance);
     }
 }
 
