@@ -4,14 +4,16 @@
 //! a file) and, with `--out`, writes a picture of it: SVG, or PNG without text (rasterising
 //! text needs fonts the project does not install). `tern world check` reads a map file, and a
 //! scenario file for it if one is given, and reports every problem with its line. Both exit
-//! with 0 when all is well, 1 when a file has problems, and 2 when a file cannot be read or
-//! written.
+//! with 0 when all is well and 1 when a file has problems or cannot be read (read as rule
+//! files are, by [`tern_session::read_source`], with the same limits and the same code as
+//! `tern check`); 2 when a picture or stdout cannot be written.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 
 use anyhow::{Context, bail};
+use tern_session::read_source;
 use tern_world::{Map, Scenario, World};
 
 use crate::{ErrorFormat, GlobalOptions};
@@ -81,13 +83,33 @@ fn report(problems: &[Problem<'_>], global: GlobalOptions) {
     }
 }
 
-fn read(path: &Path) -> anyhow::Result<String> {
-    std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
+/// Reads a map or scenario file as a rule file is read; `None`, with the reason reported,
+/// when it cannot be.
+fn read(path: &Path, global: GlobalOptions) -> Option<String> {
+    match read_source(path) {
+        Ok(source) => Some(source.text),
+        Err(error) => {
+            match global.error_format {
+                ErrorFormat::Human => eprintln!("error: {error}"),
+                ErrorFormat::Json => {
+                    let object = serde_json::json!({
+                        "file": path.display().to_string(),
+                        "severity": "error",
+                        "message": error.to_string(),
+                    });
+                    eprintln!("{object}");
+                }
+            }
+            None
+        }
+    }
 }
 
-/// Reads a map file, reporting its problems; `None` when it has any.
+/// Reads a map file, reporting its problems; `None` when it cannot be read or has problems.
 fn load_map(path: &Path, global: GlobalOptions) -> anyhow::Result<Option<Map>> {
-    let source = read(path)?;
+    let Some(source) = read(path, global) else {
+        return Ok(None);
+    };
     let name = path.display().to_string();
     match Map::from_toml(&source) {
         Ok(map) => Ok(Some(map)),
@@ -133,7 +155,9 @@ fn check(args: &CheckArgs, global: GlobalOptions) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::FAILURE);
     };
     if let Some(path) = &args.scenario {
-        let source = read(path)?;
+        let Some(source) = read(path, global) else {
+            return Ok(ExitCode::FAILURE);
+        };
         let name = path.display().to_string();
         if let Err(errors) = Scenario::from_toml(&source, &map) {
             let problems: Vec<Problem<'_>> = errors
@@ -187,9 +211,9 @@ mod tests {
             scenario: None,
         };
         assert_eq!(check(&args, GLOBAL).expect("a readable file"), ExitCode::FAILURE);
+        // A file that cannot be read is a failure, as for `tern check`, not `tern`'s own error.
         let missing = CheckArgs { file: fixture("world/maps/no-such-map.toml"), scenario: None };
-        let error = check(&missing, GLOBAL).expect_err("no such file");
-        assert!(error.to_string().starts_with("cannot read "), "{error}");
+        assert_eq!(check(&missing, GLOBAL).expect("reported"), ExitCode::FAILURE);
     }
 
     #[test]

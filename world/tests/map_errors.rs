@@ -103,3 +103,16 @@ fn bad_input_never_panics() {
         assert!(Map::from_toml(garbage).is_err());
     }
 }
+
+#[test]
+fn a_pair_of_more_or_fewer_than_two_numbers_is_refused() {
+    // Serde would read the first two numbers of `[22, 10, 3]` and drop the third.
+    for (source, line) in [
+        ("[building]\nname = \"x\"\nsize = [22, 10, 3]\n[robot]\nat = [1, 1]\n", 3),
+        ("[building]\nname = \"x\"\nsize = [22, 10]\n[robot]\nat = [1]\n", 5),
+    ] {
+        let errors = Map::from_toml(source).expect_err(source).0;
+        assert_eq!(errors[0].line(), line, "{source}: {}", errors[0]);
+        assert!(errors[0].message().contains("expected two numbers"), "{}", errors[0]);
+    }
+}

@@ -50,6 +50,7 @@ struct MapFile {
 #[serde(deny_unknown_fields)]
 struct BuildingEntry {
     name: String,
+    #[serde(deserialize_with = "pair")]
     size: [f64; 2],
 }
 
@@ -69,6 +70,7 @@ struct SettingsEntry {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RobotEntry {
+    #[serde(deserialize_with = "spanned_pair")]
     at: Spanned<[f64; 2]>,
     /// Degrees counter-clockwise from east.
     heading: Option<Spanned<f64>>,
@@ -79,13 +81,16 @@ struct RobotEntry {
 struct LocationEntry {
     id: String,
     name: String,
+    #[serde(deserialize_with = "spanned_pair")]
     centre: Spanned<[f64; 2]>,
+    #[serde(deserialize_with = "spanned_pair")]
     size: Spanned<[f64; 2]>,
 }
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct DoorEntry {
+    #[serde(deserialize_with = "spanned_pair")]
     at: Spanned<[f64; 2]>,
     width: Option<Spanned<f64>>,
 }
@@ -98,6 +103,7 @@ struct ObjectEntry {
     colour: Option<String>,
     #[serde(default)]
     predicates: Vec<String>,
+    #[serde(deserialize_with = "spanned_pair")]
     at: Spanned<[f64; 2]>,
     storage: Option<String>,
 }
@@ -107,8 +113,31 @@ struct ObjectEntry {
 struct PersonEntry {
     id: String,
     name: String,
+    #[serde(deserialize_with = "spanned_pair")]
     at: Spanned<[f64; 2]>,
     office: Option<String>,
+}
+
+/// Two numbers, `[x, y]` or `[width, depth]`. Serde reads a fixed array from the front of a
+/// longer one and drops the rest; a map that says `size = [22, 10, 3]` means something else,
+/// so any other length is refused.
+fn pair<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<[f64; 2], D::Error> {
+    match Vec::<f64>::deserialize(deserializer)?.as_slice() {
+        &[first, second] => Ok([first, second]),
+        numbers => Err(serde::de::Error::invalid_length(numbers.len(), &"two numbers")),
+    }
+}
+
+/// A [`pair`] with its span.
+fn spanned_pair<'de, D: serde::Deserializer<'de>>(
+    deserializer: D,
+) -> Result<Spanned<[f64; 2]>, D::Error> {
+    let numbers = Spanned::<Vec<f64>>::deserialize(deserializer)?;
+    let span = numbers.span();
+    match numbers.into_inner().as_slice() {
+        &[first, second] => Ok(Spanned::new(span, [first, second])),
+        numbers => Err(serde::de::Error::invalid_length(numbers.len(), &"two numbers")),
+    }
 }
 
 pub(super) fn parse(source: &str) -> Result<Map, MapErrors> {
