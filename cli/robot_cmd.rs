@@ -7,16 +7,17 @@
 //! a line), with the world's `shuffle 0.2` after each. Exit codes: 0 when everything asked for
 //! was found, 1 when something was not, 2 for a bad map, scenario, target or file.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, bail};
 use tern_robot::{Event, FindOutcome, RobotOptions, RobotSession, Strategies};
 use tern_world::{ActionStatus, Entity, FailureReason, Map, Scenario};
 
 use crate::GlobalOptions;
+use crate::stdout::{OutputError, SessionStdout};
 
 /// The probability with which each object and person moves between requests (section 5).
 const MOVE_PROBABILITY: f64 = 0.2;
@@ -76,21 +77,24 @@ pub fn run(command: RobotCommand, _global: GlobalOptions) -> anyhow::Result<Exit
         RobotCommand::Find(args) => find(&args),
         RobotCommand::Requests(args) => requests(&args),
     };
-    match result {
-        Ok(code) => Ok(code),
-        Err(error) => {
-            eprintln!("error: {error:#}");
-            Ok(ExitCode::from(2))
+    result.or_else(|error| {
+        // A closed stdout ends the command quietly (main tells it apart); anything else is
+        // a bad target, map, scenario or file.
+        if error.downcast_ref::<OutputError>().is_some() {
+            return Err(error);
         }
-    }
+        eprintln!("error: {error:#}");
+        Ok(ExitCode::from(2))
+    })
 }
 
 fn find(args: &FindArgs) -> anyhow::Result<ExitCode> {
     let options = options(&args.world)?;
     let target = entity(&options.map, &args.target)?;
-    let mut robot = start(&options)?;
-    let outcome = robot.find(target, print_events);
-    print_outcome(&outcome);
+    let (mut robot, mut printer) = start(&options)?;
+    let outcome = robot.find(target, |events| printer.events(events));
+    printer.outcome(&outcome);
+    printer.result()?;
     picture(&robot, args.world.picture.as_deref())?;
     Ok(if outcome.found { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
@@ -108,18 +112,21 @@ fn requests(args: &RequestsArgs) -> anyhow::Result<ExitCode> {
             .with_context(|| format!("{}:{}", args.file.display(), number + 1))?;
         targets.push(target);
     }
-    let mut robot = start(&options)?;
+    let (mut robot, mut printer) = start(&options)?;
     let mut found = 0;
     for (index, target) in targets.iter().enumerate() {
         if index > 0 {
             robot.robot().lock().world.shuffle(MOVE_PROBABILITY)?;
         }
-        println!("request {}: find {}", index + 1, robot.robot().lock().world.key(*target));
-        let outcome = robot.find(*target, print_events);
-        print_outcome(&outcome);
+        let key = robot.robot().lock().world.key(*target).to_owned();
+        printer.line(&format!("request {}: find {key}", index + 1));
+        let outcome = robot.find(*target, |events| printer.events(events));
+        printer.outcome(&outcome);
+        printer.result()?;
         found += usize::from(outcome.found);
     }
-    println!("{found} of {} found", targets.len());
+    printer.line(&format!("{found} of {} found", targets.len()));
+    printer.result()?;
     picture(&robot, args.world.picture.as_deref())?;
     Ok(if found == targets.len() { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
@@ -177,56 +184,92 @@ fn entity(map: &Map, key: &str) -> anyhow::Result<Entity> {
     bail!("`{key}` is neither an object nor a person of the map (`tern world show` lists them)")
 }
 
-fn start(options: &RobotOptions) -> anyhow::Result<RobotSession> {
-    let output = tern_session::shared_output(std::io::stdout());
+/// Starts a robot whose trace goes to stdout, and the printer of what it does.
+fn start(options: &RobotOptions) -> anyhow::Result<(RobotSession, Printer)> {
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let stdout = SessionStdout::new(interrupt.clone());
+    let output = tern_session::shared_output(stdout.clone());
     let errors = tern_session::shared_output(std::io::stderr());
-    RobotSession::new(options, output, errors).map_err(anyhow::Error::from)
+    let mut robot = RobotSession::new(options, output, errors)?;
+    // A stdout that fails stops the run, as it stops `tern run`.
+    robot.session.agent_mut().set_interrupt_flag(Some(interrupt.clone()));
+    Ok((robot, Printer { stdout, interrupt, failure: None }))
 }
 
-fn print_events(events: &[Event]) {
-    let mut stdout = std::io::stdout().lock();
-    for event in events {
-        let line = match event {
-            Event::Started { time, text, .. } => format!("{time:>7.1} s  start  {text}"),
-            Event::Ended { time, text, status, .. } => {
-                let how = match status {
-                    ActionStatus::Running => "running".to_owned(),
-                    ActionStatus::Success => "done".to_owned(),
-                    ActionStatus::Failure(FailureReason::Interrupted) => "stopped".to_owned(),
-                    ActionStatus::Failure(reason) => format!("failed ({reason})"),
-                };
-                format!("{time:>7.1} s  end    {text}: {how}")
-            }
-            Event::Said { text, to, .. } => format!("robot to {to}: {text}"),
-            Event::Asked { to, answer: Some(answer), .. } => format!("{to}: {answer}"),
-            Event::Asked { answer: None, .. } => continue,
-            Event::Refused { command, reason, .. } => {
-                format!("refused command {command}: {reason}")
-            }
-            Event::Reported(_) => continue,
-        };
-        // A closed stdout ends the output, not the run.
-        let _ = writeln!(stdout, "{line}");
+/// Writes the robot's actions, what it says and the outcomes to stdout, keeping the first
+/// failure to write (and stopping the robot then).
+#[derive(Debug)]
+struct Printer {
+    /// The agent's trace goes here; its failures count as the printer's.
+    stdout: SessionStdout,
+    interrupt: Arc<AtomicBool>,
+    failure: Option<OutputError>,
+}
+
+impl Printer {
+    fn line(&mut self, text: &str) {
+        if self.failure.is_some() || self.stdout.failed() {
+            self.interrupt.store(true, Ordering::SeqCst);
+            return;
+        }
+        if let Err(error) = crate::stdout::write_line(text) {
+            self.failure = Some(error);
+            self.interrupt.store(true, Ordering::SeqCst);
+        }
     }
-}
 
-fn print_outcome(outcome: &FindOutcome) {
-    let rooms = match outcome.rooms {
-        1 => "1 room searched".to_owned(),
-        rooms => format!("{rooms} rooms searched"),
-    };
-    if outcome.found {
-        println!(
-            "found {} in {}: {rooms}, {:.1} m driven, {:.1} s",
-            outcome.target, outcome.location, outcome.distance, outcome.time
-        );
-    } else if outcome.timed_out {
-        println!(
-            "not found: the robot was stopped after {} decisions ({rooms})",
-            outcome.decisions
-        );
-    } else {
-        println!("not found ({rooms}, {:.1} m driven)", outcome.distance);
+    /// The first failure of a write, the printer's or the trace's.
+    fn result(&mut self) -> Result<(), OutputError> {
+        match self.failure.take() {
+            Some(error) => Err(error),
+            None => self.stdout.result(),
+        }
+    }
+
+    fn events(&mut self, events: &[Event]) {
+        for event in events {
+            let line = match event {
+                Event::Started { time, text, .. } => format!("{time:>7.1} s  start  {text}"),
+                Event::Ended { time, text, status, .. } => {
+                    let how = match status {
+                        ActionStatus::Running => "running".to_owned(),
+                        ActionStatus::Success => "done".to_owned(),
+                        ActionStatus::Failure(FailureReason::Interrupted) => "stopped".to_owned(),
+                        ActionStatus::Failure(reason) => format!("failed ({reason})"),
+                    };
+                    format!("{time:>7.1} s  end    {text}: {how}")
+                }
+                Event::Said { text, to, .. } => format!("robot to {to}: {text}"),
+                Event::Asked { to, answer: Some(answer), .. } => format!("{to}: {answer}"),
+                Event::Asked { answer: None, .. } => continue,
+                Event::Refused { command, reason, .. } => {
+                    format!("refused command {command}: {reason}")
+                }
+                Event::Reported(_) => continue,
+            };
+            self.line(&line);
+        }
+    }
+
+    fn outcome(&mut self, outcome: &FindOutcome) {
+        let rooms = match outcome.rooms {
+            1 => "1 room searched".to_owned(),
+            rooms => format!("{rooms} rooms searched"),
+        };
+        let line = if outcome.found {
+            format!(
+                "found {} in {}: {rooms}, {:.1} m driven, {:.1} s",
+                outcome.target, outcome.location, outcome.distance, outcome.time
+            )
+        } else if outcome.timed_out {
+            format!(
+                "not found: the robot was stopped after {} decisions ({rooms})",
+                outcome.decisions
+            )
+        } else {
+            format!("not found ({rooms}, {:.1} m driven)", outcome.distance)
+        };
+        self.line(&line);
     }
 }
 

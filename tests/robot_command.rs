@@ -114,3 +114,26 @@ fn bad_targets_maps_scenarios_and_files_exit_2_with_a_message() {
     assert_eq!(output.status.code(), Some(2));
     assert!(stderr(&output).contains("unknown strategy family `X`"), "{}", stderr(&output));
 }
+
+#[test]
+fn a_closed_stdout_ends_the_robot_quietly_and_a_full_one_is_reported() {
+    use std::process::Stdio;
+    let (reader, writer) = std::io::pipe().expect("a pipe");
+    drop(reader);
+    let output = Command::new(env!("CARGO_BIN_EXE_tern"))
+        .args(["robot", "find", "green-box", "--watch", "1"])
+        .stdout(Stdio::from(writer))
+        .output()
+        .expect("the tern binary runs");
+    assert_eq!(output.status.code(), Some(0), "{}", stderr(&output));
+    assert_eq!(stderr(&output), "");
+
+    let full = std::fs::File::create("/dev/full").expect("/dev/full opens for writing");
+    let output = Command::new(env!("CARGO_BIN_EXE_tern"))
+        .args(["robot", "find", "red-soda"])
+        .stdout(Stdio::from(full))
+        .output()
+        .expect("the tern binary runs");
+    assert_eq!(output.status.code(), Some(2), "{}", stderr(&output));
+    assert!(stderr(&output).contains("cannot write to stdout"), "{}", stderr(&output));
+}

@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use tern_runtime::RunUnit;
+use tern_runtime::{RunUnit, StopReason};
 use tern_session::{
     Output, OutputFormat, Reply, Session, SessionOptions, SharedOutput, lock_output,
 };
@@ -160,8 +160,8 @@ impl RobotSession {
                 timed_out = false;
                 break;
             }
-            if outcome.decisions == 0 {
-                // Halted or interrupted: nothing more will happen.
+            if outcome.decisions == 0 || outcome.stop == StopReason::Interrupted {
+                // Halted, or interrupted from outside: the request is left where it is.
                 break;
             }
         }
