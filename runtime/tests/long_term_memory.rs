@@ -528,3 +528,141 @@ fn smem_and_epmem_cannot_share_a_file() {
     let error = agent.epmem_connect().unwrap_err();
     assert!(error.to_string().contains("cannot share one database file"), "{error}");
 }
+
+/// Makes `path` an SQLite file of another application: one table of its own, rollback journal.
+#[allow(clippy::disallowed_methods, reason = "the test makes another application's database")]
+fn foreign_database(path: &str) {
+    let connection = rusqlite::Connection::open(path).unwrap();
+    connection
+        .execute_batch("CREATE TABLE customers (name TEXT); INSERT INTO customers VALUES ('ada');")
+        .unwrap();
+}
+
+#[allow(clippy::disallowed_methods, reason = "the test reads the other application's database")]
+fn tables_and_journal(path: &str) -> (Vec<String>, String) {
+    let connection = rusqlite::Connection::open(path).unwrap();
+    let mut statement = connection.prepare("SELECT name FROM sqlite_schema ORDER BY name").unwrap();
+    let tables = statement.query_map([], |row| row.get(0)).unwrap().map(Result::unwrap).collect();
+    let journal = connection.query_row("PRAGMA journal_mode", [], |row| row.get(0)).unwrap();
+    (tables, journal)
+}
+
+#[test]
+fn another_applications_database_is_refused_and_left_as_it_was() {
+    let file = TempDatabase::new("foreign");
+    let path = file.path();
+    foreign_database(&path);
+    let mut agent = Agent::new();
+    on_files(&path, "")(&mut agent);
+    let error = agent.smem_connect().expect_err("a foreign file is refused");
+    assert!(matches!(error, StoreError::Foreign { ref table, .. } if table == "customers"));
+    assert_eq!(
+        error.to_string(),
+        format!(
+            "the semantic memory database {path} holds the table `customers`, which is not \
+             Tern's; it is refused so that another application's file is not changed (choose a \
+             new path)"
+        )
+    );
+    drop(agent);
+    assert_eq!(tables_and_journal(&path), (vec!["customers".to_owned()], "delete".to_owned()));
+}
+
+#[test]
+fn nan_and_the_infinities_are_stored_and_reloaded_as_they_are() {
+    let file = TempDatabase::new("nan");
+    let path = file.path();
+    let store =
+        "(<cmd> ^store <f>) (<f> ^nan (sqrt -1) ^inf (float |inf|) ^minus (float |-inf|) ^after 1)";
+    {
+        let mut harness = Harness::configured(&command("smem", store), on_files(&path, ""));
+        let outcome = harness.agent.run(RunUnit::Decisions, Some(3));
+        assert_eq!(outcome.stop, tern_runtime::StopReason::Completed);
+        assert_eq!(harness.agent.take_store_failures(), Vec::new());
+        assert_eq!(*harness.errors.lock().unwrap(), Vec::<String>::new());
+    }
+    let mut agent = Agent::new();
+    on_files(&path, "")(&mut agent);
+    agent.smem_connect().unwrap();
+    let lti = agent.smem().get(1).expect("the fact was stored");
+    let values: Vec<String> = lti
+        .augmentations
+        .iter()
+        .map(|&(attr, value)| {
+            let tern_runtime::memory::smem::SmemValue::Constant(value) = value else {
+                panic!("no LTI values")
+            };
+            let constants = &agent.symbols().constants;
+            format!("{:?}={:?}", constants.get(attr), constants.get(value))
+        })
+        .collect();
+    assert_eq!(
+        values,
+        [
+            r#"Some(Str("nan"))=Some(Float(NaN))"#,
+            r#"Some(Str("inf"))=Some(Float(inf))"#,
+            r#"Some(Str("minus"))=Some(Float(-inf))"#,
+            r#"Some(Str("after"))=Some(Int(1))"#,
+        ]
+    );
+}
+
+/// Stores a new fact of three augmentations every decision (one operator a decision).
+const STORE_EVERY_DECISION: &str = "
+sp {test*propose*init (state <s> ^superstate nil -^count) --> (<s> ^operator <o> +) (<o> ^name init)}
+sp {test*apply*init (state <s> ^operator.name init) --> (<s> ^count 1)}
+sp {test*propose*store (state <s> ^count <n>) --> (<s> ^operator <o> +) (<o> ^name store ^n <n>)}
+sp {test*apply*store (state <s> ^operator <o> ^count <n> ^smem.command <c>) (<o> ^name store ^n <n>) -->
+    (<s> ^count <n> - (+ <n> 1))
+    (<c> ^store <f>) (<f> ^n <n> ^text |a line of text that takes some room on a page| ^half (/ <n> 2.0))}
+sp {test*apply*forget (state <s> ^operator <o> ^smem.command <c>) (<o> ^name store ^n <n>)
+    (<c> ^store <old>) (<old> ^n < <n>) --> (<c> ^store <old> -)}
+";
+
+#[test]
+fn a_full_database_stops_the_run_with_the_decision_undone_whole() {
+    let file = TempDatabase::new("full");
+    let path = file.path();
+    let mut harness = Harness::configured(STORE_EVERY_DECISION, on_files(&path, ""));
+    harness.agent.smem_connect().unwrap();
+    harness.agent.memories_mut().smem.limit_database_growth(4).unwrap();
+    let outcome = harness.agent.run(RunUnit::Decisions, Some(5000));
+    assert_eq!(outcome.stop, tern_runtime::StopReason::MemoryStore);
+    assert!(outcome.decisions < 5000, "{outcome:?}");
+    let failures = harness.agent.take_store_failures();
+    assert_eq!(failures.len(), 1, "{failures:?}");
+    let failure = &failures[0];
+    assert_eq!(failure.decision, harness.agent.decision_cycle() - 1);
+    assert_eq!((failure.undone, failure.earlier), (1, false));
+    assert_eq!(
+        failure.to_string(),
+        format!(
+            "decision {}: the semantic memory database {path}: database or disk is full; the \
+             decision's changes to it were undone in the database but the agent's semantic \
+             memory still holds them; `smem --init` reloads the database; the run stops",
+            failure.decision
+        )
+    );
+    // Nothing went to the trace: the failure is a value, said once.
+    assert_eq!(*harness.errors.lock().unwrap(), Vec::<String>::new());
+    let held = harness.agent.smem().lti_count();
+    assert!(held > 20, "{held} facts before the file filled");
+
+    // Another run stops at once: the database refuses writes until it is reopened.
+    let again = harness.agent.run(RunUnit::Decisions, Some(10));
+    assert_eq!((again.stop, again.decisions), (tern_runtime::StopReason::MemoryStore, 1));
+    let failures = harness.agent.take_store_failures();
+    assert!(failures.len() == 1 && failures[0].earlier, "{failures:?}");
+    assert_eq!(harness.agent.smem().lti_count(), held);
+    drop(harness);
+
+    // The file holds every fact of the decisions before the failure, each whole, and none of
+    // the failed decision's.
+    let mut agent = Agent::new();
+    on_files(&path, "")(&mut agent);
+    agent.smem_connect().unwrap();
+    assert_eq!(agent.smem().lti_count(), held - 1);
+    for lti in 1..held as u64 {
+        assert_eq!(agent.smem().get(lti).map(|l| l.augmentations.len()), Some(3), "@{lti}");
+    }
+}

@@ -81,6 +81,9 @@ pub enum StopReason {
     WorkingMemory,
     /// The agent had halted before the run began.
     AlreadyHalted,
+    /// A long-term memory's database failed (a write or a commit) at the end of a decision:
+    /// that decision's writes to it were undone; [`Agent::take_store_failures`] says which.
+    MemoryStore,
 }
 
 /// What a run did.

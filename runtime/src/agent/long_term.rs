@@ -23,7 +23,7 @@ use crate::memory::epmem::{
     Bounds, Cue, CueLiteral, CueTarget, EpisodeWme, EpisodicMemory, Force, Trigger, WmValue,
 };
 use crate::memory::smem::{CueElement, CueValue, MathTest, Query, SemanticMemory, SmemValue};
-use crate::memory::store::{StoreError, same_file};
+use crate::memory::store::{MemoryKind, StoreError, same_file};
 use crate::symbols::letter_for_name;
 use crate::trace::TraceEvent;
 use crate::wm::WmeId;
@@ -150,6 +150,60 @@ pub struct LongTermMemories {
     episode_buffer: Vec<EpisodeWme>,
     /// While a substate's command is answered, the instantiation its results hang from.
     support: Option<InstId>,
+    /// Store failures of this run not yet taken by the embedder ([`Agent::take_store_failures`]).
+    failures: Vec<StoreFailure>,
+}
+
+/// A memory's database failed during a decision: a write or the commit. The decision's writes
+/// to that database were undone (SQLite keeps a decision whole or drops it), but the agent's
+/// memory still holds them, so the run stops ([`crate::StopReason::MemoryStore`]) and the
+/// database refuses writes until the memory is opened anew (`smem --init`, `epmem --init`),
+/// which reloads what was committed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoreFailure {
+    pub error: StoreError,
+    /// The decision cycle whose memory phase failed (or was refused, with `earlier`).
+    pub decision: u64,
+    /// How many decisions' writes the database undid: this one's, and those of earlier
+    /// decisions when SQLite rolled back a transaction that gathered them (an in-memory or
+    /// lazy database commits several at once).
+    pub undone: u32,
+    /// The database had failed in an earlier run and was not reopened since, so this
+    /// decision's memory phase did not run at all.
+    pub earlier: bool,
+}
+
+impl std::fmt::Display for StoreFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let memory = self.error.memory();
+        let command = match memory {
+            MemoryKind::Semantic => "smem --init",
+            MemoryKind::Episodic => "epmem --init",
+        };
+        if self.earlier {
+            return write!(
+                f,
+                "decision {}: {} (it failed earlier and was not reopened); the agent's {} \
+                 holds changes the database does not; `{command}` reloads the database; \
+                 the run stops",
+                self.decision,
+                self.error,
+                memory.name()
+            );
+        }
+        let undone = match self.undone {
+            0 | 1 => "the decision's changes to it were undone".to_owned(),
+            n => format!("the changes to it of this decision and the {} before were undone", n - 1),
+        };
+        write!(
+            f,
+            "decision {}: {}; {undone} in the database but the agent's {} still holds them; \
+             `{command}` reloads the database; the run stops",
+            self.decision,
+            self.error,
+            memory.name()
+        )
+    }
 }
 
 /// Mutable access to the memories and the constants their symbols live in, for the command.
@@ -206,6 +260,30 @@ impl Agent {
             epmem: &mut self.long_term.epmem,
             constants: &mut self.symbols.constants,
         }
+    }
+
+    /// The store failures since they were last taken, each reported once. A run that stops
+    /// with [`crate::StopReason::MemoryStore`] has at least one.
+    pub fn take_store_failures(&mut self) -> Vec<StoreFailure> {
+        std::mem::take(&mut self.long_term.failures)
+    }
+
+    /// Records a failure of a memory's database in this decision (the first of each memory
+    /// only) and stops the run at the end of the phase.
+    fn store_failed(&mut self, error: StoreError, earlier: bool) {
+        let memory = error.memory();
+        let undone = match memory {
+            MemoryKind::Semantic => self.long_term.smem.store_failure(),
+            MemoryKind::Episodic => self.long_term.epmem.store_failure(),
+        }
+        .map_or(0, |(_, undone)| undone);
+        let decision = self.cycle.d_cycle_count;
+        let failures = &mut self.long_term.failures;
+        if !failures.iter().any(|f| f.decision == decision && f.error.memory() == memory) {
+            failures.push(StoreFailure { error, decision, undone, earlier });
+        }
+        self.stop_requested = true;
+        self.cycle.stop_reason = Some(super::StopReason::MemoryStore);
     }
 
     /// Opens semantic memory's database if it is not open.
@@ -273,6 +351,22 @@ impl Agent {
         if !smem_on && !epmem_on && self.effects.lti_links.is_empty() {
             return;
         }
+        // A database that failed in an earlier run refuses to go on: the agent's memory and the
+        // database differ until it is reopened.
+        let latched: Vec<StoreError> = [
+            self.long_term.epmem.store_failure().filter(|_| epmem_on),
+            self.long_term.smem.store_failure().filter(|_| smem_on),
+        ]
+        .into_iter()
+        .flatten()
+        .map(|(error, _)| error.clone())
+        .collect();
+        if !latched.is_empty() {
+            for error in latched {
+                self.store_failed(error, true);
+            }
+            return;
+        }
         let names = self.names();
         let live: FxHashSet<Symbol> = self.goals.iter().map(|goal| goal.id).collect();
         let mut released = Vec::new();
@@ -297,19 +391,12 @@ impl Agent {
         changed |= self.apply_lti_links();
         for result in [self.long_term.epmem.commit(), self.long_term.smem.commit()] {
             if let Err(error) = result {
-                self.emit(TraceEvent::Error { rule: None, message: error.to_string() });
+                self.store_failed(error, false);
             }
         }
         if changed {
             self.do_buffered_changes();
         }
-    }
-
-    fn report(&mut self, error: StoreError, memory: &str) {
-        self.emit(TraceEvent::Error {
-            rule: None,
-            message: format!("{error}; {memory} learning is now off"),
-        });
     }
 
     /// `link-stm-to-ltm` requests of this decision's firings.
@@ -483,8 +570,7 @@ impl Agent {
 
     fn epmem_phase(&mut self, names: Names) -> bool {
         if let Err(error) = self.epmem_connect() {
-            self.long_term.epmem.settings.learning = false;
-            self.report(error, "epmem");
+            self.store_failed(error, false);
             return false;
         }
         let mut changed = false;
@@ -492,8 +578,7 @@ impl Agent {
             match self.record_episode(names) {
                 Ok(()) => changed = true,
                 Err(error) => {
-                    self.long_term.epmem.settings.learning = false;
-                    self.report(error, "epmem");
+                    self.store_failed(error, false);
                     return changed;
                 }
             }
@@ -1037,8 +1122,7 @@ impl Agent {
 
     fn smem_phase(&mut self, names: Names) -> bool {
         if let Err(error) = self.smem_connect() {
-            self.long_term.smem.settings.learning = false;
-            self.report(error, "smem");
+            self.store_failed(error, false);
             return false;
         }
         let mut changed = false;
@@ -1090,7 +1174,7 @@ impl Agent {
     }
 
     fn smem_store_error(&mut self, error: StoreError) {
-        self.emit(TraceEvent::Error { rule: None, message: error.to_string() });
+        self.store_failed(error, false);
     }
 
     fn smem_store_command(&mut self, names: Names, state: Symbol, command: Symbol, result: Symbol) {

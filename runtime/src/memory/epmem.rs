@@ -452,6 +452,17 @@ impl EpisodicMemory {
         self.clear_contents();
     }
 
+    /// The failure of the database's writes or commits, if one failed (see
+    /// [`Database::failure`]); it refuses writes until the memory connects anew.
+    pub fn store_failure(&self) -> Option<(&StoreError, u32)> {
+        self.database.as_ref().and_then(Database::failure)
+    }
+
+    /// Limits the open database to its size and `extra_pages` more (for tests of a full disk).
+    pub fn limit_database_growth(&mut self, extra_pages: u64) -> Result<(), StoreError> {
+        self.database.as_mut().map_or(Ok(()), |database| database.limit_growth(extra_pages))
+    }
+
     pub fn commit(&mut self) -> Result<(), StoreError> {
         match self.database.as_mut() {
             Some(database) => database.commit(false),

@@ -7,7 +7,8 @@
 //! # Schema (version [`SCHEMA_VERSION`])
 //!
 //! Symbols are stored as a kind and a value: kind 0 a string (TEXT), 1 an integer, 2 a float
-//! (REAL), 3 (semantic memory values only) a long-term identifier, whose value is its number.
+//! (REAL, or the TEXT `NaN` for a NaN, which SQLite would store as NULL), 3 (semantic memory
+//! values only) a long-term identifier, whose value is its number.
 //!
 //! ```text
 //! tern_meta(key TEXT PRIMARY KEY, value INTEGER)        -- schema_version, and each memory's
@@ -30,7 +31,16 @@
 //! commits since the last checkpoint; that would need `synchronous = FULL` and a disk flush
 //! per commit.) The connection takes SQLite's exclusive lock when it opens and keeps it, so a
 //! second run on the same file is refused at once with [`StoreError::Locked`]; the operating
-//! system drops the lock when the process ends, however it ends.
+//! system drops the lock when the process ends, however it ends. A file with tables that are
+//! not Tern's is refused ([`StoreError::Foreign`]) before its journal mode is touched.
+//!
+//! # Failures
+//!
+//! Each decision's writes are a savepoint inside the open transaction, released into it at the
+//! decision's commit. When a write or a commit fails, the savepoint (or, after a failed
+//! commit, the transaction) is rolled back, so a decision is never partly written, and the
+//! database refuses every write from then on ([`Database::failure`]): the memory above it
+//! still holds what was undone, and only opening the database anew makes the two agree.
 
 use std::path::{Path, PathBuf};
 
@@ -39,6 +49,19 @@ use rusqlite::{Connection, ErrorCode, OpenFlags, params};
 
 /// The version of the schema above. A database with another version is refused.
 pub const SCHEMA_VERSION: i64 = 1;
+
+/// How a NaN float is stored (SQLite turns a NaN REAL into NULL).
+const NAN_TEXT: &str = "NaN";
+
+/// The tables of the schema; a file holding any other table is refused ([`StoreError::Foreign`]).
+const TERN_TABLES: [&str; 6] = [
+    "tern_meta",
+    "smem_ltis",
+    "smem_augmentations",
+    "epmem_nodes",
+    "epmem_elements",
+    "epmem_intervals",
+];
 
 /// How many commits an in-memory database gathers into one (a file database commits each).
 pub const MEMORY_COMMIT_WINDOW: u32 = 1000;
@@ -74,6 +97,24 @@ pub enum StoreError {
     Version { memory: MemoryKind, path: String, found: i64, expected: i64 },
     #[error("the {} database {path}: {message}", memory.name())]
     Sqlite { memory: MemoryKind, path: String, message: String },
+    /// The file is some other application's database: it holds a table that is not Tern's.
+    #[error(
+        "the {} database {path} holds the table `{table}`, which is not Tern's; it is refused \
+         so that another application's file is not changed (choose a new path)",
+        memory.name()
+    )]
+    Foreign { memory: MemoryKind, path: String, table: String },
+}
+
+impl StoreError {
+    pub fn memory(&self) -> MemoryKind {
+        match self {
+            StoreError::Locked { memory, .. }
+            | StoreError::Version { memory, .. }
+            | StoreError::Sqlite { memory, .. }
+            | StoreError::Foreign { memory, .. } => *memory,
+        }
+    }
 }
 
 /// Where a database lives.
@@ -107,6 +148,8 @@ impl Stored {
         match self {
             Stored::Str(text) => (0, Value::Text(text.clone())),
             Stored::Int(value) => (1, Value::Integer(*value)),
+            // SQLite stores a NaN REAL as NULL, so NaN is kept as text; the infinities are REALs.
+            Stored::Float(value) if value.is_nan() => (2, Value::Text(NAN_TEXT.to_owned())),
             Stored::Float(value) => (2, Value::Real(*value)),
             Stored::Lti(number) => (3, Value::Integer(*number as i64)),
         }
@@ -118,6 +161,9 @@ impl Stored {
             (1, Value::Integer(value)) => Some(Stored::Int(value)),
             (2, Value::Real(value)) => Some(Stored::Float(value)),
             (2, Value::Integer(value)) => Some(Stored::Float(value as f64)),
+            // NULL is what an older Tern's episodic memory left for a NaN.
+            (2, Value::Null) => Some(Stored::Float(f64::NAN)),
+            (2, Value::Text(text)) if text == NAN_TEXT => Some(Stored::Float(f64::NAN)),
             (3, Value::Integer(value)) if value >= 0 => Some(Stored::Lti(value as u64)),
             _ => None,
         }
@@ -169,18 +215,34 @@ pub struct EpmemSnapshot {
     pub elements: Vec<StoredElement>,
 }
 
+/// What [`Database::prepare`] found.
+enum Prepared {
+    Ready,
+    Version(i64),
+    Foreign(String),
+}
+
 /// An open database: a connection with the schema in place and the lock held.
 pub struct Database {
     connection: Connection,
     memory: MemoryKind,
     location: Location,
     in_transaction: bool,
+    /// Whether the current decision's savepoint is open: a decision's writes are undone whole
+    /// when one of them fails.
+    in_decision: bool,
+    /// Decisions released into the open transaction and not yet committed (an in-memory or
+    /// lazy database gathers several).
+    decisions_pending: u32,
+    /// The first write or commit that failed, with the number of decisions it undid; writes
+    /// are refused from then on, until the memory opens the database anew.
+    failure: Option<(StoreError, u32)>,
     /// Commits asked for since the last one (in-memory databases commit in batches).
     pending_commits: u32,
     /// Commit only when asked to close (Soar's `lazy-commit`).
     pub lazy_commit: bool,
-    /// Episodic memory's counters (the next episode, the next node), written with the next
-    /// commit rather than with every episode.
+    /// Episodic memory's counters (the next episode, the next node), written once when the
+    /// decision's writes are released rather than with every episode.
     pending_epmem_counters: Option<(u64, u64)>,
 }
 
@@ -236,35 +298,47 @@ impl Database {
             memory,
             location,
             in_transaction: false,
+            in_decision: false,
+            decisions_pending: 0,
+            failure: None,
             pending_commits: 0,
             pending_epmem_counters: None,
             lazy_commit: false,
         };
         match database.prepare() {
-            Ok(None) => Ok(database),
-            Ok(Some(found)) => Err(StoreError::Version {
+            Ok(Prepared::Ready) => Ok(database),
+            Ok(Prepared::Version(found)) => Err(StoreError::Version {
                 memory,
                 path: path_text,
                 found,
                 expected: SCHEMA_VERSION,
             }),
+            Ok(Prepared::Foreign(table)) => {
+                Err(StoreError::Foreign { memory, path: path_text, table })
+            }
             Err(error) => Err(database.error(error)),
         }
     }
 
-    /// Sets the connection up; `Some(version)` when the file has another schema version.
-    fn prepare(&mut self) -> rusqlite::Result<Option<i64>> {
+    /// Sets the connection up, unless the file is another application's database or has
+    /// another schema version; either is found before anything is written to the file.
+    fn prepare(&mut self) -> rusqlite::Result<Prepared> {
         let connection = &self.connection;
         connection.busy_timeout(std::time::Duration::ZERO)?;
         match self.location {
             Location::File(_) => {
                 connection.pragma_update(None, "locking_mode", "EXCLUSIVE")?;
+                // Before the journal mode changes: switching to WAL rewrites the file's header.
+                if let Some(table) = Self::foreign_table(connection)? {
+                    return Ok(Prepared::Foreign(table));
+                }
                 connection.pragma_update(None, "journal_mode", "WAL")?;
                 connection.pragma_update(None, "synchronous", "NORMAL")?;
             }
-            // Nothing outlives an in-memory database, so it keeps no rollback journal.
+            // Nothing outlives an in-memory database, so its rollback journal is kept in
+            // memory; it is there so that a failed decision can be undone.
             Location::Memory => {
-                connection.pragma_update(None, "journal_mode", "OFF")?;
+                connection.pragma_update(None, "journal_mode", "MEMORY")?;
             }
         }
         // Take the write lock now and keep it (exclusive locking mode holds it until close).
@@ -286,7 +360,7 @@ impl Database {
             && found != SCHEMA_VERSION
         {
             connection.execute_batch("ROLLBACK")?;
-            return Ok(Some(found));
+            return Ok(Prepared::Version(found));
         }
         connection.execute_batch(SCHEMA)?;
         connection.execute(
@@ -294,6 +368,23 @@ impl Database {
             params![SCHEMA_VERSION],
         )?;
         connection.execute_batch("COMMIT")?;
+        Ok(Prepared::Ready)
+    }
+
+    /// The first table or view of the file that is not one of [`TERN_TABLES`] (SQLite's own
+    /// `sqlite_` tables aside).
+    fn foreign_table(connection: &Connection) -> rusqlite::Result<Option<String>> {
+        let mut statement = connection.prepare(
+            "SELECT name FROM sqlite_schema WHERE type IN ('table', 'view')
+             AND name NOT LIKE 'sqlite\\_%' ESCAPE '\\' ORDER BY name",
+        )?;
+        let names = statement.query_map([], |row| row.get::<_, String>(0))?;
+        for name in names {
+            let name = name?;
+            if !TERN_TABLES.contains(&name.as_str()) {
+                return Ok(Some(name));
+            }
+        }
         Ok(None)
     }
 
@@ -305,18 +396,90 @@ impl Database {
         &self.location
     }
 
-    /// Starts a transaction if none is open; every write goes through one.
+    /// Starts a transaction if none is open, and in it the decision's savepoint if none is
+    /// open; every write goes through both.
     fn begin(&mut self) -> rusqlite::Result<()> {
         if !self.in_transaction {
             self.connection.prepare_cached("BEGIN")?.execute([])?;
             self.in_transaction = true;
         }
+        if !self.in_decision {
+            self.connection.prepare_cached("SAVEPOINT tern_decision")?.execute([])?;
+            self.in_decision = true;
+        }
         Ok(())
+    }
+
+    /// The write or commit that failed, if one did, and how many decisions' writes it undid
+    /// (1: the decision's own; more when SQLite rolled back a transaction that held earlier
+    /// decisions not yet committed).
+    pub fn failure(&self) -> Option<(&StoreError, u32)> {
+        self.failure.as_ref().map(|(error, undone)| (error, *undone))
+    }
+
+    /// Undoes the writes of the decision after a statement of it failed (all of the open
+    /// transaction after a failed commit, or when SQLite rolled it back by itself), and
+    /// refuses writes from now on.
+    fn fail(&mut self, error: rusqlite::Error) -> StoreError {
+        let error = self.error(error);
+        let mut undone = 1;
+        if !self.connection.is_autocommit() {
+            let partial = self.in_decision
+                && self
+                    .connection
+                    .execute_batch("ROLLBACK TO tern_decision; RELEASE tern_decision")
+                    .is_ok();
+            if !partial {
+                let _ = self.connection.execute_batch("ROLLBACK");
+            }
+        }
+        if self.connection.is_autocommit() {
+            // The transaction is gone, with the decisions it gathered.
+            undone += self.decisions_pending;
+            self.in_transaction = false;
+            self.decisions_pending = 0;
+            self.pending_commits = 0;
+        }
+        self.in_decision = false;
+        // The counters belong to the decisions just undone; the last committed ones stay.
+        self.pending_epmem_counters = None;
+        if self.failure.is_none() {
+            self.failure = Some((error.clone(), undone));
+        }
+        error
+    }
+
+    /// Limits the file to its current size and `extra_pages` more pages (SQLite's
+    /// `max_page_count`, which lasts as long as the connection), so that a test can fill it.
+    pub fn limit_growth(&mut self, extra_pages: u64) -> Result<(), StoreError> {
+        let result = (|| {
+            let pages: i64 =
+                self.connection.query_row("PRAGMA page_count", [], |row| row.get(0))?;
+            let limit = pages.saturating_add(extra_pages as i64);
+            self.connection.query_row(&format!("PRAGMA max_page_count = {limit}"), [], |_| Ok(()))
+        })();
+        result.map_err(|error| self.error(error))
     }
 
     /// Commits what was written since the last commit (nothing to do if nothing was). With
     /// `lazy_commit` only `force` commits.
     pub fn commit(&mut self, force: bool) -> Result<(), StoreError> {
+        // The decision's writes, with episodic memory's counters, join the transaction whole.
+        if self.in_decision {
+            let counters = self.pending_epmem_counters.take();
+            let released = counters
+                .map_or(Ok(()), |(time, next_node)| {
+                    Self::write_epmem_counters(&self.connection, time, next_node)
+                })
+                .and_then(|()| {
+                    self.connection.prepare_cached("RELEASE tern_decision")?.execute([])
+                });
+            if let Err(error) = released {
+                return Err(self.fail(error));
+            }
+            self.in_decision = false;
+            self.decisions_pending += 1;
+        }
         if !self.in_transaction || (self.lazy_commit && !force) {
             return Ok(());
         }
@@ -329,21 +492,32 @@ impl Database {
             }
         }
         self.pending_commits = 0;
-        if let Some((time, next_node)) = self.pending_epmem_counters.take() {
-            Self::write_epmem_counters(&self.connection, time, next_node)
-                .map_err(|error| self.error(error))?;
-        }
-        self.in_transaction = false;
         let result = self.connection.prepare_cached("COMMIT").and_then(|mut s| s.execute([]));
-        result.map(|_| ()).map_err(|error| self.error(error))
+        match result {
+            Ok(_) => {
+                self.in_transaction = false;
+                self.decisions_pending = 0;
+                Ok(())
+            }
+            Err(error) => {
+                // The decision was released into the transaction, so it counts among those
+                // undone, not on top of them.
+                self.decisions_pending = self.decisions_pending.saturating_sub(1);
+                Err(self.fail(error))
+            }
+        }
     }
 
+    /// Runs one write in the decision's savepoint; a failure undoes the decision's writes.
     fn write(
         &mut self,
         f: impl FnOnce(&Connection) -> rusqlite::Result<()>,
     ) -> Result<(), StoreError> {
-        self.begin().map_err(|error| self.error(error))?;
-        f(&self.connection).map_err(|error| self.error(error))
+        if let Some((failure, _)) = &self.failure {
+            return Err(failure.clone());
+        }
+        let result = self.begin().and_then(|()| f(&self.connection));
+        result.map_err(|error| self.fail(error))
     }
 
     fn set_meta(connection: &Connection, key: &str, value: i64) -> rusqlite::Result<()> {
@@ -780,6 +954,64 @@ mod tests {
         assert_eq!(snapshot.elements[0].intervals, vec![(1, None)]);
         assert_eq!(snapshot.elements[1].intervals, vec![(1, Some(4))]);
         assert_eq!(snapshot.elements[1].target, StoredTarget::Constant(Stored::Int(3)));
+    }
+
+    #[test]
+    fn nan_and_the_infinities_round_trip_in_both_memories() {
+        let floats = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.5];
+        let mut smem = Database::open(MemoryKind::Semantic, Location::Memory).unwrap();
+        smem.smem_put_lti(1, 0.0, 1).unwrap();
+        let pairs: Vec<(Stored, Stored)> =
+            floats.iter().map(|&f| (Stored::Str("x".into()), Stored::Float(f))).collect();
+        smem.smem_write_augmentations(1, 0, &pairs, true).unwrap();
+        smem.commit(true).unwrap();
+        let mut epmem = Database::open(MemoryKind::Episodic, Location::Memory).unwrap();
+        for (element, &float) in floats.iter().enumerate() {
+            let target = StoredTarget::Constant(Stored::Float(float));
+            epmem.epmem_add_element(element as u64, 0, &Stored::Str("x".into()), &target).unwrap();
+        }
+        epmem.commit(true).unwrap();
+        let smem_floats: Vec<String> = smem.load_smem().unwrap().ltis[0]
+            .augmentations
+            .iter()
+            .map(|(_, value)| format!("{value:?}"))
+            .collect();
+        let epmem_floats: Vec<String> = epmem
+            .load_epmem()
+            .unwrap()
+            .elements
+            .iter()
+            .map(|element| format!("{:?}", element.target))
+            .collect();
+        assert_eq!(smem_floats, ["Float(NaN)", "Float(inf)", "Float(-inf)", "Float(-0.5)"]);
+        assert_eq!(
+            epmem_floats,
+            [
+                "Constant(Float(NaN))",
+                "Constant(Float(inf))",
+                "Constant(Float(-inf))",
+                "Constant(Float(-0.5))"
+            ]
+        );
+    }
+
+    #[test]
+    fn a_failed_write_undoes_the_decision_and_refuses_the_next() {
+        let mut database = Database::open(MemoryKind::Semantic, Location::Memory).unwrap();
+        database.smem_put_lti(1, 0.0, 1).unwrap();
+        database.commit(false).unwrap();
+        database.smem_put_lti(2, 0.0, 2).unwrap();
+        database.connection.execute_batch("DROP TABLE smem_augmentations").unwrap();
+        let pairs = [(Stored::Str("x".into()), Stored::Int(1))];
+        let error = database.smem_write_augmentations(2, 0, &pairs, false).unwrap_err();
+        assert!(error.to_string().contains("no such table: smem_augmentations"), "{error}");
+        assert_eq!(database.failure().map(|(_, undone)| undone), Some(1));
+        assert_eq!(database.smem_put_lti(3, 0.0, 3), Err(error));
+        database.commit(true).unwrap();
+        // The decision before is kept; the failed one's LTI 2 is undone, and so is the table's
+        // drop, which was one of its writes.
+        let ltis: Vec<u64> = database.load_smem().unwrap().ltis.iter().map(|l| l.lti).collect();
+        assert_eq!(ltis, [1]);
     }
 
     #[allow(clippy::disallowed_methods, reason = "the test removes its own temporary files")]

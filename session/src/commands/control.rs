@@ -77,6 +77,10 @@ impl Session {
         };
         self.kernel_time += started.elapsed();
         self.runs.push(outcome);
+        // A memory's database failed: said once, on the error output, and the run is an error.
+        for failure in self.agent.take_store_failures() {
+            self.error(&CommandError::Usage(failure.to_string()));
+        }
         outcome
     }
 
@@ -157,6 +161,10 @@ impl Session {
             StopReason::WorkingMemory => {
                 text.push_str("\nThe run stopped: working memory is larger than max-wm-size.");
                 "working-memory"
+            }
+            StopReason::MemoryStore => {
+                text.push_str("\nThe run stopped: a long-term memory's database failed.");
+                "memory-store"
             }
             StopReason::Completed => "completed",
         };
