@@ -234,3 +234,79 @@ fn a_lazy_commit_database_holds_what_the_run_wrote_when_tern_run_ends() {
     let printed = agent.smem().format_lti(1, &agent.symbols().constants);
     assert!(printed.contains("^name alice"), "the fact was committed: {printed}");
 }
+
+#[test]
+fn another_applications_database_is_refused_byte_for_byte_untouched() {
+    let dir = scratch("foreign");
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/memory/foreign.db");
+    let database = dir.join("app.db");
+    std::fs::copy(&fixture, &database).unwrap();
+    let agent = dir.join("agent.soar");
+    std::fs::write(
+        &agent,
+        format!(
+            "smem --set database file\nsmem --set path {}\nsmem --enable\n",
+            database.display()
+        ),
+    )
+    .unwrap();
+    let output = tern(&["run", &agent.display().to_string()]);
+    assert_eq!(output.status.code(), Some(1));
+    let stderr = text(&output.stderr);
+    assert!(
+        stderr.contains(&format!(
+            "the semantic memory database {} holds the table `customers`, which is not Tern's",
+            database.display()
+        )),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(&database).unwrap(), std::fs::read(&fixture).unwrap());
+    assert!(!dir.join("app.db-wal").exists());
+}
+
+/// Stores a new fact of three augmentations every decision (one operator a decision).
+const STORE_EVERY_DECISION: &str = "
+sp {test*propose*init (state <s> ^superstate nil -^count) --> (<s> ^operator <o> +) (<o> ^name init)}
+sp {test*apply*init (state <s> ^operator.name init) --> (<s> ^count 1)}
+sp {test*propose*store (state <s> ^count <n>) --> (<s> ^operator <o> +) (<o> ^name store ^n <n>)}
+sp {test*apply*store (state <s> ^operator <o> ^count <n> ^smem.command <c>) (<o> ^name store ^n <n>) -->
+    (<s> ^count <n> - (+ <n> 1))
+    (<c> ^store <f>) (<f> ^n <n> ^text |a line of text that takes some room on a page| ^half (/ <n> 2.0))}
+sp {test*apply*forget (state <s> ^operator <o> ^smem.command <c>) (<o> ^name store ^n <n>)
+    (<c> ^store <old>) (<old> ^n < <n>) --> (<c> ^store <old> -)}
+";
+
+#[test]
+fn a_full_database_stops_the_run_with_one_error_naming_the_path_and_the_decision() {
+    use tern_session::{MemoryOutput, Session, SharedOutput};
+    let dir = scratch("full");
+    let database = dir.join("smem.db");
+    let memory = MemoryOutput::shared();
+    let output: SharedOutput = memory.clone();
+    let mut session = Session::builder(output).build();
+    let setup = format!(
+        "smem --set database file\nsmem --set path {}\nsmem --enable\n{STORE_EVERY_DECISION}",
+        database.display()
+    );
+    assert!(session.execute_line(&setup));
+    session.agent_mut().memories_mut().smem.limit_database_growth(4).unwrap();
+    session.execute_line("run 5000\necho after");
+    let mut memory = memory.lock().unwrap();
+    let errors = memory.take_errors();
+    let text = memory.take_text();
+    let lines: Vec<&str> = errors.lines().collect();
+    assert_eq!(lines.len(), 1, "{errors}");
+    let decision = session.agent().decision_cycle() - 1;
+    assert!(
+        lines[0].starts_with(&format!(
+            "error: decision {decision}: the semantic memory database {}: database or disk is full; ",
+            database.display()
+        )),
+        "{errors}"
+    );
+    assert!(session.had_errors(), "tern run exits with 1");
+    assert!(text.contains("The run stopped: a long-term memory's database failed."), "{text}");
+    assert!(!text.contains("database or disk is full"), "nothing of it on the output: {text}");
+    assert!(text.contains("after"), "the commands after the run still run");
+    assert_eq!(session.runs().last().unwrap().stop, tern_runtime::StopReason::MemoryStore);
+}
