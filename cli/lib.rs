@@ -13,6 +13,7 @@ pub mod bench_cmd;
 pub mod check;
 pub mod compile_cmd;
 pub mod experiment_cmd;
+pub mod interrupt;
 pub mod repl;
 pub mod robot_cmd;
 pub mod run_cmd;

@@ -6,8 +6,9 @@
 //! prefixes, and `sp {...}` productions, which may run over several lines (the REPL waits
 //! until the braces close). The line editor (rustyline, with history) is only the front end
 //! in [`run_interactive`]. Ctrl-C during a run sets the agent's interrupt flag, which stops
-//! the run at the end of the current phase and leaves the agent as it was; Ctrl-C at the
-//! prompt drops the line being typed.
+//! the run at the end of the current phase and leaves the agent as it was, and the rest of
+//! the line (or the file it sources) is skipped; Ctrl-C at the prompt drops the line being
+//! typed.
 
 use std::io::BufRead;
 use std::path::PathBuf;
@@ -47,6 +48,8 @@ pub struct Repl {
     /// Lines of an unfinished production.
     pending: String,
     interrupt: Arc<AtomicBool>,
+    /// Raised by Ctrl-C with `interrupt`: the session sources no more of the line.
+    cancel: Arc<AtomicBool>,
     lines_read: usize,
 }
 
@@ -80,7 +83,9 @@ impl Repl {
         let options = global.session_options(format, global.color == ColorChoice::Always);
         let mut session = Session::new(output, options).with_errors(errors);
         session.agent_mut().set_interrupt_flag(Some(interrupt.clone()));
-        Repl { session, pending: String::new(), interrupt, lines_read: 0 }
+        let cancel = Arc::new(AtomicBool::new(false));
+        session.set_cancel_flag(Some(cancel.clone()));
+        Repl { session, pending: String::new(), interrupt, cancel, lines_read: 0 }
     }
 
     /// The flag Ctrl-C sets to interrupt a run.
@@ -112,6 +117,7 @@ impl Repl {
         let text = std::mem::take(&mut self.pending);
         // A Ctrl-C pressed while nothing ran must not stop the next run.
         self.interrupt.store(false, Ordering::SeqCst);
+        self.cancel.store(false, Ordering::SeqCst);
         let source = SourceText { name: format!("<repl line {}>", self.lines_read), text };
         self.session.source_text(&source);
         LineOutcome::Done
@@ -189,15 +195,19 @@ pub fn run(
             repl.session.error(&error);
         }
     }
-    if std::io::stdin().is_terminal() {
-        run_interactive(&mut repl)?;
+    let editor = if std::io::stdin().is_terminal() {
+        Some(run_interactive(&mut repl)?)
     } else {
         repl.run_reader(std::io::stdin().lock(), false);
-    }
+        None
+    };
     let written = stdout.result();
     if let Err(message) = repl.session.close_long_term_memories() {
         repl.session.error(&CommandError::Usage(message));
     }
+    // The editor goes only now: dropping it puts back the SIGINT handler it found, and
+    // Ctrl-C would have ended Tern in the middle of the memories' last commit.
+    drop(editor);
     // A reader that went away ends the REPL quietly; any other failure to write is an error.
     if let Err(error @ OutputError::Failed(_)) = written {
         return Err(error.into());
@@ -211,15 +221,15 @@ pub fn run(
 }
 
 /// The line editor in front of the core: prompts, editing, history in `~/.tern_history`,
-/// Ctrl-C and Ctrl-D.
-fn run_interactive(repl: &mut Repl) -> anyhow::Result<()> {
+/// Ctrl-C and Ctrl-D. The editor is handed back for the caller to drop last.
+fn run_interactive(repl: &mut Repl) -> anyhow::Result<rustyline::DefaultEditor> {
     use rustyline::error::ReadlineError;
-    let flag = repl.interrupt_flag();
+    let mut editor = rustyline::DefaultEditor::new()?;
     // While a run goes on the terminal is not in raw mode, so Ctrl-C arrives as a signal:
     // it only raises the agent's interrupt flag. At the prompt the editor reads it as a key.
-    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
-        .map_err(|error| anyhow::anyhow!("cannot catch Ctrl-C: {error}"))?;
-    let mut editor = rustyline::DefaultEditor::new()?;
+    // The handler must be installed after the editor is made, which installs its own
+    // (see crate::interrupt).
+    crate::interrupt::raise_on_ctrl_c(vec![repl.interrupt_flag(), repl.cancel.clone()])?;
     let history = std::env::var_os("HOME").map(|home| PathBuf::from(home).join(".tern_history"));
     if let Some(history) = &history {
         // No history yet is fine.
@@ -248,7 +258,7 @@ fn run_interactive(repl: &mut Repl) -> anyhow::Result<()> {
         // A history that cannot be saved is not worth failing the session for.
         let _ = editor.save_history(history);
     }
-    Ok(())
+    Ok(editor)
 }
 
 #[cfg(test)]

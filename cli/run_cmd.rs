@@ -13,6 +13,11 @@
 //! written, or an internal error.) When stdout's reader goes away (a broken pipe), the run
 //! stops and no more files are sourced (see [`crate::stdout`]).
 //!
+//! Ctrl-C (SIGINT) stops the run at the end of the current phase, which prints its summary
+//! ("The run was interrupted."); nothing more is sourced, neither the rest of the file nor
+//! the files after it, and `tern` exits 130 (128 + SIGINT, as a shell reports a command
+//! ended by Ctrl-C), after closing the memories as at any other end.
+//!
 //! At the end the long-term memories are closed, committing what they wrote, and the session
 //! is handed back to the caller, which may leave it unfreed when the process exits.
 
@@ -52,10 +57,14 @@ pub fn run(
     let errors = shared_output(std::io::stderr());
     let options = global.session_options(format, global.color.for_stderr());
     let mut session = Session::builder(output).options(options).errors(errors).build();
-    // A failed write to stdout raises the flag, which stops the run in progress.
-    session.agent_mut().set_interrupt_flag(Some(interrupt));
+    // A failed write to stdout raises the flag, which stops the run in progress; so does
+    // Ctrl-C, which also raises the session's cancel flag, the one sign that it was pressed.
+    session.agent_mut().set_interrupt_flag(Some(interrupt.clone()));
+    let cancel = Arc::new(AtomicBool::new(false));
+    session.set_cancel_flag(Some(cancel.clone()));
+    crate::interrupt::raise_on_ctrl_c(vec![interrupt, cancel])?;
     for path in &args.files {
-        if stdout.failed() {
+        if stdout.failed() || session.cancelled() {
             break;
         }
         if let Err(error) = session.source_path(path) {
@@ -82,7 +91,9 @@ pub fn run(
         .runs()
         .iter()
         .any(|run| matches!(run.stop, StopReason::GoalDepth | StopReason::WorkingMemory));
-    let code = if session.had_errors() {
+    let code = if session.cancelled() {
+        ExitCode::from(INTERRUPTED)
+    } else if session.had_errors() {
         ExitCode::FAILURE
     } else if runaway {
         ExitCode::from(RUNAWAY)
@@ -94,3 +105,6 @@ pub fn run(
 
 /// The exit code of a run stopped at `max-goal-depth` or `max-wm-size`.
 pub const RUNAWAY: u8 = 3;
+
+/// The exit code after Ctrl-C: 128 + SIGINT's number, as shells report it.
+pub const INTERRUPTED: u8 = 130;

@@ -13,6 +13,8 @@
 //! (`{"command":"srand","text":"..."}`).
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use tern_grammar::ast::{Command, Item, Production};
@@ -93,6 +95,8 @@ pub struct Session {
     had_errors: bool,
     /// Every run's outcome, in order.
     pub(crate) runs: Vec<RunOutcome>,
+    /// Once raised, sourcing stops before the next item (see [`Session::set_cancel_flag`]).
+    cancel: Option<Arc<AtomicBool>>,
 }
 
 impl std::fmt::Debug for Session {
@@ -170,6 +174,7 @@ impl SessionBuilder {
             current_command: "source",
             had_errors: false,
             runs: Vec::new(),
+            cancel: None,
         }
     }
 }
@@ -204,6 +209,19 @@ impl Session {
 
     pub fn agent_mut(&mut self) -> &mut Agent {
         &mut self.agent
+    }
+
+    /// A flag that, once raised, stops sourcing: the items after the one executing are
+    /// skipped, in every file being sourced. The session never takes it down; `tern run`
+    /// raises it on Ctrl-C, beside the agent's interrupt flag, so that the commands after an
+    /// interrupted `run` do not start another.
+    pub fn set_cancel_flag(&mut self, flag: Option<Arc<AtomicBool>>) {
+        self.cancel = flag;
+    }
+
+    /// Whether the cancel flag is raised.
+    pub fn cancelled(&self) -> bool {
+        self.cancel.as_ref().is_some_and(|flag| flag.load(Ordering::SeqCst))
     }
 
     /// Whether any error (a diagnostic or a failed command) has been reported.
@@ -385,6 +403,9 @@ impl Session {
     pub fn source_text(&mut self, source: &SourceText) {
         let mut renderer = tern_grammar::Renderer::new(&source.name, &source.text);
         for (item, diagnostics) in tern_grammar::items(&source.text) {
+            if self.cancelled() {
+                break;
+            }
             if diagnostics.iter().any(|d| d.is_error()) {
                 self.had_errors = true;
             }
