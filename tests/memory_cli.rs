@@ -291,9 +291,8 @@ fn a_full_database_stops_the_run_with_one_error_naming_the_path_and_the_decision
     assert!(session.execute_line(&setup));
     session.agent_mut().memories_mut().smem.limit_database_growth(4).unwrap();
     session.execute_line("run 5000\necho after");
-    let mut memory = memory.lock().unwrap();
-    let errors = memory.take_errors();
-    let text = memory.take_text();
+    let errors = memory.lock().unwrap().take_errors();
+    let text = memory.lock().unwrap().take_text();
     let lines: Vec<&str> = errors.lines().collect();
     assert_eq!(lines.len(), 1, "{errors}");
     let decision = session.agent().decision_cycle() - 1;
@@ -309,4 +308,24 @@ fn a_full_database_stops_the_run_with_one_error_naming_the_path_and_the_decision
     assert!(!text.contains("database or disk is full"), "nothing of it on the output: {text}");
     assert!(text.contains("after"), "the commands after the run still run");
     assert_eq!(session.runs().last().unwrap().stop, tern_runtime::StopReason::MemoryStore);
+    let held = session.agent().smem().lti_count();
+
+    // The database refuses writes until it is reopened, and says why.
+    session.execute_line("smem --add {(<x> ^late 1)}");
+    let errors = memory.lock().unwrap().take_errors();
+    assert!(
+        errors.trim_end().ends_with(
+            "the agent's semantic memory holds changes the database does not; `smem --init` \
+             reloads the database"
+        ),
+        "{errors}"
+    );
+    // `smem --init` reloads what was committed: the failed decision's fact is not there, and
+    // the memory and the database agree again, so a run goes on (the new connection has no
+    // page limit).
+    session.execute_line("smem --init");
+    assert_eq!(session.agent().smem().lti_count(), held - 1, "neither the failed fact nor ^late");
+    session.execute_line("run 3");
+    assert_eq!(session.runs().last().unwrap().stop, tern_runtime::StopReason::Completed);
+    assert_eq!(memory.lock().unwrap().take_errors(), "");
 }

@@ -164,6 +164,14 @@ impl RobotSession {
                 // Halted, or interrupted from outside: the request is left where it is.
                 break;
             }
+            if outcome.stop == StopReason::MemoryStore {
+                // A memory's database failed: said once on the error output, and the request
+                // is left where it is, as the database refuses to go on until it is reopened.
+                for failure in self.session.agent_mut().take_store_failures() {
+                    self.session.error(&tern_session::CommandError::Usage(failure.to_string()));
+                }
+                break;
+            }
         }
         let decisions = self.session.agent().decision_cycle() - start;
         let state = self.robot.lock();

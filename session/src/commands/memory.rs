@@ -24,8 +24,23 @@ fn usage(message: impl Into<String>) -> CommandError {
 
 /// `smem --add {...}` read as an item of a file.
 pub fn smem_add(agent: &mut Agent, add: &ast::SmemAdd) -> Result<String, CommandError> {
-    agent.smem_add(add).map_err(usage)?;
+    if let Err(message) = agent.smem_add(add) {
+        return Err(smem_store_error(agent, usage(message)));
+    }
     Ok("Knowledge added to semantic memory.\n".into())
+}
+
+/// The error of a command that writes to semantic memory; when the database failed (it then
+/// refuses writes), it also says that the agent's memory holds changes the database does not,
+/// and how to make them agree, as a failure during a run does.
+fn smem_store_error(agent: &Agent, error: CommandError) -> CommandError {
+    match error {
+        CommandError::Usage(message) if agent.smem().store_failure().is_some() => usage(format!(
+            "{message}; the agent's semantic memory holds changes the database does not; \
+             `smem --init` reloads the database"
+        )),
+        other => other,
+    }
 }
 
 fn on_off(command: &str, name: &str, value: &str) -> Result<bool, CommandError> {
@@ -113,8 +128,10 @@ pub fn smem(agent: &mut Agent, args: &[&str]) -> Result<String, CommandError> {
         ["--clear"] => {
             agent.smem_connect().map_err(|e| usage(e.to_string()))?;
             let memories = agent.memories_mut();
-            memories.smem.clear().map_err(|e| usage(e.to_string()))?;
-            memories.smem.commit().map_err(|e| usage(e.to_string()))?;
+            let cleared = memories.smem.clear().and_then(|()| memories.smem.commit());
+            if let Err(error) = cleared {
+                return Err(smem_store_error(agent, usage(error.to_string())));
+            }
             Ok("Semantic memory system cleared.\n".into())
         }
         ["--stats" | "-S"] => Ok(smem_stats(agent, None)),
@@ -129,7 +146,7 @@ pub fn smem(agent: &mut Agent, args: &[&str]) -> Result<String, CommandError> {
             smem_query(agent, cue, count)
         }
         ["--remove" | "-r", clause] | ["--remove" | "-r", clause, "force"] => {
-            smem_remove(agent, clause)
+            smem_remove(agent, clause).map_err(|error| smem_store_error(agent, error))
         }
         [option, ..] => Err(usage(format!(
             "smem: unknown option or wrong arguments at `{option}`; valid: --enable, --disable, \
