@@ -104,6 +104,14 @@ pub enum StoreError {
         memory.name()
     )]
     Foreign { memory: MemoryKind, path: String, table: String },
+    /// A row that no Tern writes (an unknown kind, an augmentation of a missing LTI): the
+    /// database is refused rather than loaded without it.
+    #[error(
+        "the {} database {path} holds a row Tern cannot read ({row}); it is refused rather \
+         than loaded in part",
+        memory.name()
+    )]
+    Unreadable { memory: MemoryKind, path: String, row: String },
 }
 
 impl StoreError {
@@ -112,7 +120,8 @@ impl StoreError {
             StoreError::Locked { memory, .. }
             | StoreError::Version { memory, .. }
             | StoreError::Sqlite { memory, .. }
-            | StoreError::Foreign { memory, .. } => *memory,
+            | StoreError::Foreign { memory, .. }
+            | StoreError::Unreadable { memory, .. } => *memory,
         }
     }
 }
@@ -213,6 +222,19 @@ pub struct EpmemSnapshot {
     /// (node, LTI) for the nodes linked to long-term identifiers.
     pub node_ltis: Vec<(u64, u64)>,
     pub elements: Vec<StoredElement>,
+}
+
+/// Why a database's contents could not be loaded.
+enum LoadError {
+    Sqlite(rusqlite::Error),
+    /// A row that cannot be read, described.
+    Unreadable(String),
+}
+
+impl From<rusqlite::Error> for LoadError {
+    fn from(error: rusqlite::Error) -> LoadError {
+        LoadError::Sqlite(error)
+    }
 }
 
 /// What [`Database::prepare`] found.
@@ -392,6 +414,15 @@ impl Database {
         sqlite_error(self.memory, &self.location.describe(), error)
     }
 
+    fn load_error(&self, error: LoadError) -> StoreError {
+        match error {
+            LoadError::Sqlite(error) => self.error(error),
+            LoadError::Unreadable(row) => {
+                StoreError::Unreadable { memory: self.memory, path: self.location.describe(), row }
+            }
+        }
+    }
+
     pub fn location(&self) -> &Location {
         &self.location
     }
@@ -550,10 +581,10 @@ impl Database {
 
     /// Everything a semantic memory database holds.
     pub fn load_smem(&self) -> Result<SmemSnapshot, StoreError> {
-        self.load_smem_inner().map_err(|error| self.error(error))
+        self.load_smem_inner().map_err(|error| self.load_error(error))
     }
 
-    fn load_smem_inner(&self) -> rusqlite::Result<SmemSnapshot> {
+    fn load_smem_inner(&self) -> Result<SmemSnapshot, LoadError> {
         let mut ltis: Vec<StoredLti> = Vec::new();
         let mut index = rustc_hash::FxHashMap::default();
         let mut statement = self
@@ -587,13 +618,14 @@ impl Database {
         })?;
         for row in rows {
             let (lti, attr_kind, attr, value_kind, value) = row?;
-            let (Some(&position), Some(attr), Some(value)) = (
-                index.get(&lti),
-                Stored::decode(attr_kind, attr),
-                Stored::decode(value_kind, value),
-            ) else {
-                continue;
+            let unreadable = |what: &str| {
+                LoadError::Unreadable(format!("an augmentation of @{lti} with {what}"))
             };
+            let position = *index.get(&lti).ok_or_else(|| unreadable("no such LTI"))?;
+            let attr = Stored::decode(attr_kind, attr)
+                .ok_or_else(|| unreadable(&format!("an attribute of kind {attr_kind}")))?;
+            let value = Stored::decode(value_kind, value)
+                .ok_or_else(|| unreadable(&format!("a value of kind {value_kind}")))?;
             ltis[position].augmentations.push((attr, value));
         }
         let max_cycle = self.meta("smem_max_cycle")?.map(|v| v.max(1) as u64);
@@ -671,10 +703,10 @@ impl Database {
 
     /// Everything an episodic memory database holds.
     pub fn load_epmem(&self) -> Result<EpmemSnapshot, StoreError> {
-        self.load_epmem_inner().map_err(|error| self.error(error))
+        self.load_epmem_inner().map_err(|error| self.load_error(error))
     }
 
-    fn load_epmem_inner(&self) -> rusqlite::Result<EpmemSnapshot> {
+    fn load_epmem_inner(&self) -> Result<EpmemSnapshot, LoadError> {
         let (time, next_node) = match self.pending_epmem_counters {
             Some((time, next_node)) => (Some(time), Some(next_node)),
             None => (
@@ -711,14 +743,17 @@ impl Database {
         })?;
         for row in rows {
             let (element, parent, attr_kind, attr, child, value_kind, value) = row?;
-            let Some(attr) = Stored::decode(attr_kind, attr) else { continue };
+            let unreadable =
+                |what: String| LoadError::Unreadable(format!("element {element} with {what}"));
+            let attr = Stored::decode(attr_kind, attr)
+                .ok_or_else(|| unreadable(format!("an attribute of kind {attr_kind}")))?;
             let target = match (child, value_kind) {
                 (Some(child), _) => StoredTarget::Node(child as u64),
                 (None, Some(kind)) => match Stored::decode(kind, value) {
                     Some(value) => StoredTarget::Constant(value),
-                    None => continue,
+                    None => return Err(unreadable(format!("a value of kind {kind}"))),
                 },
-                (None, None) => continue,
+                (None, None) => return Err(unreadable("neither a child nor a value".into())),
             };
             index.insert(element, elements.len());
             elements.push(StoredElement {
@@ -737,9 +772,10 @@ impl Database {
         })?;
         for row in rows {
             let (element, start, end) = row?;
-            if let Some(&position) = index.get(&element) {
-                elements[position].intervals.push((start as u64, end.map(|e| e as u64)));
-            }
+            let position = *index.get(&element).ok_or_else(|| {
+                LoadError::Unreadable(format!("an interval of element {element}, which is missing"))
+            })?;
+            elements[position].intervals.push((start as u64, end.map(|e| e as u64)));
         }
         Ok(EpmemSnapshot { time, next_node, node_ltis, elements })
     }
@@ -992,6 +1028,23 @@ mod tests {
                 "Constant(Float(-inf))",
                 "Constant(Float(-0.5))"
             ]
+        );
+    }
+
+    #[test]
+    fn a_row_that_cannot_be_read_refuses_the_database() {
+        let database = Database::open(MemoryKind::Semantic, Location::Memory).unwrap();
+        database
+            .connection
+            .execute_batch(
+                "INSERT INTO smem_ltis VALUES (1, 0.0, 1);
+                 INSERT INTO smem_augmentations VALUES (1, 0, 0, 'x', 9, 'what');",
+            )
+            .unwrap();
+        assert_eq!(
+            database.load_smem().unwrap_err().to_string(),
+            "the semantic memory database (in memory) holds a row Tern cannot read (an \
+             augmentation of @1 with a value of kind 9); it is refused rather than loaded in part"
         );
     }
 
