@@ -666,3 +666,43 @@ fn a_full_database_stops_the_run_with_the_decision_undone_whole() {
         assert_eq!(agent.smem().get(lti).map(|l| l.augmentations.len()), Some(3), "@{lti}");
     }
 }
+
+/// Adds a note of new structure to the top state every decision, for episodes to record.
+const NOTE_EVERY_DECISION: &str = "
+sp {test*propose*init (state <s> ^superstate nil -^count) --> (<s> ^operator <o> +) (<o> ^name init)}
+sp {test*apply*init (state <s> ^operator.name init) --> (<s> ^count 1)}
+sp {test*propose*note (state <s> ^count <n>) --> (<s> ^operator <o> +) (<o> ^name note ^n <n>)}
+sp {test*apply*note (state <s> ^operator <o> ^count <n>) (<o> ^name note ^n <n>) -->
+    (<s> ^count <n> - (+ <n> 1) ^note <x>) (<x> ^n <n> ^text |a line of text that takes some room|)}
+";
+
+#[test]
+fn a_full_episodic_database_stops_the_run_with_the_episode_undone_whole() {
+    let file = TempDatabase::new("full-epmem");
+    let path = file.path();
+    let mut harness = Harness::configured(NOTE_EVERY_DECISION, on_files("", &path));
+    harness.agent.memories_mut().smem.settings.learning = false;
+    harness.agent.epmem_connect().unwrap();
+    harness.agent.memories_mut().epmem.limit_database_growth(4).unwrap();
+    let outcome = harness.agent.run(RunUnit::Decisions, Some(5000));
+    assert_eq!(outcome.stop, tern_runtime::StopReason::MemoryStore);
+    let failures = harness.agent.take_store_failures();
+    assert_eq!(failures.len(), 1, "{failures:?}");
+    assert!(
+        failures[0].to_string().contains(&format!(
+            "the episodic memory database {path}: database or disk is full; the decision's \
+             changes to it were undone in the database but the agent's episodic memory still \
+             holds them; `epmem --init` reloads the database"
+        )),
+        "{}",
+        failures[0]
+    );
+    let time = harness.agent.epmem().time();
+    assert!(time > 20, "{time}");
+    drop(harness);
+    // The file ends with the episode before the failed one; it opens cleanly.
+    let mut agent = Agent::new();
+    on_files("", &path)(&mut agent);
+    agent.epmem_connect().unwrap();
+    assert_eq!(agent.epmem().time(), time - 1);
+}
