@@ -9,7 +9,9 @@
 //! handled when it changed (a WME under it is newer than the newest seen, or their number
 //! changed): the state's old results go first, then the new command runs. The results are in
 //! working memory for the next decision. Both databases commit at the end of the phase, so
-//! nothing recorded in a decision waits longer than that decision to be durable.
+//! nothing recorded in a decision waits longer than that decision to be durable. A database
+//! that fails instead undoes the decision's writes to it whole and stops the run
+//! ([`StoreFailure`]); the failure is a value for the embedder to report, never a trace line.
 
 use std::collections::VecDeque;
 
