@@ -74,6 +74,7 @@ impl Runner for RobotRunner {
             steps_per_decision: 1,
             max_decisions: self.max_decisions,
             watch: 0,
+            agent: vec![crate::session::ROBOT_AGENT],
         };
         // Nothing of the agent's is shown; its errors are kept to be reported.
         let quiet = MemoryOutput::shared();

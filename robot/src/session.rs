@@ -34,6 +34,9 @@ pub struct RobotOptions {
     pub max_decisions: u64,
     /// Soar's watch level for the agent's trace (0 for none).
     pub watch: u8,
+    /// The files of the standard library to source, in order: [`ROBOT_AGENT`], or some of
+    /// its folders' `load.soar` for a unit agent of a few capabilities.
+    pub agent: Vec<&'static str>,
 }
 
 impl RobotOptions {
@@ -49,6 +52,7 @@ impl RobotOptions {
             steps_per_decision: 1,
             max_decisions: 20_000,
             watch: 0,
+            agent: vec![ROBOT_AGENT],
         }
     }
 }
@@ -124,7 +128,9 @@ impl RobotSession {
         if !session.execute_line(&facts_source(&options.map)) {
             return Err(RobotError::Facts("see the errors above".into()));
         }
-        crate::stdlib::source_into(&mut session, ROBOT_AGENT).map_err(RobotError::Stdlib)?;
+        for file in &options.agent {
+            crate::stdlib::source_into(&mut session, file).map_err(RobotError::Stdlib)?;
+        }
         if session.had_errors() {
             return Err(RobotError::Stdlib("see the errors above".into()));
         }

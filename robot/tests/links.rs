@@ -3,41 +3,22 @@
 //! property that a world that does not change leaves the input link alone.
 
 use std::collections::BTreeSet;
-use std::sync::{Arc, Mutex};
 
 use proptest::prelude::*;
-use tern_robot::{Bridge, RobotHandle, Strategies};
 use tern_runtime::Agent;
-use tern_session::{MemoryOutput, Session, SharedOutput};
-use tern_world::{Map, Point, Scenario, World};
+use tern_world::{Map, Point};
 
-/// A session with no rules of its own but `rules`, with the bridge attached.
-fn session(
-    rules: &str,
-    position: Point,
-    heading_degrees: f64,
-) -> (Session, RobotHandle, Arc<Mutex<MemoryOutput>>) {
-    let map = Arc::new(Map::default_building());
-    let scenario = Scenario::default_building(&map).expect("the default scenario");
-    let mut world = World::new(map, 1).with_scenario(scenario);
-    world.teleport(position, heading_degrees.to_radians()).expect("a place in the building");
-    let memory = MemoryOutput::shared();
-    let output: SharedOutput = memory.clone();
-    let mut session = Session::new(output.clone(), Default::default()).with_errors(output);
-    assert!(session.execute_line("watch 0"), "{}", memory.lock().unwrap().errors());
-    if !rules.is_empty() {
-        assert!(session.execute_line(rules), "{}", memory.lock().unwrap().errors());
-    }
-    let (bridge, robot) = Bridge::new(world, Strategies::ALL, 1);
-    session.agent_mut().set_environment(Some(Box::new(bridge)));
-    memory.lock().unwrap().take_text();
-    (session, robot, memory)
-}
+mod support;
 
-/// Runs a command line and returns what it printed.
-fn reply(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>, line: &str) -> String {
-    assert!(session.execute_line(line), "{}", memory.lock().unwrap().errors());
-    memory.lock().unwrap().take_text()
+use support::BridgeAgent;
+
+/// The bridge under an agent with no rules but `rules`.
+fn agent(rules: &str, position: Point, heading_degrees: f64) -> BridgeAgent {
+    BridgeAgent::new(position, heading_degrees, |session| {
+        if !rules.is_empty() {
+            session.execute_line(rules);
+        }
+    })
 }
 
 /// The time tags of every WME reachable from the input link.
@@ -65,9 +46,9 @@ fn input_link_wmes(agent: &Agent) -> BTreeSet<u64> {
 #[test]
 fn the_input_link_in_the_kitchen() {
     // In the kitchen, facing north-north-west: the red soda is in view.
-    let (mut session, _robot, memory) = session("", Point::new(5.0, 25.0), 110.0);
-    reply(&mut session, &memory, "run 1");
-    let text = reply(&mut session, &memory, "print --depth 4 i2");
+    let mut agent = agent("", Point::new(5.0, 25.0), 110.0);
+    agent.reply("run 1");
+    let text = agent.reply("print --depth 4 i2");
     insta::assert_snapshot!(text);
 }
 
@@ -102,15 +83,15 @@ sp {test*apply*speak
 
 #[test]
 fn commands_get_a_status_and_malformed_ones_an_error() {
-    let (mut session, robot, memory) = session(COMMANDS, Point::new(5.0, 5.0), 0.0);
+    let mut agent = agent(COMMANDS, Point::new(5.0, 5.0), 0.0);
     // Decision 2 puts the commands on the output link; the input phase of decision 3 reports.
-    reply(&mut session, &memory, "run 3");
-    let running = reply(&mut session, &memory, "print --depth 2 i3");
+    agent.reply("run 3");
+    let running = agent.reply("print --depth 2 i3");
     // The quarter turn takes a second (ten steps); then the robot speaks.
-    reply(&mut session, &memory, "run 20");
-    let finished = reply(&mut session, &memory, "print --depth 2 i3");
+    agent.reply("run 20");
+    let finished = agent.reply("print --depth 2 i3");
     insta::assert_snapshot!(format!("after one step:\n{running}\nafter twenty more:\n{finished}"));
-    let state = robot.lock();
+    let state = agent.robot.lock();
     let said: Vec<&str> = state.world.dialogue().iter().map(|u| u.text.as_str()).collect();
     assert_eq!(said, ["hello"]);
     assert!((state.world.robot().pose().heading - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
@@ -131,12 +112,11 @@ proptest! {
     ) {
         let map = Map::default_building();
         let centre = map.rooms().nth(room).expect("eight rooms").centre();
-        let (mut session, _robot, memory) =
-            session("", Point::new(centre.x + dx, centre.y + dy), heading);
-        reply(&mut session, &memory, "run 1");
-        let before = input_link_wmes(session.agent());
-        reply(&mut session, &memory, &format!("run {decisions}"));
-        let after = input_link_wmes(session.agent());
+        let mut agent = agent("", Point::new(centre.x + dx, centre.y + dy), heading);
+        agent.reply("run 1");
+        let before = input_link_wmes(agent.session.agent());
+        agent.reply(&format!("run {decisions}"));
+        let after = input_link_wmes(agent.session.agent());
         prop_assert_eq!(before, after);
     }
 }
