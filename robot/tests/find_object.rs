@@ -202,3 +202,59 @@ fn people_the_robot_meets_are_stored_in_semantic_memory() {
     let text = String::from_utf8_lossy(&robot.trace.lock().unwrap()[robot.read..]).into_owned();
     assert!(text.contains("^name Henry"), "{text}");
 }
+
+/// The folders every find needs: the states, the world model, requests, and the subtask.
+const FIND_OBJECT_BASE: [&str; 4] =
+    ["common/load.soar", "world-model/load.soar", "tasks/load.soar", "find-object/load.soar"];
+
+/// A unit agent of the find-object base and `extra`, every family switched on.
+fn unit_agent(extra: &[&'static str]) -> RobotOptions {
+    let mut options = Harness::strategies("S,L,I,E");
+    options.agent = FIND_OBJECT_BASE.iter().copied().chain(extra.iter().copied()).collect();
+    options
+}
+
+#[test]
+fn find_object_alone_has_only_short_term_memory_and_gives_up() {
+    let mut robot = Harness::new(unit_agent(&[]));
+    let (outcome, strategies) = robot.find("orange-soda");
+    assert!(outcome.found, "{outcome:?}");
+    assert_eq!(strategies, ["face"]);
+    let (outcome, strategies) = robot.find("green-box");
+    assert!(!outcome.found && !outcome.timed_out, "{outcome:?}");
+    assert!(strategies.is_empty(), "{strategies:?}");
+}
+
+#[test]
+fn memory_alone_adds_think_and_recall() {
+    let mut robot = Harness::new(unit_agent(&["memory/load.soar"]));
+    let (outcome, strategies) = robot.find("red-soda");
+    assert!(outcome.found, "{outcome:?}");
+    assert_eq!(strategies, ["think", "go-to-location"]);
+    let (outcome, strategies) = robot.find("green-box");
+    assert!(!outcome.found, "{outcome:?}");
+    assert_eq!(strategies, ["think", "recall"]);
+}
+
+#[test]
+fn search_alone_adds_scan_and_explore() {
+    let mut robot = Harness::new(unit_agent(&["search/load.soar"]));
+    let (outcome, strategies) = robot.find("green-box");
+    assert!(outcome.found, "{outcome:?}");
+    assert_eq!(strategies, ["scan", "explore"]);
+    assert_eq!(outcome.location, "R8");
+}
+
+#[test]
+fn interaction_alone_adds_ask() {
+    let mut options = unit_agent(&["interaction/load.soar"]);
+    options.scenario = tern_world::Scenario::from_toml(
+        "[[answer]]\nwho = \"instructor\"\nquestion = \"Where is the green box?\"\nanswer = \"The lounge.\"\n",
+        &options.map,
+    )
+    .expect("a scenario of the default building");
+    let mut robot = Harness::new(options);
+    let (outcome, strategies) = robot.find("green-box");
+    assert!(outcome.found, "{outcome:?}");
+    assert_eq!(strategies, ["ask", "go-to-location"]);
+}
