@@ -259,13 +259,8 @@ impl Environment for Bridge {
                     && state.world.current() == Some(action)
                 {
                     state.world.stop();
-                    let time = state.world.time();
-                    let text = tern_world::text::describe_action(
-                        state.world.map(),
-                        &state.world.record(action).action,
-                    );
-                    let status = state.world.status(action).clone();
-                    state.events.push(Event::Ended { time, action, text, status });
+                    let ended = ended(state.world.record(action), &state.world);
+                    state.events.push(ended);
                 }
             }
         }
@@ -324,7 +319,6 @@ fn execute(state: &mut RobotState, name: &str, command: Result<Command, String>)
 /// Puts each command's status on its identifier, and takes the bridge's WMEs off commands the
 /// agent removed.
 fn update_commands(commands: &mut Vec<Tracked>, io: &mut InputLink<'_>, state: &mut RobotState) {
-    let time = state.world.time();
     commands.retain_mut(|tracked| {
         if tracked.gone {
             tracked.node.clear(io);
@@ -345,7 +339,7 @@ fn update_commands(commands: &mut Vec<Tracked>, io: &mut InputLink<'_>, state: &
             && status != "running"
             && let CommandState::Action(action) = tracked.state
         {
-            report_end(state, action, time, &mut tracked.node, io);
+            report_end(state, action, &mut tracked.node, io);
         }
         tracked.node.set(io, "status", Some(Value::symbol(status)));
         tracked.node.set(io, "reason", reason.map(Value::Symbol));
@@ -354,16 +348,10 @@ fn update_commands(commands: &mut Vec<Tracked>, io: &mut InputLink<'_>, state: &
 }
 
 /// Records how an action ended, and for `ask` puts the answer on the command.
-fn report_end(
-    state: &mut RobotState,
-    action: ActionId,
-    time: f64,
-    node: &mut Node,
-    io: &mut InputLink<'_>,
-) {
+fn report_end(state: &mut RobotState, action: ActionId, node: &mut Node, io: &mut InputLink<'_>) {
     let record = state.world.record(action).clone();
+    let time = state.world.time();
     let map = state.world.map();
-    let text = tern_world::text::describe_action(map, &record.action);
     match &record.action {
         Action::Say { to, text } if record.status == ActionStatus::Success => {
             let to = listener_name(map, *to);
@@ -388,7 +376,18 @@ fn report_end(
         }
         _ => {}
     }
-    state.events.push(Event::Ended { time, action, text, status: record.status.clone() });
+    let ended = ended(&record, &state.world);
+    state.events.push(ended);
+}
+
+/// The event of an action's end, at the world's time now.
+fn ended(record: &tern_world::ActionRecord, world: &World) -> Event {
+    Event::Ended {
+        time: world.time(),
+        action: record.id,
+        text: tern_world::text::describe_action(world.map(), &record.action),
+        status: record.status.clone(),
+    }
 }
 
 /// The id of the location an answer such as `the kitchen.` or `In the copy room` names.
