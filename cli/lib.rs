@@ -14,6 +14,7 @@ pub mod check;
 pub mod compile_cmd;
 pub mod experiment_cmd;
 pub mod interrupt;
+pub mod language_cmd;
 pub mod repl;
 pub mod robot_cmd;
 pub mod run_cmd;
@@ -61,6 +62,9 @@ pub enum Command {
     /// The paper's experiments, over many seeds, with tables and figures.
     #[command(subcommand)]
     Experiment(experiment_cmd::ExperimentCommand),
+    /// The instructor's English: parse sentences into the frames the robot receives.
+    #[command(subcommand)]
+    Language(language_cmd::LanguageCommand),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -160,6 +164,7 @@ pub fn finish(cli: Cli) -> anyhow::Result<Finished> {
         Some(Command::World(command)) => world_cmd::run(command, global)?,
         Some(Command::Robot(command)) => robot_cmd::run(command, global)?,
         Some(Command::Experiment(command)) => experiment_cmd::run(command, global)?,
+        Some(Command::Language(command)) => language_cmd::run(command, format, global)?,
     };
     Ok(Finished { code, session: None })
 }

@@ -11,7 +11,7 @@ use crate::token::Span;
 
 /// Why a sentence did not parse.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error, Serialize)]
-#[serde(tag = "error", rename_all = "kebab-case")]
+#[serde(tag = "kind", rename_all = "kebab-case")]
 pub enum ParseError {
     /// The parser stopped at a word (or a mark) it could not fit into the sentence.
     #[error("I don't understand \"{word}\" in \"{sentence}\"")]
