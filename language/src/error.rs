@@ -74,14 +74,13 @@ impl ParseError {
         let before = sentence.get(..span.start)?.chars().count();
         let width = sentence.get(span.start..span.end)?.chars().count().max(1);
         let (pad, marks) = match self {
-            // After the last word: point just past it.
+            // The sentence ended: point just past its last word.
             ParseError::End { .. } => (before + width, 1),
             _ => (before, width),
         };
-        Some(format!(
-            "{sentence}\n{}{} {expected}",
-            " ".repeat(pad),
-            if matches!(self, ParseError::End { .. }) { "^".to_owned() } else { "^".repeat(marks) }
-        ))
+        // One line: tabs and line breaks shown as spaces, one for one, so the marks line up.
+        let line: String =
+            sentence.chars().map(|c| if c.is_whitespace() { ' ' } else { c }).collect();
+        Some(format!("{line}\n{}{} {expected}", " ".repeat(pad), "^".repeat(marks)))
     }
 }

@@ -746,3 +746,18 @@ fn has_complement(clause: &Clause) -> bool {
         || clause.adverb.is_some()
         || clause.quote.is_some()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::looks_like_an_adjective;
+
+    #[test]
+    fn new_adjectives_are_told_by_their_endings() {
+        for word in ["desired", "starting", "favorite", "expensive", "useful"] {
+            assert!(looks_like_an_adjective(word), "{word}");
+        }
+        for word in ["flurb", "package", "bed", "al", "kitchen", "odd-looking", "red5ed"] {
+            assert!(!looks_like_an_adjective(word), "{word}");
+        }
+    }
+}

@@ -70,7 +70,7 @@ impl Frame {
         builder.0
     }
 
-    /// The sentence, then its tree one attribute a line, indented by depth:
+    /// The sentence (on one line), then its tree one attribute a line, indented by depth:
     ///
     /// ```text
     /// Turn around
@@ -80,7 +80,8 @@ impl Frame {
     ///   ^adverb around
     /// ```
     pub fn to_text(&self) -> String {
-        let mut text = format!("{}\n", self.text);
+        let mut text = self.text.split_whitespace().collect::<Vec<_>>().join(" ");
+        text.push('\n');
         write_tree(&mut text, &self.attributes(), 1);
         text
     }
