@@ -175,24 +175,16 @@ impl<'a> Parser<'a> {
     /// `Here it is`, `Here they are`, `Here is the box`, `Here's the soda`.
     fn here(&mut self) -> Result<Message, ParseError> {
         self.position += 1;
-        let form = match self.be_form(self.position) {
-            Some(form) => {
-                self.position += 1;
-                let subject = self.reference(&Attachment::none())?;
-                Some((form, subject))
-            }
-            None => None,
-        };
-        let (form, subject) = match form {
-            Some(found) => found,
-            None => {
-                let subject = self.reference(&Attachment::none())?;
-                let Some(form) = self.be_form(self.position) else {
-                    return Err(self.error_here("`is` or `are`, as in `Here it is`"));
-                };
-                self.position += 1;
-                (form, subject)
-            }
+        let (form, subject) = if let Some(form) = self.be_form(self.position) {
+            self.position += 1;
+            (form, self.reference(&Attachment::none())?)
+        } else {
+            let subject = self.reference(&Attachment::none())?;
+            let Some(form) = self.be_form(self.position) else {
+                return Err(self.error_here("`is` or `are`, as in `Here it is`"));
+            };
+            self.position += 1;
+            (form, subject)
         };
         self.finish()?;
         let mut clause = Clause::new("be", form);
@@ -304,7 +296,7 @@ impl<'a> Parser<'a> {
         Ok(clause)
     }
 
-    /// Known adjectives right after `is`, not followed by a noun: `the soda is cold`.
+    /// Known adjectives right after `is`, not followed by a noun: `the soda is visible`.
     fn predicate_adjectives(&mut self) -> Vec<String> {
         let mut index = self.position;
         while index < self.end && self.lexicon.is_adjective(&self.words[index]) {
