@@ -40,8 +40,11 @@ fn case_dir(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/conformance").join(name)
 }
 
-/// Runs a case's driver and compares everything the suite's README says must match.
-fn check_case(name: &str) {
+/// Runs a case's driver and compares everything the suite's README says must match. With
+/// `collect_every_decision` the symbol collector runs at every input phase, so a symbol kept
+/// anywhere the collector does not look is freed (and its slot reused) at once, and the case
+/// shows it.
+fn check_case(name: &str, collect_every_decision: bool) {
     let dir = case_dir(name);
     let expected: Expected = serde_json::from_str(
         &std::fs::read_to_string(dir.join("expected.json")).expect("the case has expected.json"),
@@ -56,6 +59,7 @@ fn check_case(name: &str) {
         .trace_sink(Box::new(Recorder(recorded.clone())))
         .errors(errors)
         .build();
+    session.agent_mut().set_collect_every_decision(collect_every_decision);
     session.source_path(&dir.join("run.soar")).expect("the driver sources");
     check_printed_justifications(name, &dir, &printed(&buffer), &mut session);
 
@@ -234,9 +238,19 @@ macro_rules! conformance {
         $(
             #[test]
             fn $test() {
-                check_case($case);
+                check_case($case, false);
             }
         )*
+
+        /// Every case again, with the symbol collector running at every input phase.
+        mod collecting_every_decision {
+            $(
+                #[test]
+                fn $test() {
+                    super::check_case($case, true);
+                }
+            )*
+        }
     };
 }
 

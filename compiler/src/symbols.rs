@@ -166,14 +166,37 @@ fn compare_int_float(int: i64, float: f64) -> Option<Ordering> {
     }
 }
 
-/// Interned constants. Handles are never freed: a constant lives as long as the table.
+/// Interned constants.
 ///
 /// Each constant is stored once, in `values`; the index finds it by a hash of its value (the
 /// kind included, so `3` and `"3"` differ) and checks equality against `values`.
+///
+/// A constant is *pinned* or *collectable*. Everything interned through the plain methods
+/// ([`symbol`](Self::symbol), [`integer`](Self::integer), ...) is pinned and lives as long as
+/// the table: rules, commands and the memories name constants that way and may keep the
+/// handle. Values an agent computes as it runs (RHS function results, input-link numbers) are
+/// interned through [`transient`](Self::transient) and are collectable: the runtime's symbol
+/// collector frees those nothing refers to any more ([`sweep`](Self::sweep)), and their slots
+/// are reused, so a run that makes a new number every decision stays in constant memory.
+/// Interning a collectable constant through a plain method pins it.
 #[derive(Debug, Default)]
 pub struct ConstantTable {
     values: Vec<Constant>,
+    lifetimes: Vec<Lifetime>,
+    /// Freed slots, reused before the table grows.
+    free: Vec<u32>,
+    collectable: usize,
+    /// Collectable constants made since the table was made.
+    collectable_made: u64,
     index: HashIndex<u32>,
+}
+
+/// What becomes of a constant's slot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Lifetime {
+    Pinned,
+    Collectable,
+    Free,
 }
 
 /// The hash a constant is found by: its kind, then its bytes, integer or float bits.
@@ -184,59 +207,106 @@ fn constant_hash(kind: ConstantKind, bits: impl Hash) -> u64 {
     hasher.finish()
 }
 
+/// The hash of a stored constant, as it was filed.
+fn hash_of(constant: &Constant) -> u64 {
+    match constant {
+        Constant::Str(text) => constant_hash(ConstantKind::Str, &**text),
+        Constant::Int(value) => constant_hash(ConstantKind::Int, value),
+        Constant::Float(value) => constant_hash(ConstantKind::Float, value.to_bits()),
+    }
+}
+
 impl ConstantTable {
     pub fn new() -> ConstantTable {
         ConstantTable::default()
     }
 
-    fn push(&mut self, constant: Constant) -> u32 {
+    fn push(&mut self, constant: Constant, lifetime: Lifetime) -> u32 {
+        if lifetime == Lifetime::Collectable {
+            self.collectable += 1;
+            self.collectable_made += 1;
+        }
+        if let Some(index) = self.free.pop() {
+            self.values[index as usize] = constant;
+            self.lifetimes[index as usize] = lifetime;
+            return index;
+        }
         let index = u32::try_from(self.values.len()).expect("more than 2^31 constants");
         assert!(index < IDENTIFIER_BIT, "more than 2^31 constants");
         self.values.push(constant);
+        self.lifetimes.push(lifetime);
         index
     }
 
-    /// Finds the constant whose hash is `hash` and which `is_it`, or adds `make()`.
+    /// Finds the constant whose hash is `hash` and which `is_it`, or adds `make()`. A
+    /// collectable constant asked for as pinned becomes pinned.
     fn intern_with(
         &mut self,
         hash: u64,
+        lifetime: Lifetime,
         is_it: impl Fn(&Constant) -> bool,
         make: impl FnOnce() -> Constant,
     ) -> Symbol {
         let values = &self.values;
         if let Some(index) = self.index.find(hash, |index| is_it(&values[index as usize])) {
+            if lifetime == Lifetime::Pinned {
+                self.pin_index(index);
+            }
             return Symbol(index);
         }
-        let index = self.push(make());
+        let index = self.push(make(), lifetime);
         self.index.insert(hash, index);
         Symbol(index)
     }
 
-    pub fn symbol(&mut self, text: &str) -> Symbol {
+    fn pin_index(&mut self, index: u32) {
+        let slot = &mut self.lifetimes[index as usize];
+        if *slot == Lifetime::Collectable {
+            *slot = Lifetime::Pinned;
+            self.collectable -= 1;
+        }
+    }
+
+    fn intern_str(&mut self, text: &str, lifetime: Lifetime) -> Symbol {
         self.intern_with(
             constant_hash(ConstantKind::Str, text),
+            lifetime,
             |constant| constant.as_str() == Some(text),
             || Constant::Str(text.into()),
         )
     }
 
-    pub fn integer(&mut self, value: i64) -> Symbol {
+    fn intern_integer(&mut self, value: i64, lifetime: Lifetime) -> Symbol {
         self.intern_with(
             constant_hash(ConstantKind::Int, value),
+            lifetime,
             |constant| matches!(constant, Constant::Int(other) if *other == value),
             || Constant::Int(value),
         )
     }
 
-    pub fn float(&mut self, value: f64) -> Symbol {
+    fn intern_float(&mut self, value: f64, lifetime: Lifetime) -> Symbol {
         // Minus zero is zero, so that `0.0` written either way is one symbol.
         let value = if value == 0.0 { 0.0 } else { value };
         let bits = value.to_bits();
         self.intern_with(
             constant_hash(ConstantKind::Float, bits),
+            lifetime,
             |constant| matches!(constant, Constant::Float(other) if other.to_bits() == bits),
             || Constant::Float(value),
         )
+    }
+
+    pub fn symbol(&mut self, text: &str) -> Symbol {
+        self.intern_str(text, Lifetime::Pinned)
+    }
+
+    pub fn integer(&mut self, value: i64) -> Symbol {
+        self.intern_integer(value, Lifetime::Pinned)
+    }
+
+    pub fn float(&mut self, value: f64) -> Symbol {
+        self.intern_float(value, Lifetime::Pinned)
     }
 
     pub fn number(&mut self, number: Number) -> Symbol {
@@ -254,6 +324,59 @@ impl ConstantTable {
         }
     }
 
+    /// Interning for values made as an agent runs: what it interns is collectable unless it
+    /// is pinned already.
+    pub fn transient(&mut self) -> Transient<'_> {
+        Transient { table: self }
+    }
+
+    /// Makes a constant live as long as the table (a memory that keeps it, say).
+    pub fn pin(&mut self, symbol: Symbol) {
+        if let Some(index) = symbol.constant_index()
+            && (index as usize) < self.lifetimes.len()
+        {
+            self.pin_index(index);
+        }
+    }
+
+    /// Whether the constant can be collected.
+    pub fn is_collectable(&self, symbol: Symbol) -> bool {
+        symbol
+            .constant_index()
+            .is_some_and(|index| self.lifetimes.get(index as usize) == Some(&Lifetime::Collectable))
+    }
+
+    /// How many collectable constants have been made since the table was made.
+    pub fn collectable_made(&self) -> u64 {
+        self.collectable_made
+    }
+
+    /// How many live constants are collectable.
+    pub fn collectable_count(&self) -> usize {
+        self.collectable
+    }
+
+    /// Frees every collectable constant that `is_live` does not keep (it is asked with each
+    /// one's index); their handles must no longer be used, and their slots are reused.
+    /// Returns how many were freed.
+    pub fn sweep(&mut self, mut is_live: impl FnMut(u32) -> bool) -> usize {
+        let mut freed = 0;
+        for index in 0..self.values.len() {
+            if self.lifetimes[index] != Lifetime::Collectable || is_live(index as u32) {
+                continue;
+            }
+            let constant = std::mem::replace(&mut self.values[index], Constant::Int(0));
+            self.index.remove(hash_of(&constant), index as u32);
+            self.lifetimes[index] = Lifetime::Free;
+            self.free.push(index as u32);
+            freed += 1;
+        }
+        self.collectable -= freed;
+        // Reuse low slots first, so that a table that stops growing keeps its slots dense.
+        self.free.sort_unstable_by(|a, b| b.cmp(a));
+        freed
+    }
+
     /// Looks a string constant up without interning it.
     pub fn find_symbol(&self, text: &str) -> Option<Symbol> {
         let hash = constant_hash(ConstantKind::Str, text);
@@ -264,7 +387,12 @@ impl ConstantTable {
 
     /// The value of a constant symbol; `None` for identifiers.
     pub fn get(&self, symbol: Symbol) -> Option<&Constant> {
-        symbol.constant_index().map(|index| &self.values[index as usize])
+        let index = symbol.constant_index()? as usize;
+        debug_assert!(
+            self.lifetimes.get(index) != Some(&Lifetime::Free),
+            "constant #{index} was used after it was collected"
+        );
+        self.values.get(index)
     }
 
     pub fn number_of(&self, symbol: Symbol) -> Option<Number> {
@@ -275,12 +403,45 @@ impl ConstantTable {
         self.get(symbol).and_then(Constant::as_str)
     }
 
+    /// How many constants are live.
     pub fn len(&self) -> usize {
-        self.values.len()
+        self.values.len() - self.free.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.values.is_empty()
+        self.len() == 0
+    }
+
+    /// One more than the highest slot: the size of a table indexed by constant.
+    pub fn capacity(&self) -> usize {
+        self.values.len()
+    }
+}
+
+/// Interns collectable constants (see [`ConstantTable::transient`]).
+#[derive(Debug)]
+pub struct Transient<'a> {
+    table: &'a mut ConstantTable,
+}
+
+impl Transient<'_> {
+    pub fn symbol(&mut self, text: &str) -> Symbol {
+        self.table.intern_str(text, Lifetime::Collectable)
+    }
+
+    pub fn integer(&mut self, value: i64) -> Symbol {
+        self.table.intern_integer(value, Lifetime::Collectable)
+    }
+
+    pub fn float(&mut self, value: f64) -> Symbol {
+        self.table.intern_float(value, Lifetime::Collectable)
+    }
+
+    pub fn number(&mut self, number: Number) -> Symbol {
+        match number {
+            Number::Int(value) => self.integer(value),
+            Number::Float(value) => self.float(value),
+        }
     }
 }
 
@@ -328,6 +489,30 @@ mod tests {
         }
         assert_eq!(table.find_symbol("absent"), None);
         assert_eq!(table.len(), 3 * count as usize, "looking up adds nothing");
+    }
+
+    #[test]
+    fn collectable_constants_are_freed_and_their_slots_reused() {
+        let mut table = ConstantTable::new();
+        let pinned = table.integer(1);
+        let kept = table.transient().integer(2);
+        let dropped = table.transient().float(2.5);
+        let upgraded = table.transient().symbol("word");
+        assert_eq!(table.symbol("word"), upgraded, "a plain intern finds it and pins it");
+        assert_eq!(table.transient().integer(1), pinned, "a pinned constant stays pinned");
+        assert!(table.is_collectable(kept) && !table.is_collectable(upgraded));
+        assert_eq!(table.collectable_count(), 2);
+        let freed = table.sweep(|index| Some(index) == kept.constant_index());
+        assert_eq!(freed, 1);
+        assert_eq!(table.len(), 3);
+        assert_eq!(table.collectable_count(), 1);
+        assert_eq!(table.get(kept), Some(&Constant::Int(2)));
+        // The freed slot is reused, and the freed value is not found any more.
+        let again = table.transient().integer(7);
+        assert_eq!(again, dropped);
+        assert_eq!(table.get(again), Some(&Constant::Int(7)));
+        assert_ne!(table.transient().float(2.5), dropped);
+        assert_eq!(table.capacity(), 5);
     }
 
     #[test]

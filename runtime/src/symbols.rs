@@ -4,8 +4,11 @@
 //! (`O1`, `O2`, `E1`). `S` is kept for states; an identifier made for a variable or attribute
 //! whose name starts with `s` or with something other than a letter gets `I`.
 //!
-//! Identifier slots are never reused within a run, so a handle held by an old instantiation
-//! or trace event always names the identifier it named when it was taken.
+//! An identifier's slot is freed when the symbol collector finds that nothing refers to it any
+//! more (`Agent::collect_symbols`), and reused by a later identifier; its name is never
+//! reused within a run, since names come from the counters. So a handle may be kept only by
+//! what the collector looks at: working memory, preferences, instantiations, goals, slots and
+//! the memories. Trace events and replies keep names as text.
 
 use std::fmt::Write;
 
@@ -34,7 +37,10 @@ pub struct IdentifierData {
 /// Identifiers, with one name counter per letter.
 #[derive(Debug, Clone)]
 pub struct IdentifierTable {
-    data: Vec<IdentifierData>,
+    /// By slot; `None` for a freed slot.
+    data: Vec<Option<IdentifierData>>,
+    /// Freed slots, highest first, so the lowest is reused first.
+    free: Vec<u32>,
     counters: [u64; 26],
     by_name: rustc_hash::FxHashMap<(u8, u64), u32>,
 }
@@ -47,7 +53,12 @@ impl Default for IdentifierTable {
 
 impl IdentifierTable {
     pub fn new() -> IdentifierTable {
-        IdentifierTable { data: Vec::new(), counters: [0; 26], by_name: Default::default() }
+        IdentifierTable {
+            data: Vec::new(),
+            free: Vec::new(),
+            counters: [0; 26],
+            by_name: Default::default(),
+        }
     }
 
     /// Makes a new identifier with the next number of `letter` (an ASCII letter; lower case is
@@ -58,16 +69,20 @@ impl IdentifierTable {
         let counter = &mut self.counters[usize::from(letter - b'A')];
         *counter += 1;
         let number = *counter;
-        let index = u32::try_from(self.data.len()).expect("too many identifiers");
+        let data =
+            IdentifierData { letter, number, is_goal: false, is_impasse: false, level, lti: None };
+        let index = match self.free.pop() {
+            Some(index) => {
+                self.data[index as usize] = Some(data);
+                index
+            }
+            None => {
+                let index = u32::try_from(self.data.len()).expect("too many identifiers");
+                self.data.push(Some(data));
+                index
+            }
+        };
         self.by_name.insert((letter, number), index);
-        self.data.push(IdentifierData {
-            letter,
-            number,
-            is_goal: false,
-            is_impasse: false,
-            level,
-            lti: None,
-        });
         Symbol::identifier(index)
     }
 
@@ -79,11 +94,11 @@ impl IdentifierTable {
     /// The identifier's record. `None` for a constant, and for an identifier from before the
     /// last `init` (a literal identifier a user's rule wrote, say), which no longer exists.
     pub fn get(&self, symbol: Symbol) -> Option<&IdentifierData> {
-        symbol.identifier_index().and_then(|index| self.data.get(index as usize))
+        symbol.identifier_index().and_then(|index| self.data.get(index as usize)?.as_ref())
     }
 
     pub fn get_mut(&mut self, symbol: Symbol) -> Option<&mut IdentifierData> {
-        symbol.identifier_index().and_then(move |index| self.data.get_mut(index as usize))
+        symbol.identifier_index().and_then(move |index| self.data.get_mut(index as usize)?.as_mut())
     }
 
     pub fn is_goal(&self, symbol: Symbol) -> bool {
@@ -118,18 +133,47 @@ impl IdentifierTable {
         self.by_name.get(&(letter as u8, number)).map(|&index| Symbol::identifier(index))
     }
 
-    /// How many identifiers have been made.
+    /// How many identifiers exist.
     pub fn len(&self) -> usize {
-        self.data.len()
+        self.data.len() - self.free.len()
     }
 
     pub fn is_empty(&self) -> bool {
-        self.data.is_empty()
+        self.len() == 0
+    }
+
+    /// How many identifiers have been made since the last reset.
+    pub fn made(&self) -> u64 {
+        self.counters.iter().sum()
+    }
+
+    /// One more than the highest slot: the size of a table indexed by identifier.
+    pub fn capacity(&self) -> usize {
+        self.data.len()
+    }
+
+    /// Frees every identifier that is not a state and that `is_live` does not keep (it is
+    /// asked with each one's index), and returns them: their handles must no longer be used.
+    pub fn sweep(&mut self, mut is_live: impl FnMut(u32) -> bool) -> Vec<Symbol> {
+        let mut freed = Vec::new();
+        for (index, slot) in self.data.iter_mut().enumerate() {
+            let Some(data) = slot else { continue };
+            if data.is_goal || is_live(index as u32) {
+                continue;
+            }
+            self.by_name.remove(&(data.letter, data.number));
+            *slot = None;
+            self.free.push(index as u32);
+            freed.push(Symbol::identifier(index as u32));
+        }
+        self.free.sort_unstable_by(|a, b| b.cmp(a));
+        freed
     }
 
     /// Forgets every identifier and restarts the counters, as `init-soar` does.
     pub fn reset(&mut self) {
         self.data.clear();
+        self.free.clear();
         self.counters = [0; 26];
         self.by_name.clear();
     }
@@ -229,5 +273,24 @@ mod tests {
         assert_eq!(table.find("o2"), Some(o2));
         assert_eq!(table.find("O3"), None);
         assert_eq!(table.find("x"), None);
+    }
+
+    #[test]
+    fn freed_slots_are_reused_under_new_names() {
+        let mut table = IdentifierTable::new();
+        let s1 = table.make(b'S', 1);
+        table.get_mut(s1).unwrap().is_goal = true;
+        let o1 = table.make(b'O', 1);
+        let o2 = table.make(b'O', 1);
+        let freed = table.sweep(|index| Some(index) == o2.identifier_index());
+        assert_eq!(freed, vec![o1], "states and live identifiers stay");
+        assert_eq!(table.len(), 2);
+        assert!(table.get(o1).is_none());
+        assert_eq!(table.find("O1"), None);
+        let o3 = table.make(b'O', 1);
+        assert_eq!(o3, o1, "the slot is reused");
+        assert_eq!(table.get(o3).map(|data| data.number), Some(3), "the name is not");
+        assert_eq!(table.find("O3"), Some(o3));
+        assert_eq!(table.capacity(), 3);
     }
 }

@@ -246,6 +246,7 @@ impl Agent {
 
     fn input_phase(&mut self) {
         self.phase_banner(Phase::Input, false);
+        self.maybe_collect_symbols();
         self.cycle.e_cycles_this_d_cycle = 0;
         self.rules_this_decision = 0;
         if let Some(mut environment) = self.environment.take() {

@@ -208,6 +208,24 @@ impl std::fmt::Display for StoreFailure {
     }
 }
 
+impl LongTermMemories {
+    /// Calls `visit` with every symbol the memories hold (for the symbol collector). The
+    /// records of states are not among them: a state is kept by the goal stack, and a record
+    /// of a state that is gone is dropped when its identifier is freed.
+    pub(crate) fn mark_symbols(&self, visit: &mut dyn FnMut(Symbol)) {
+        self.smem.visit_symbols(visit);
+        self.epmem.visit_symbols(visit);
+    }
+
+    /// Forgets freed identifiers.
+    pub(crate) fn forget_identifiers(&mut self, freed: &[Symbol]) {
+        for id in freed {
+            self.states.remove(id);
+        }
+        self.epmem.forget_identifiers(freed);
+    }
+}
+
 /// Mutable access to the memories and the constants their symbols live in, for the command.
 #[derive(Debug)]
 pub struct MemoriesMut<'a> {
@@ -769,7 +787,8 @@ impl Agent {
         result?;
         // Every state's ^present-id moves on.
         let time = self.long_term.epmem.time();
-        let value = self.symbols.constants.integer(i64::try_from(time).unwrap_or(i64::MAX));
+        let value =
+            self.symbols.constants.transient().integer(i64::try_from(time).unwrap_or(i64::MAX));
         for index in 0..self.goals.len() {
             let link = self.goals[index].links.epmem;
             let old: Vec<WmeId> = self
@@ -1007,10 +1026,10 @@ impl Agent {
         epmem.stats.last_query_retrieved = found.episode;
         epmem.stats.last_query_cardinality = found.cardinality.max(0) as u64;
         let constants = &mut self.symbols.constants;
-        let cue_size = constants.integer(found.cue_size as i64);
-        let cardinality = constants.integer(found.cardinality);
-        let score = constants.float(found.score);
-        let normalized = constants.float(found.normalized_score);
+        let cue_size = constants.transient().integer(found.cue_size as i64);
+        let cardinality = constants.transient().integer(found.cardinality);
+        let score = constants.transient().float(found.score);
+        let normalized = constants.transient().float(found.normalized_score);
         self.add_memory_result(state, false, result, names.cue_size, cue_size);
         self.add_memory_result(state, false, result, names.match_cardinality, cardinality);
         self.add_memory_result(state, false, result, names.match_score, score);
@@ -1021,7 +1040,7 @@ impl Agent {
         }
         let mut mapping_nodes: Vec<(Symbol, u64)> = Vec::new();
         if let Some(matched) = found.graph_match {
-            let value = self.symbols.constants.integer(i64::from(matched));
+            let value = self.symbols.constants.transient().integer(i64::from(matched));
             self.add_memory_result(state, false, result, names.graph_match, value);
             if matched {
                 let mapping = self.symbols.identifiers.make(b'M', level);
@@ -1066,10 +1085,10 @@ impl Agent {
         let root = self.symbols.identifiers.make(b'R', level);
         made.insert(0, root);
         self.add_memory_result(state, false, result, names.retrieved, root);
-        let memory_id = self.symbols.constants.integer(episode as i64);
+        let memory_id = self.symbols.constants.transient().integer(episode as i64);
         self.add_memory_result(state, false, result, names.memory_id, memory_id);
         let time = self.long_term.epmem.time();
-        let present = self.symbols.constants.integer(time as i64);
+        let present = self.symbols.constants.transient().integer(time as i64);
         self.add_memory_result(state, false, result, names.present_id, present);
         let contents = self.long_term.epmem.episode(episode);
         let mut count = 0u64;

@@ -15,6 +15,7 @@
 
 mod backtrace;
 mod chunking;
+mod collect;
 mod cycle;
 mod decide;
 mod fire;
@@ -40,6 +41,7 @@ use crate::trace::{Phase, TraceEvent, TraceSink};
 use crate::wm::WorkingMemory;
 
 pub use chunking::{LearningMode, LearningSettings};
+pub use collect::CollectorStats;
 pub use cycle::{RunOutcome, RunUnit, StopReason};
 pub use productions::{
     Explanation, FiringExplanation, GroundExplanation, NegationExplanation, ProductionInfo,
@@ -218,6 +220,10 @@ pub struct Agent {
     pub(crate) command_interpreter: Option<CommandInterpreter>,
     /// Semantic and episodic memory.
     pub(crate) long_term: long_term::LongTermMemories,
+    /// Frees the symbols nothing refers to any more.
+    pub(crate) collector: collect::Collector,
+    /// Loaded productions that name identifiers literally (their identifiers are kept).
+    pub(crate) rules_with_identifiers: Vec<ProductionId>,
 }
 
 /// The top state's input/output link identifiers.
@@ -295,6 +301,8 @@ impl Agent {
             interrupt: None,
             command_interpreter: None,
             long_term: long_term::LongTermMemories::default(),
+            collector: collect::Collector::default(),
+            rules_with_identifiers: Vec::new(),
         };
         agent.create_top_state();
         agent
@@ -456,6 +464,7 @@ impl Agent {
         self.effects.output.clear();
         self.long_term_reinit();
         self.create_top_state();
+        self.restart_collector();
     }
 
     // -----------------------------------------------------------------------------------------
@@ -504,6 +513,7 @@ impl Agent {
             return (Loaded::Duplicate { of }, diagnostics);
         }
         let kind = rule.kind;
+        let names_identifiers = collect::names_identifiers(&rule.conditions, &rule.actions);
         match self.network.add(rule) {
             Ok(added) => {
                 let context = Context {
@@ -517,6 +527,9 @@ impl Agent {
                     info.shape = shape;
                 }
                 self.shapes.entry(shape).or_default().push(added.production);
+                if names_identifiers {
+                    self.rules_with_identifiers.push(added.production);
+                }
                 self.sync_matcher();
                 (Loaded::Added { production: added.production, replaced }, diagnostics)
             }
@@ -568,6 +581,7 @@ impl Agent {
             Context { network: &self.network, memory: &self.memory, symbols: &self.symbols };
         self.matcher.excise_production(context, &excised);
         self.productions.remove(production);
+        self.rules_with_identifiers.retain(|&id| id != production);
         self.sync_matcher();
         true
     }

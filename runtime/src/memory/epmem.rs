@@ -470,6 +470,26 @@ impl EpisodicMemory {
         }
     }
 
+    /// Calls `visit` with every constant the memory holds (for the symbol collector).
+    pub fn visit_symbols(&self, visit: &mut dyn FnMut(Symbol)) {
+        for element in &self.elements {
+            visit(element.attr);
+            if let Target::Constant(value) = element.target {
+                visit(value);
+            }
+        }
+    }
+
+    /// Forgets the freed working-memory identifiers: they left working memory, so the next
+    /// episode finds them gone, as it would have without their being freed.
+    pub fn forget_identifiers(&mut self, freed: &[Symbol]) {
+        for id in freed {
+            if let Some((node, _)) = self.bindings.remove(id) {
+                self.bound_nodes.remove(&node);
+            }
+        }
+    }
+
     /// Forgets which working-memory identifiers are which nodes (after `init-soar`, when
     /// identifiers are made anew). Their intervals end with the last episode.
     pub fn forget_bindings(&mut self) -> Result<(), StoreError> {

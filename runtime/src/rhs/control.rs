@@ -59,7 +59,7 @@ fn count(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
 /// The number of decision phases run so far.
 fn dc(call: &mut RhsCall<'_>, _args: &[Symbol]) -> Outcome {
     let decisions = i64::try_from(call.decisions).unwrap_or(i64::MAX);
-    Ok(Some(call.symbols.constants.integer(decisions)))
+    Ok(Some(call.symbols.constants.transient().integer(decisions)))
 }
 
 /// The local time as a string, `YYYY-MM-DD HH:MM:SS.mmm`.
@@ -145,12 +145,12 @@ fn first_token(line: &str) -> Option<String> {
 fn intern_token(call: &mut RhsCall<'_>, token: &str) -> Option<Symbol> {
     if looks_like_integer(token) {
         let value = token.parse::<i64>().ok()?;
-        return Some(call.symbols.constants.integer(value));
+        return Some(call.symbols.constants.transient().integer(value));
     }
     if looks_like_float(token)
         && let Ok(value) = token.parse::<f64>()
     {
-        return Some(call.symbols.constants.float(value));
+        return Some(call.symbols.constants.transient().float(value));
     }
     Some(call.string(token))
 }

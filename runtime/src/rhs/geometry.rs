@@ -86,7 +86,7 @@ fn round_off(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
         Rounded::Int(value) => Number::Int(value),
         Rounded::Float(value) => Number::Float(value),
     };
-    Ok(Some(call.symbols.constants.number(value)))
+    Ok(Some(call.symbols.constants.transient().number(value)))
 }
 
 /// An integer heading brought into (-180, 180].
@@ -116,7 +116,7 @@ fn round_off_heading(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
         Rounded::Int(value) => Number::Int(bound_heading_int(value)),
         Rounded::Float(value) => Number::Float(bound_heading_float(value)),
     };
-    Ok(Some(call.symbols.constants.number(value)))
+    Ok(Some(call.symbols.constants.transient().number(value)))
 }
 
 /// The four numeric arguments, or Soar's error for the first that is not a number.
@@ -168,14 +168,14 @@ fn compute_heading(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
     if bounded <= -180 {
         bounded += 360;
     }
-    Ok(Some(call.symbols.constants.integer(bounded)))
+    Ok(Some(call.symbols.constants.transient().integer(bounded)))
 }
 
 /// `(compute-range x1 y1 x2 y2)`: the distance between the points, truncated to an integer.
 fn compute_range(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
     let [x1, y1, x2, y2] = four_numbers(call, args, "compute-range")?.map(Number::as_f64);
     let range = ((x1 - x2) * (x1 - x2) + (y1 - y2) * (y1 - y2)).sqrt();
-    Ok(Some(call.symbols.constants.integer(range as i64)))
+    Ok(Some(call.symbols.constants.transient().integer(range as i64)))
 }
 
 /// The four integer arguments of `predict-x`/`predict-y`.
@@ -209,13 +209,13 @@ fn predict(values: [i64; 4], component: fn(f64) -> f64) -> i64 {
 /// `(predict-x x heading speed time)`: the x coordinate after moving.
 fn predict_x(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
     let values = four_integers(call, args, "predict-x")?;
-    Ok(Some(call.symbols.constants.integer(predict(values, f64::sin))))
+    Ok(Some(call.symbols.constants.transient().integer(predict(values, f64::sin))))
 }
 
 /// `(predict-y y heading speed time)`: the y coordinate after moving.
 fn predict_y(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
     let values = four_integers(call, args, "predict-y")?;
-    Ok(Some(call.symbols.constants.integer(predict(values, f64::cos))))
+    Ok(Some(call.symbols.constants.transient().integer(predict(values, f64::cos))))
 }
 
 /// A point of `compute-closest-intercept`.
@@ -452,5 +452,5 @@ fn compute_dice_probability(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome 
         Predicate::Ge if count > dice => 0.0,
         Predicate::Ge => zero_tolerance(least()),
     };
-    Ok(Some(call.symbols.constants.float(probability)))
+    Ok(Some(call.symbols.constants.transient().float(probability)))
 }

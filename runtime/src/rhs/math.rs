@@ -38,7 +38,7 @@ fn numbers(call: &RhsCall<'_>, args: &[Symbol], name: &str) -> Result<Vec<Number
 }
 
 fn number(call: &mut RhsCall<'_>, number: Number) -> Outcome {
-    Ok(Some(call.symbols.constants.number(number)))
+    Ok(Some(call.symbols.constants.transient().number(number)))
 }
 
 /// Folds with integer arithmetic until the first float, then with floats.

@@ -129,7 +129,7 @@ fn lti_number(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
         ));
     };
     let lti = i64::try_from(lti).unwrap_or(i64::MAX);
-    Ok(Some(call.symbols.constants.integer(lti)))
+    Ok(Some(call.symbols.constants.transient().integer(lti)))
 }
 
 /// `(link-stm-to-ltm <id> <n>)`: asks for `<id>` to be linked to long-term identifier `@n`.

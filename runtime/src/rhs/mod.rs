@@ -231,9 +231,9 @@ impl RhsCall<'_> {
         self.symbols.display(symbol)
     }
 
-    /// A string constant with this text.
+    /// A string constant with this text: collectable, like every value a function makes.
     pub fn string(&mut self, text: &str) -> Symbol {
-        self.symbols.constants.symbol(text)
+        self.symbols.constants.transient().symbol(text)
     }
 
     /// The WMEs of `id` grouped by attribute, newest slot first and newest WME first in each

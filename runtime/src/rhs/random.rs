@@ -109,7 +109,7 @@ fn rand_int(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
     } else {
         call.effects.random.next_u32()
     };
-    Ok(Some(call.symbols.constants.integer(i64::from(value))))
+    Ok(Some(call.symbols.constants.transient().integer(i64::from(value))))
 }
 
 /// `(rand-float [n])`: a float in [0, n] for a positive n, otherwise in [0, 1]; both ends
@@ -118,7 +118,7 @@ fn rand_float(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
     let n = bound(call, args, "rand-float")?.map_or(0.0, Number::as_f64);
     let draw = call.effects.random.next_f64();
     let value = if n > 0.0 { draw * n } else { draw };
-    Ok(Some(call.symbols.constants.float(value)))
+    Ok(Some(call.symbols.constants.transient().float(value)))
 }
 
 #[cfg(test)]

@@ -44,7 +44,7 @@ fn slot_values(call: &RhsCall<'_>, arg: Symbol, name: &str) -> Result<Vec<Symbol
 /// The number of WMEs on the identifier, all attributes and values together.
 fn size(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
     let count = slot_values(call, args[0], "size")?.len();
-    Ok(Some(call.symbols.constants.integer(i64::try_from(count).unwrap_or(i64::MAX))))
+    Ok(Some(call.symbols.constants.transient().integer(i64::try_from(count).unwrap_or(i64::MAX))))
 }
 
 /// The integer values on the identifier, each cut to 32 bits, as Soar's `int` arithmetic
@@ -63,13 +63,13 @@ fn int32_values(call: &RhsCall<'_>, arg: Symbol, name: &str) -> Result<Vec<i32>,
 /// The sum of the integer values on the identifier, in 32-bit arithmetic as in Soar.
 fn sum(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
     let total = int32_values(call, args[0], "sum")?.into_iter().fold(0i32, i32::wrapping_add);
-    Ok(Some(call.symbols.constants.integer(i64::from(total))))
+    Ok(Some(call.symbols.constants.transient().integer(i64::from(total))))
 }
 
 /// The product of the integer values on the identifier, in 32-bit arithmetic as in Soar.
 fn product(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
     let total = int32_values(call, args[0], "product")?.into_iter().fold(1i32, i32::wrapping_mul);
-    Ok(Some(call.symbols.constants.integer(i64::from(total))))
+    Ok(Some(call.symbols.constants.transient().integer(i64::from(total))))
 }
 
 /// The members of `(set-X <id> attr [attr2 [attr3]])`: the values of `<id> ^attr`, or of
@@ -108,7 +108,7 @@ fn statistic(call: &mut RhsCall<'_>, args: &[Symbol], compute: fn(&[f64]) -> f64
     let result = match numeric_members(call, args) {
         Err(error) => call.string(error),
         Ok(values) if values.is_empty() => call.string("NaN"),
-        Ok(values) => call.symbols.constants.float(compute(&values)),
+        Ok(values) => call.symbols.constants.transient().float(compute(&values)),
     };
     Ok(Some(result))
 }
@@ -117,9 +117,11 @@ fn statistic(call: &mut RhsCall<'_>, args: &[Symbol], compute: fn(&[f64]) -> f64
 fn set_count(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
     let result = match members(call, args) {
         Err(error) => call.string(error),
-        Ok(members) => {
-            call.symbols.constants.integer(i64::try_from(members.len()).unwrap_or(i64::MAX))
-        }
+        Ok(members) => call
+            .symbols
+            .constants
+            .transient()
+            .integer(i64::try_from(members.len()).unwrap_or(i64::MAX)),
     };
     Ok(Some(result))
 }

@@ -124,7 +124,7 @@ fn string(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
 /// The length in bytes of the argument's plain text, for any kind of symbol.
 fn strlen(call: &mut RhsCall<'_>, args: &[Symbol]) -> Outcome {
     let length = call.text(args[0]).len();
-    Ok(Some(call.symbols.constants.integer(i64::try_from(length).unwrap_or(i64::MAX))))
+    Ok(Some(call.symbols.constants.transient().integer(i64::try_from(length).unwrap_or(i64::MAX))))
 }
 
 /// The string without leading and trailing spaces, tabs and newlines.
