@@ -7,8 +7,7 @@
 //! nothing, and a changed value replaces exactly one WME.
 
 use tern_compiler::symbols::Symbol;
-use tern_runtime::io::{InputLink, InputValue};
-use tern_runtime::wm::WmeId;
+use tern_runtime::io::{InputLink, InputValue, InputWme};
 
 /// A value the bridge puts on the input link.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,7 +47,7 @@ impl Value {
 /// One WME the bridge made, with its value.
 #[derive(Debug, Clone)]
 struct Field {
-    wme: WmeId,
+    wme: InputWme,
     value: Value,
 }
 

@@ -19,6 +19,16 @@ pub enum InputValue<'a> {
     Identifier(Symbol),
 }
 
+/// A WME the environment added: its slot and its time tag. Slots are reused once a WME is
+/// gone (and the agent's garbage collection removes the WMEs of an identifier nothing links
+/// to, input WMEs included), time tags never are, so [`InputLink::remove`] removes only the
+/// WME that was added.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct InputWme {
+    pub wme: WmeId,
+    pub timetag: u64,
+}
+
 /// What the environment may do in the input phase.
 pub struct InputLink<'a> {
     agent: &'a mut Agent,
@@ -46,8 +56,11 @@ impl<'a> InputLink<'a> {
         self.agent.symbols.identifiers.make(letter, 1)
     }
 
+    /// The symbol of a value. A constant made here is collectable: it lives while working
+    /// memory (or a memory, or a rule) refers to it, so keep the value, not the symbol, from
+    /// one input phase to the next.
     pub fn symbol(&mut self, value: InputValue<'_>) -> Symbol {
-        let constants = &mut self.agent.symbols.constants;
+        let mut constants = self.agent.symbols.constants.transient();
         match value {
             InputValue::Symbol(text) => constants.symbol(text),
             InputValue::Int(value) => constants.integer(value),
@@ -58,15 +71,20 @@ impl<'a> InputLink<'a> {
 
     /// Adds `(id ^attr value)`; `id` must be the input link or an identifier made with
     /// [`new_identifier`](Self::new_identifier).
-    pub fn add(&mut self, id: Symbol, attr: &str, value: InputValue<'_>) -> WmeId {
+    pub fn add(&mut self, id: Symbol, attr: &str, value: InputValue<'_>) -> InputWme {
         let attr = self.agent.symbols.constants.symbol(attr);
         let value = self.symbol(value);
-        self.agent.add_wme(id, attr, value, false, WmeOrigin::Input)
+        let wme = self.agent.add_wme(id, attr, value, false, WmeOrigin::Input);
+        InputWme { wme, timetag: self.agent.memory.wme(wme).timetag }
     }
 
-    /// Removes a WME the environment added. A substate whose dependency set holds it (its
-    /// persistent WMEs were derived from it) is removed with it, as Soar removes it.
-    pub fn remove(&mut self, wme: WmeId) {
+    /// Removes a WME the environment added, if it is still in working memory (the agent
+    /// removes an input WME itself when its identifier becomes unreachable). A substate whose
+    /// dependency set holds it (its persistent WMEs were derived from it) is removed with it,
+    /// as Soar removes it.
+    pub fn remove(&mut self, added: InputWme) {
+        let wme = added.wme;
+        let is_same = self.agent.memory.get(wme).is_some_and(|data| data.timetag == added.timetag);
         let is_input = self
             .agent
             .wme_info
@@ -74,7 +92,7 @@ impl<'a> InputLink<'a> {
             .copied()
             .flatten()
             .is_some_and(|info| info.origin == WmeOrigin::Input);
-        if is_input {
+        if is_same && is_input {
             self.agent.remove_wme(wme);
             self.agent.check_dependency_set(wme);
         }

@@ -367,7 +367,7 @@ fn an_o_supported_result_outlives_its_substate() {
 struct Sensor {
     change_at: u64,
     inputs: u64,
-    current: Option<(i64, WmeId)>,
+    current: Option<(i64, tern_runtime::io::InputWme)>,
 }
 
 impl tern_runtime::agent::Environment for Sensor {
