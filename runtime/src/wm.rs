@@ -1,5 +1,6 @@
 //! Working memory: the WMEs, their time tags, and the indexes the rest of the runtime needs
-//! (the WMEs of an identifier, the WMEs with an attribute).
+//! (the WMEs of an identifier, the WMEs with an attribute, the WMEs whose value is an
+//! identifier: its parents).
 //!
 //! WMEs live in a slab; a [`WmeId`] is reused after its WME is removed, so whoever keeps a
 //! WME past its removal (instantiations, for backtracing) keeps a copy of its fields and its
@@ -49,6 +50,35 @@ struct Slot {
     prev_of_id: u32,
     next_of_attr: u32,
     prev_of_attr: u32,
+    /// Only for WMEs whose value is an identifier.
+    next_of_value: u32,
+    prev_of_value: u32,
+}
+
+/// Which of a slot's index lists.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum List {
+    Id,
+    Attr,
+    Value,
+}
+
+impl Slot {
+    fn links(&mut self, list: List) -> (&mut u32, &mut u32) {
+        match list {
+            List::Id => (&mut self.next_of_id, &mut self.prev_of_id),
+            List::Attr => (&mut self.next_of_attr, &mut self.prev_of_attr),
+            List::Value => (&mut self.next_of_value, &mut self.prev_of_value),
+        }
+    }
+
+    fn next(&self, list: List) -> u32 {
+        match list {
+            List::Id => self.next_of_id,
+            List::Attr => self.next_of_attr,
+            List::Value => self.next_of_value,
+        }
+    }
 }
 
 /// The WMEs and their indexes.
@@ -58,6 +88,7 @@ pub struct WorkingMemory {
     free: Vec<WmeId>,
     by_id: FxHashMap<Symbol, u32>,
     by_attr: FxHashMap<Symbol, u32>,
+    by_value: FxHashMap<Symbol, u32>,
     next_timetag: u64,
     len: usize,
 }
@@ -78,6 +109,8 @@ impl WorkingMemory {
             prev_of_id: NONE,
             next_of_attr: NONE,
             prev_of_attr: NONE,
+            next_of_value: NONE,
+            prev_of_value: NONE,
         };
         let wme_id = match self.free.pop() {
             Some(wme_id) => {
@@ -90,50 +123,59 @@ impl WorkingMemory {
                 wme_id
             }
         };
-        // Push onto the front of both index lists.
-        let head = self.by_id.insert(id, wme_id.0).unwrap_or(NONE);
-        self.slots[wme_id.index()].next_of_id = head;
-        if head != NONE {
-            self.slots[head as usize].prev_of_id = wme_id.0;
-        }
-        let head = self.by_attr.insert(attr, wme_id.0).unwrap_or(NONE);
-        self.slots[wme_id.index()].next_of_attr = head;
-        if head != NONE {
-            self.slots[head as usize].prev_of_attr = wme_id.0;
+        self.push_front(List::Id, id, wme_id.0);
+        self.push_front(List::Attr, attr, wme_id.0);
+        if value.is_identifier() {
+            self.push_front(List::Value, value, wme_id.0);
         }
         self.len += 1;
         wme_id
     }
 
+    fn heads(&mut self, list: List) -> &mut FxHashMap<Symbol, u32> {
+        match list {
+            List::Id => &mut self.by_id,
+            List::Attr => &mut self.by_attr,
+            List::Value => &mut self.by_value,
+        }
+    }
+
+    /// Puts a slot at the front of the list of `key`.
+    fn push_front(&mut self, list: List, key: Symbol, slot: u32) {
+        let head = self.heads(list).insert(key, slot).unwrap_or(NONE);
+        *self.slots[slot as usize].links(list).0 = head;
+        if head != NONE {
+            *self.slots[head as usize].links(list).1 = slot;
+        }
+    }
+
+    /// Takes a slot out of the list of `key`.
+    fn unlink(&mut self, list: List, key: Symbol, slot: u32) {
+        let (next, prev) = {
+            let (next, prev) = self.slots[slot as usize].links(list);
+            (*next, *prev)
+        };
+        if prev == NONE {
+            if next == NONE {
+                self.heads(list).remove(&key);
+            } else {
+                self.heads(list).insert(key, next);
+            }
+        } else {
+            *self.slots[prev as usize].links(list).0 = next;
+        }
+        if next != NONE {
+            *self.slots[next as usize].links(list).1 = prev;
+        }
+    }
+
     /// Removes a WME; its slot may be reused by the next addition.
     pub fn remove(&mut self, wme_id: WmeId) -> Wme {
-        let slot = &mut self.slots[wme_id.index()];
-        let wme = slot.wme.take().expect("a WME was removed twice");
-        let (next_id, prev_id, next_attr, prev_attr) =
-            (slot.next_of_id, slot.prev_of_id, slot.next_of_attr, slot.prev_of_attr);
-        if prev_id == NONE {
-            if next_id == NONE {
-                self.by_id.remove(&wme.id);
-            } else {
-                self.by_id.insert(wme.id, next_id);
-            }
-        } else {
-            self.slots[prev_id as usize].next_of_id = next_id;
-        }
-        if next_id != NONE {
-            self.slots[next_id as usize].prev_of_id = prev_id;
-        }
-        if prev_attr == NONE {
-            if next_attr == NONE {
-                self.by_attr.remove(&wme.attr);
-            } else {
-                self.by_attr.insert(wme.attr, next_attr);
-            }
-        } else {
-            self.slots[prev_attr as usize].next_of_attr = next_attr;
-        }
-        if next_attr != NONE {
-            self.slots[next_attr as usize].prev_of_attr = prev_attr;
+        let wme = self.slots[wme_id.index()].wme.take().expect("a WME was removed twice");
+        self.unlink(List::Id, wme.id, wme_id.0);
+        self.unlink(List::Attr, wme.attr, wme_id.0);
+        if wme.value.is_identifier() {
+            self.unlink(List::Value, wme.value, wme_id.0);
         }
         self.free.push(wme_id);
         self.len -= 1;
@@ -180,7 +222,7 @@ impl WorkingMemory {
         ListIter {
             memory: self,
             next: self.by_id.get(&id).copied().unwrap_or(NONE),
-            by_attr: false,
+            list: List::Id,
         }
     }
 
@@ -189,7 +231,16 @@ impl WorkingMemory {
         ListIter {
             memory: self,
             next: self.by_attr.get(&attr).copied().unwrap_or(NONE),
-            by_attr: true,
+            list: List::Attr,
+        }
+    }
+
+    /// The WMEs whose value is the identifier `id` (its parents' links to it), newest first.
+    pub fn with_value(&self, id: Symbol) -> ListIter<'_> {
+        ListIter {
+            memory: self,
+            next: self.by_value.get(&id).copied().unwrap_or(NONE),
+            list: List::Value,
         }
     }
 
@@ -204,7 +255,7 @@ impl WorkingMemory {
 pub struct ListIter<'a> {
     memory: &'a WorkingMemory,
     next: u32,
-    by_attr: bool,
+    list: List,
 }
 
 impl Iterator for ListIter<'_> {
@@ -216,7 +267,7 @@ impl Iterator for ListIter<'_> {
         }
         let current = self.next;
         let slot = &self.memory.slots[current as usize];
-        self.next = if self.by_attr { slot.next_of_attr } else { slot.next_of_id };
+        self.next = slot.next(self.list);
         Some(WmeId(current))
     }
 }
@@ -246,5 +297,12 @@ mod tests {
         assert_eq!(memory.wme(w4).timetag, 4, "time tags are never reused");
         assert_eq!(memory.of_id(s2).collect::<Vec<_>>(), vec![w4, w3]);
         assert_eq!(memory.len(), 3);
+        // Parents: the WMEs whose value is an identifier.
+        let w5 = memory.add(s1, a, s2, false);
+        let w6 = memory.add(s2, b, s2, false);
+        assert_eq!(memory.with_value(s2).collect::<Vec<_>>(), vec![w6, w5]);
+        memory.remove(w5);
+        assert_eq!(memory.with_value(s2).collect::<Vec<_>>(), vec![w6]);
+        assert_eq!(memory.with_value(s1).count(), 0);
     }
 }

@@ -31,10 +31,12 @@ pub(crate) struct Buffer {
     pub removing: FxHashSet<WmeId>,
     /// Identifiers that lost a link in this batch.
     pub unlinked: Vec<Symbol>,
-    /// Garbage collection: which identifiers (by index) a state reaches.
+    /// Garbage collection: which identifiers (by index) a walk has visited.
     reached: Vec<bool>,
     /// Garbage collection: identifiers still to visit.
     to_visit: Vec<Symbol>,
+    /// Garbage collection: the identifiers marked in `reached`, to clear them.
+    visited: Vec<Symbol>,
     /// The WMEs of a match by level, as the matcher reports them (see `match_contents`).
     pub match_levels: std::cell::RefCell<Vec<Option<WmeId>>>,
     /// The instantiations of a wave (see `preference_phase`).
@@ -209,6 +211,12 @@ impl Agent {
     // -----------------------------------------------------------------------------------------
 
     /// Removes the WMEs (and the preferences for them) of identifiers nothing reaches.
+    ///
+    /// Only identifiers that lost a link in this batch can have become unreachable. One with
+    /// no link left is garbage; one still linked is reachable exactly when a walk up its
+    /// parents (the WMEs whose value it is) finds a state, so the work is what lies above
+    /// the identifiers that changed, not the whole of working memory. Removing a garbage
+    /// object unlinks its children, which the next round looks at.
     fn collect_garbage(&mut self) {
         loop {
             let unlinked = std::mem::take(&mut self.buffer.unlinked);
@@ -216,19 +224,13 @@ impl Agent {
                 return;
             }
             let mut garbage: SmallVec<[Symbol; 8]> = SmallVec::new();
-            let mut maybe_cyclic = false;
             for id in unlinked {
                 if self.symbols.identifiers.is_goal(id) || self.is_io_link(id) {
                     continue;
                 }
-                if self.link_count(id) == 0 {
+                if self.link_count(id) == 0 || !self.reaches_a_state(id) {
                     garbage.push(id);
-                } else {
-                    maybe_cyclic = true;
                 }
-            }
-            if maybe_cyclic {
-                garbage.extend(self.unreachable_identifiers());
             }
             garbage.sort();
             garbage.dedup();
@@ -242,55 +244,58 @@ impl Agent {
         self.io.is_some_and(|io| id == io.io || id == io.input_link || id == io.output_link)
     }
 
-    /// Identifiers that WMEs still link to although no state reaches them.
+    /// Whether some state reaches `id` through WMEs that stay: a walk up its parents.
     ///
-    /// The walk marks reached identifiers in a table indexed by identifier number, kept (all
-    /// false) between calls, so a walk costs one visit per WME and allocates nothing once the
-    /// table has grown to the number of identifiers.
-    fn unreachable_identifiers(&mut self) -> Vec<Symbol> {
+    /// Visited identifiers are marked in a table indexed by identifier number, kept all false
+    /// between calls (only the marks made are cleared), so a walk allocates nothing once the
+    /// table has grown.
+    fn reaches_a_state(&mut self, id: Symbol) -> bool {
         let mut reached = std::mem::take(&mut self.buffer.reached);
         let mut stack = std::mem::take(&mut self.buffer.to_visit);
-        let index_of = |id: Symbol| id.identifier_index().map(|index| index as usize);
-        let mark = |reached: &mut Vec<bool>, id: Symbol| -> bool {
-            let Some(index) = index_of(id) else { return false };
+        let mut visited = std::mem::take(&mut self.buffer.visited);
+        let mark = |reached: &mut Vec<bool>, visited: &mut Vec<Symbol>, id: Symbol| -> bool {
+            let Some(index) = id.identifier_index().map(|index| index as usize) else {
+                return false;
+            };
             if reached.len() <= index {
                 reached.resize(index + 1, false);
             }
-            !std::mem::replace(&mut reached[index], true)
-        };
-        let is_reached = |reached: &[bool], id: Symbol| {
-            index_of(id).is_some_and(|i| reached.get(i) == Some(&true))
-        };
-        stack.extend(self.goals.iter().map(|goal| goal.id));
-        while let Some(id) = stack.pop() {
-            if !mark(&mut reached, id) {
-                continue;
+            if reached[index] {
+                return false;
             }
-            for wme in self.memory.of_id(id) {
+            reached[index] = true;
+            visited.push(id);
+            true
+        };
+        stack.clear();
+        mark(&mut reached, &mut visited, id);
+        stack.push(id);
+        let mut found = false;
+        'walk: while let Some(current) = stack.pop() {
+            for wme in self.memory.with_value(current) {
                 if self.is_being_removed(wme) {
                     continue;
                 }
-                let value = self.memory.wme(wme).value;
-                if value.is_identifier() && !is_reached(&reached, value) {
-                    stack.push(value);
+                let parent = self.memory.wme(wme).id;
+                if self.symbols.identifiers.is_goal(parent) || self.is_io_link(parent) {
+                    found = true;
+                    break 'walk;
+                }
+                if mark(&mut reached, &mut visited, parent) {
+                    stack.push(parent);
                 }
             }
         }
-        let mut garbage = Vec::new();
-        for (wme, data) in self.memory.iter() {
-            if self.is_being_removed(wme) {
-                continue;
-            }
-            if !is_reached(&reached, data.id) && !self.symbols.identifiers.is_goal(data.id) {
-                garbage.push(data.id);
+        for id in visited.drain(..) {
+            if let Some(index) = id.identifier_index() {
+                reached[index as usize] = false;
             }
         }
-        garbage.sort();
-        garbage.dedup();
-        reached.fill(false);
+        stack.clear();
         self.buffer.reached = reached;
         self.buffer.to_visit = stack;
-        garbage
+        self.buffer.visited = visited;
+        found
     }
 
     /// Removes every WME of an object and the preferences of its slots.
