@@ -87,10 +87,12 @@ pub fn run(
     if let Err(error @ OutputError::Failed(_)) = written {
         return Err(error.into());
     }
-    let runaway = session
-        .runs()
-        .iter()
-        .any(|run| matches!(run.stop, StopReason::GoalDepth | StopReason::WorkingMemory));
+    let runaway = session.runs().iter().any(|run| {
+        matches!(
+            run.stop,
+            StopReason::GoalDepth | StopReason::WorkingMemory | StopReason::ProcessMemory
+        )
+    });
     let code = if session.cancelled() {
         ExitCode::from(INTERRUPTED)
     } else if session.had_errors() {

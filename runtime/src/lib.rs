@@ -14,7 +14,7 @@ pub mod symbols;
 pub mod trace;
 pub mod wm;
 
-pub use agent::{Agent, Loaded, RunOutcome, RunUnit, Settings, StopReason};
+pub use agent::{Agent, Loaded, MemoryProbe, RunOutcome, RunUnit, Settings, StopReason};
 pub use rete::{Context, MatchId, Matcher, Retraction, TokenId};
 pub use symbols::{IdentifierTable, SymbolTable};
 pub use wm::{Wme, WmeId, WorkingMemory};

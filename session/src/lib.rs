@@ -34,6 +34,7 @@
 mod commands;
 mod loader;
 mod output;
+mod process;
 mod session;
 mod source;
 mod trace_render;

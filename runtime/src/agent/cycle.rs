@@ -79,6 +79,8 @@ pub enum StopReason {
     GoalDepth,
     /// Working memory grew past max-wm-size.
     WorkingMemory,
+    /// The process's memory grew past max-memory.
+    ProcessMemory,
     /// The agent had halted before the run began.
     AlreadyHalted,
     /// A long-term memory's database failed (a write or a commit) at the end of a decision:
@@ -247,6 +249,7 @@ impl Agent {
     fn input_phase(&mut self) {
         self.phase_banner(Phase::Input, false);
         self.maybe_collect_symbols();
+        self.process_memory_overflowed();
         self.cycle.e_cycles_this_d_cycle = 0;
         self.rules_this_decision = 0;
         if let Some(mut environment) = self.environment.take() {
@@ -405,6 +408,27 @@ impl Agent {
         });
         self.stop_requested = true;
         self.cycle.stop_reason = Some(StopReason::WorkingMemory);
+        true
+    }
+
+    /// Whether the process's resident memory has grown past max-memory (when it is set),
+    /// checked at the start of each input phase. When it has, the run stops at the end of
+    /// the phase with a warning.
+    fn process_memory_overflowed(&mut self) -> bool {
+        let Some(limit) = self.settings.max_memory else { return false };
+        let Some(resident) = self.memory_probe.and_then(|probe| probe()) else { return false };
+        if resident <= limit {
+            return false;
+        }
+        self.emit(TraceEvent::Warning {
+            message: format!(
+                "the process uses {} MiB of memory, more than max-memory ({} MiB); the run stops.",
+                resident >> 20,
+                limit >> 20
+            ),
+        });
+        self.stop_requested = true;
+        self.cycle.stop_reason = Some(StopReason::ProcessMemory);
         true
     }
 

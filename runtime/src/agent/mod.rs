@@ -85,6 +85,10 @@ pub struct Settings {
     /// phase, which max-elaborations does not bound: this limit ends such a run with a
     /// message instead of exhausting memory.
     pub max_wm_size: u32,
+    /// Bytes of resident memory past which a run stops (Tern only, off by default): checked
+    /// at the start of every input phase with the agent's memory probe (see
+    /// [`Agent::set_memory_probe`]; without one the limit does nothing).
+    pub max_memory: Option<u64>,
     /// Decisions that `run N` stop before.
     pub stop_phase: Phase,
     pub selection: SelectionPolicy,
@@ -104,6 +108,7 @@ impl Default for Settings {
             max_elaborations: 100,
             max_goal_depth: 100,
             max_wm_size: 1_000_000,
+            max_memory: None,
             stop_phase: Phase::Apply,
             selection: SelectionPolicy::Softmax,
             epsilon: 0.1,
@@ -147,6 +152,10 @@ pub trait Environment {
 /// Runs a command line for the RHS function `cmd` and returns its reply. It sees the agent as
 /// it is when the rule fires and may not change it. `Send`, like the agent's other hooks.
 pub type CommandInterpreter = Box<dyn Fn(&Agent, &str) -> Result<String, String> + Send>;
+
+/// Measures the process's resident memory in bytes, for `max-memory`. The runtime does no IO
+/// of its own, so whoever embeds the agent supplies it.
+pub type MemoryProbe = fn() -> Option<u64>;
 
 /// The outcome of adding a production.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -224,6 +233,8 @@ pub struct Agent {
     pub(crate) collector: collect::Collector,
     /// Loaded productions that name identifiers literally (their identifiers are kept).
     pub(crate) rules_with_identifiers: Vec<ProductionId>,
+    /// Reads the process's memory for `max-memory`.
+    pub(crate) memory_probe: Option<MemoryProbe>,
 }
 
 /// The top state's input/output link identifiers.
@@ -303,6 +314,7 @@ impl Agent {
             long_term: long_term::LongTermMemories::default(),
             collector: collect::Collector::default(),
             rules_with_identifiers: Vec::new(),
+            memory_probe: None,
         };
         agent.create_top_state();
         agent
@@ -323,6 +335,11 @@ impl Agent {
         flag: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     ) {
         self.interrupt = flag;
+    }
+
+    /// What measures the process's memory for `max-memory`.
+    pub fn set_memory_probe(&mut self, probe: Option<MemoryProbe>) {
+        self.memory_probe = probe;
     }
 
     pub fn set_environment(&mut self, environment: Option<Box<dyn Environment + Send>>) {

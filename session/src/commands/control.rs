@@ -162,6 +162,10 @@ impl Session {
                 text.push_str("\nThe run stopped: working memory is larger than max-wm-size.");
                 "working-memory"
             }
+            StopReason::ProcessMemory => {
+                text.push_str("\nThe run stopped: the process uses more memory than max-memory.");
+                "process-memory"
+            }
             StopReason::MemoryStore => {
                 text.push_str("\nThe run stopped: a long-term memory's database failed.");
                 "memory-store"
@@ -414,6 +418,20 @@ impl Session {
                 *limit(self.agent.settings_mut(), name) = value;
                 Ok(())
             }
+            ["max-memory"] => {
+                let reply = match self.agent.settings().max_memory {
+                    Some(bytes) => format!("{}M\n", bytes >> 20),
+                    None => "off\n".to_owned(),
+                };
+                self.reply(&reply);
+                Ok(())
+            }
+            ["max-memory", value] => {
+                let limit = parse_memory(value)?;
+                self.agent.settings_mut().max_memory = limit;
+                self.agent.set_memory_probe(limit.map(|_| crate::process::resident_bytes as _));
+                Ok(())
+            }
             ["stop-phase"] => {
                 let phase = self.agent.settings().stop_phase.name();
                 self.reply(&format!("{phase}\n"));
@@ -436,7 +454,7 @@ impl Session {
                 Ok(())
             }
             _ => Err(CommandError::Usage(
-                "usage: soar init | stop | max-elaborations [N] | max-goal-depth [N] | max-wm-size [N] | stop-phase [PHASE]".into(),
+                "usage: soar init | stop | max-elaborations [N] | max-goal-depth [N] | max-wm-size [N] | max-memory [SIZE|off] | stop-phase [PHASE]".into(),
             )),
         }
     }
@@ -457,6 +475,31 @@ fn limit<'a>(settings: &'a mut Settings, name: &str) -> &'a mut u32 {
         // "max-wm-size": the callers match the three names.
         _ => &mut settings.max_wm_size,
     }
+}
+
+/// `max-memory`'s value: a size in mebibytes (`512`, `512M`), gibibytes (`2G`) or kibibytes
+/// (`4096K`), or `off` (also `0`).
+fn parse_memory(value: &str) -> Result<Option<u64>, CommandError> {
+    if value == "off" || value == "0" {
+        return Ok(None);
+    }
+    let (digits, shift) = match value.as_bytes().last() {
+        Some(b'K' | b'k') => (&value[..value.len() - 1], 10),
+        Some(b'M' | b'm') => (&value[..value.len() - 1], 20),
+        Some(b'G' | b'g') => (&value[..value.len() - 1], 30),
+        _ => (value, 20),
+    };
+    digits
+        .parse::<u64>()
+        .ok()
+        .filter(|&n| n > 0)
+        .and_then(|n| n.checked_mul(1 << shift))
+        .map(Some)
+        .ok_or_else(|| {
+            CommandError::Usage(format!(
+                "max-memory: `{value}` is not a size (a whole number of mebibytes, or with K, M or G after it) or `off`"
+            ))
+        })
 }
 
 fn parse_count(value: &str, what: &str) -> Result<u32, CommandError> {

@@ -134,7 +134,7 @@ pub const COMMANDS: &[CommandSpec] = &[
     CommandSpec {
         name: "soar",
         aliases: &[],
-        usage: "soar init | stop | stop-phase [PHASE] | max-elaborations [N] | max-goal-depth [N] | max-wm-size [N]",
+        usage: "soar init | stop | stop-phase [PHASE] | max-elaborations [N] | max-goal-depth [N] | max-wm-size [N] | max-memory [SIZE|off]",
         summary: "agent settings and control",
         details: "  stop-phase PHASE  where run -d stops: input, propose, decide, apply (default), output",
     },
