@@ -64,6 +64,8 @@ pub const STRUCTURED_VALUE_WITH_IDENTIFIER: &str = "E0215";
 pub const PREFERENCE_WITHOUT_VALUE: &str = "E0216";
 /// The `&` preference, which Soar 9.6 does not have.
 pub const AMPERSAND_PREFERENCE: &str = "E0217";
+/// `(` and `{` nested deeper than [`crate::MAX_NESTING_DEPTH`] in a body.
+pub const NESTING_TOO_DEEP: &str = "E0218";
 /// An `smem --add` attribute that is not a constant.
 pub const SMEM_ATTRIBUTE_NOT_CONSTANT: &str = "E0301";
 /// An `smem --add` long-term identifier written badly (`@x`, `@ 5`, `@-5`).
@@ -103,6 +105,7 @@ pub const ALL: &[(&str, &str)] = &[
     (STRUCTURED_VALUE_WITH_IDENTIFIER, "a structured value that names its identifier"),
     (PREFERENCE_WITHOUT_VALUE, "a preference or comma without a value"),
     (AMPERSAND_PREFERENCE, "the `&` preference"),
+    (NESTING_TOO_DEEP, "brackets nested too deep"),
     (SMEM_ATTRIBUTE_NOT_CONSTANT, "an `smem --add` attribute that is not a constant"),
     (SMEM_BAD_LTI, "a badly written long-term identifier in `smem --add`"),
     (SUSPICIOUS_SYMBOL, "a symbol that looks like a broken variable"),

@@ -10,6 +10,7 @@ use crate::ast::*;
 use crate::codes;
 use crate::diagnostic::Diagnostic;
 use crate::lexer::{self, Token};
+use crate::nesting;
 use crate::span::Span;
 use crate::syntax::NoLexerError;
 
@@ -44,6 +45,9 @@ pub fn parse_production_body(body: &str, base: usize) -> (Option<Production>, Ve
         return (None, diagnostics);
     };
     let first_start = *first_start;
+    if let Some(too_deep) = nesting::check_depth(&lexed.tokens) {
+        return (None, with_depth_error(diagnostics, too_deep));
+    }
     let mut recovered = Vec::new();
     let mut grammar_diagnostics = Vec::new();
     let result = grammar::ProductionBodyParser::new().parse(
@@ -97,6 +101,9 @@ pub fn parse_smem_body(body: &str, base: usize) -> (Vec<SmemObject>, Vec<Diagnos
     let lexed = lexer::lex(body, base);
     let diagnostics = lexed.diagnostics;
     let first_start = lexed.tokens.first().map_or(base, |token| token.0);
+    if let Some(too_deep) = nesting::check_depth(&lexed.tokens) {
+        return (Vec::new(), with_depth_error(diagnostics, too_deep));
+    }
     let context = ErrorContext { tokens: &lexed.tokens, body_end: base + body.len(), first_start };
     let mut recovered = Vec::new();
     let mut grammar_diagnostics = Vec::new();
@@ -121,6 +128,14 @@ pub fn parse_smem_body(body: &str, base: usize) -> (Vec<SmemObject>, Vec<Diagnos
         return (Vec::new(), diagnostics);
     }
     (objects, diagnostics)
+}
+
+/// The lexer's diagnostics and the one for a body that nests too deep, in source order.
+fn with_depth_error(lexical: Vec<Diagnostic>, too_deep: Diagnostic) -> Vec<Diagnostic> {
+    let mut diagnostics = lexical;
+    diagnostics.push(too_deep);
+    diagnostics.sort_by_key(|diagnostic| diagnostic.primary_span().map(|span| span.start));
+    diagnostics
 }
 
 fn collect_recovered(
