@@ -15,6 +15,9 @@ use tern_grammar::MAX_NESTING_DEPTH;
 use tern_grammar::codes::NESTING_TOO_DEEP;
 use tern_session::{Session, SessionOptions, SharedOutput, SourceText};
 
+/// Writes a rule that nests a construct the given number of levels.
+type Generator = fn(usize) -> String;
+
 /// A rule whose action nests `levels` calls of `+`, `(+ 1 (+ 1 ... 1))`, under the action's
 /// own parenthesis: its brackets nest `levels + 1` deep and its action writes `^v levels + 1`.
 fn nested_calls(levels: usize) -> String {
@@ -97,7 +100,7 @@ fn assert_refused_alike(name: &str, text: &str) {
             outcome.stderr
         );
         assert!(
-            !outcome.stderr.contains("panicked"),
+            !outcome.stderr.contains("panicked") && !outcome.stdout.contains("panicked"),
             "tern {command} panicked: {}",
             outcome.stderr
         );
@@ -147,7 +150,7 @@ fn a_hundred_thousand_nested_parentheses_give_one_error() {
 #[test]
 fn one_level_past_the_limit_is_refused_and_the_limit_itself_is_not() {
     let code = format!("[{NESTING_TOO_DEEP}]");
-    let cases: [(&str, fn(usize) -> String); 3] = [
+    let cases: [(&str, Generator); 3] = [
         ("calls", nested_calls),
         ("negations", nested_negations),
         ("structured", nested_structured_values),
