@@ -89,6 +89,22 @@ mod tests {
     }
 
     #[test]
+    fn a_production_or_smem_add_body_past_the_limit_is_one_error_and_the_next_item_loads() {
+        let deep = "(".repeat(10 * MAX_NESTING_DEPTH);
+        for text in [
+            format!(
+                "sp {{deep (state <s> ^a {deep}) --> (<s> ^b c)}}\nsp {{shallow (state <s>) --> (<s> ^b c)}}\n"
+            ),
+            format!("smem --add {{ {deep} }}\nsp {{shallow (state <s>) --> (<s> ^b c)}}\n"),
+        ] {
+            let (file, diagnostics) = crate::parse(&text);
+            let codes: Vec<&str> = diagnostics.iter().map(|diagnostic| diagnostic.code).collect();
+            assert_eq!(codes, [codes::NESTING_TOO_DEEP], "{text}");
+            assert_eq!(file.items.len(), 1, "the shallow rule still loads");
+        }
+    }
+
+    #[test]
     fn closed_brackets_do_not_count_and_stray_closers_do_not_go_below_zero() {
         let side_by_side = "(a) ".repeat(10 * MAX_NESTING_DEPTH);
         assert!(depth_error(&side_by_side).is_none());
