@@ -11,7 +11,9 @@ use smallvec::SmallVec;
 use tern_compiler::ir::PreferenceKind;
 use tern_compiler::symbols::Symbol;
 
-use super::state::{Goal, Impasse, ImpasseKind, PrefId, SlotId, StateLinks, WmeOrigin};
+use super::state::{
+    Goal, Impasse, ImpasseKind, PrefId, SlotId, StateLinks, WmeOrigin, kind_index,
+};
 use super::{Agent, IoLinks, SelectionPolicy};
 use crate::trace::{Decision, TraceEvent};
 use crate::wm::WmeId;
@@ -369,6 +371,87 @@ impl Agent {
     }
 
     fn decide_slot(&mut self, slot: SlotId) {
+        if self.add_new_values(slot) {
+            return;
+        }
+        self.decide_whole_slot(slot);
+        // The slot is gone if it was left empty.
+        let Some(record) = self.slots.get_mut(slot.0) else { return };
+        record.only_added = true;
+        record.added.clear();
+        record.values = None;
+        if record.wmes.len() > WIDE_SLOT {
+            let values = self.slot_values(slot);
+            self.slot_mut(slot).values = Some(Box::new(values));
+        }
+    }
+
+    fn slot_values(&self, slot: SlotId) -> rustc_hash::FxHashSet<Symbol> {
+        self.slot_ref(slot).wmes.iter().map(|&(wme, _)| self.memory.wme(wme).value).collect()
+    }
+
+    /// Decides a non-context slot that has only gained acceptable preferences for values it
+    /// did not hold, and holds only acceptable preferences: every value of such a slot wins,
+    /// so the new values become WMEs, each supported by its one preference, and the rest is
+    /// as it was. This keeps a slot that grows by a value a decision (an agent's list of what
+    /// it has seen) from costing its whole width every time. Returns false, deciding nothing,
+    /// when the change was anything else.
+    fn add_new_values(&mut self, slot: SlotId) -> bool {
+        let record = self.slot_ref(slot);
+        if record.context || !record.only_added || record.added.is_empty() {
+            return false;
+        }
+        let acceptable = kind_index(PreferenceKind::Acceptable);
+        let only_acceptable = record
+            .preferences
+            .iter()
+            .enumerate()
+            .all(|(kind, list)| kind == acceptable || list.is_empty());
+        if !only_acceptable || record.added.len() > WIDE_SLOT {
+            return false;
+        }
+        let mut added = record.added.clone();
+        // In the order the whole decision would add them: deeper goals first, then oldest.
+        added.sort_by(|&a, &b| {
+            let (a, b) = (self.pref(a), self.pref(b));
+            b.level.cmp(&a.level).then(a.sequence.cmp(&b.sequence))
+        });
+        for (n, &preference) in added.iter().enumerate() {
+            let value = self.pref(preference).value;
+            let again = added[..n].iter().any(|&other| self.pref(other).value == value);
+            if again || !self.pref(preference).in_memory || self.slot_has_value(slot, value) {
+                return false;
+            }
+        }
+        let (id, attr) = (record.id, record.attr);
+        for preference in added {
+            let value = self.pref(preference).value;
+            let wme = self.add_wme(id, attr, value, false, WmeOrigin::Slot(slot, preference));
+            let record = self.slot_mut(slot);
+            record.wmes.push((wme, preference));
+            if let Some(values) = record.values.as_mut() {
+                values.insert(value);
+            } else if record.wmes.len() > WIDE_SLOT {
+                let values = self.slot_values(slot);
+                self.slot_mut(slot).values = Some(Box::new(values));
+            }
+            self.note_persistent_wme(wme, preference);
+        }
+        let record = self.slot_mut(slot);
+        record.added.clear();
+        true
+    }
+
+    /// Whether the slot holds a WME of `value`.
+    fn slot_has_value(&self, slot: SlotId, value: Symbol) -> bool {
+        let record = self.slot_ref(slot);
+        match &record.values {
+            Some(values) => values.contains(&value),
+            None => record.wmes.iter().any(|&(wme, _)| self.memory.wme(wme).value == value),
+        }
+    }
+
+    fn decide_whole_slot(&mut self, slot: SlotId) {
         let semantics = self.preference_semantics(slot, false);
         let winners = semantics.candidates;
         let (id, attr) = (self.slot_ref(slot).id, self.slot_ref(slot).attr);

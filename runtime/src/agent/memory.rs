@@ -320,6 +320,8 @@ impl Agent {
             });
             if let Some(record) = self.slots.get_mut(slot.0) {
                 record.wmes.clear();
+                record.values = None;
+                record.only_added = false;
                 record.acceptable_wmes.clear();
             }
         }

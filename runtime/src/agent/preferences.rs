@@ -72,7 +72,7 @@ impl Agent {
             goal.preferences.push(preference);
             self.preferences.get_mut(preference.0).expect("just used").goal_position = position;
         }
-        self.mark_slot_changed(slot, kind);
+        self.note_slot_change(slot, kind, Some(preference));
         if self.watching(5) {
             let text = self.preference_text(preference);
             self.emit(TraceEvent::Preference { preference: text, retracted: false });
@@ -80,7 +80,24 @@ impl Agent {
     }
 
     pub(crate) fn mark_slot_changed(&mut self, slot: SlotId, kind: PreferenceKind) {
+        self.note_slot_change(slot, kind, None);
+    }
+
+    /// Puts a slot on the list to decide; `added` is the acceptable preference the change
+    /// added, if that is all it did.
+    fn note_slot_change(&mut self, slot: SlotId, kind: PreferenceKind, added: Option<PrefId>) {
         let record = self.slots.get_mut(slot.0).expect("a removed slot was used");
+        if !record.context {
+            match added {
+                Some(preference) if kind == PreferenceKind::Acceptable && record.only_added => {
+                    record.added.push(preference);
+                }
+                _ => {
+                    record.only_added = false;
+                    record.added.clear();
+                }
+            }
+        }
         if record.context {
             if matches!(kind, PreferenceKind::Acceptable | PreferenceKind::Require) {
                 record.acceptables_changed = true;

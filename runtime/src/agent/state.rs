@@ -231,6 +231,12 @@ pub struct Slot {
     /// The kinds (one bit each, by `kind_index`) whose lists hold preferences that left
     /// memory during the current removals (see `Agent::remove_together`).
     pub stale: u16,
+    /// Since the slot was last decided, it has only gained acceptable preferences, these
+    /// (non-context slots): the decision can add their values without re-deciding the rest.
+    pub only_added: bool,
+    pub added: SmallVec<[PrefId; 2]>,
+    /// The values of `wmes`, kept once the slot is wide (see `Agent::slot_has_value`).
+    pub values: Option<Box<rustc_hash::FxHashSet<Symbol>>>,
 }
 
 impl Slot {
@@ -245,6 +251,9 @@ impl Slot {
             changed: false,
             acceptables_changed: false,
             stale: 0,
+            only_added: true,
+            added: SmallVec::new(),
+            values: None,
         }
     }
 
