@@ -28,7 +28,7 @@ use tern_grammar::ast::Relation;
 
 use crate::hash_index::HashIndex;
 use crate::ir::{Condition, Field, FieldTest, Rule, Triple, VarId, VariableRole};
-use crate::order::{Placement, VarSet, order_conditions};
+use crate::order::{OrderOptions, Placement, VarSet, order_conditions};
 use crate::symbols::Symbol;
 
 /// A beta node: an index into the network's node slots.
@@ -324,6 +324,8 @@ pub struct Network {
     live_nodes: usize,
     live_alpha: usize,
     live_productions: usize,
+    /// What orders the conditions of the rules added from now on.
+    ordering: OrderOptions,
 }
 
 impl Default for Network {
@@ -339,6 +341,11 @@ struct Bindings {
     /// Relational tests on variables not bound when their condition was joined: they are
     /// checked, turned around, where the variable gets bound.
     pending: Vec<(VarId, Relation, Location)>,
+    /// The rule's `state` and `impasse` tests, by the variable they test. The ordering may
+    /// bind a state's variable in a condition other than the one written with `state`; the
+    /// test goes on the condition that binds it, as Soar moves it, so that the first join
+    /// looks only at states' WMEs.
+    states: SmallVec<[(VarId, ConstantTest); 1]>,
 }
 
 impl Network {
@@ -359,7 +366,20 @@ impl Network {
             live_nodes: 1,
             live_alpha: 0,
             live_productions: 0,
+            ordering: OrderOptions::default(),
         }
+    }
+
+    /// The declarations that order the conditions of rules added from now on.
+    pub fn ordering(&self) -> &OrderOptions {
+        &self.ordering
+    }
+
+    /// Declares a multi-valued attribute (`multi-attributes ATTR N`). Like Soar's, the
+    /// declaration orders the rules added after it; rules already in the network keep their
+    /// order.
+    pub fn declare_multi_attribute(&mut self, attribute: Symbol, values: u32) {
+        self.ordering.declare_multi_attribute(attribute, values);
     }
 
     pub fn node(&self, id: NodeId) -> &Node {
@@ -434,9 +454,28 @@ impl Network {
     /// exactly what it does, up to the names of variables, is not added: the live duplicate is
     /// returned instead, and the network is as it was.
     pub fn add(&mut self, rule: Rule) -> Result<Added, ProductionId> {
-        let order = order_conditions(&rule.conditions, &VarSet::default());
-        let mut bindings =
-            Bindings { locations: smallvec![None; rule.variables.len()], pending: Vec::new() };
+        let order = order_conditions(&rule.conditions, &VarSet::default(), &self.ordering);
+        let mut bindings = Bindings {
+            locations: smallvec![None; rule.variables.len()],
+            pending: Vec::new(),
+            states: SmallVec::new(),
+        };
+        for condition in &rule.conditions {
+            let Condition::Positive(triple) = condition else { continue };
+            for test in &triple.id {
+                let state_test = match test {
+                    FieldTest::Goal => ConstantTest::Goal,
+                    FieldTest::Impasse => ConstantTest::Impasse,
+                    _ => continue,
+                };
+                for var in triple.id.iter().filter_map(|test| match test {
+                    FieldTest::Variable(var) => Some(*var),
+                    _ => None,
+                }) {
+                    bindings.states.push((var, state_test.clone()));
+                }
+            }
+        }
         // One node per condition and the production node, unless a negation is conjunctive.
         let mut build = Build {
             nodes: NodeList::with_capacity(order.len() + 1),
@@ -584,6 +623,15 @@ impl Network {
                         }
                     }
                     _ => {}
+                }
+            }
+        }
+        for &(var, here) in &newly_bound {
+            if here.field == Field::Id {
+                for (state_var, test) in &bindings.states {
+                    if *state_var == var {
+                        filters.push(AlphaFilter { field: Field::Id, test: test.clone() });
+                    }
                 }
             }
         }
