@@ -5,7 +5,8 @@
 //! a rule with the name of a loaded one replaces it (warning W1015, as Soar does), and a rule
 //! that is an exact duplicate of a loaded one under another name is not added (a note, N1018).
 //! `excise NAME...` commands in the files take rules out again, so a file can show what an
-//! excise removes; other commands are counted and skipped. With `--network` the network's text
+//! excise removes; `multi-attributes ATTR [N]` (and `production optimize-attribute`) orders
+//! the rules after it as it would in an agent; other commands are counted and skipped. With `--network` the network's text
 //! dump goes to stdout, with `--dot` its Graphviz digraph; diagnostics and a summary go to
 //! stderr. The exit code is 1 when any file cannot be read or has an error.
 //!
@@ -18,6 +19,7 @@ use std::collections::HashMap;
 
 use tern_compiler::codes;
 use tern_compiler::network::{Excised, NodeKind};
+use tern_compiler::order::OrderOptions;
 use tern_compiler::{FunctionSignatures, LowerContext, Network, ProductionId, lower_production};
 use tern_grammar::ast::{Command, Item, Production};
 use tern_grammar::{Diagnostic, Severity, Span};
@@ -181,10 +183,17 @@ impl Default for Compilation {
 /// What loading one item did, for callers that go item by item (the fixture tests).
 #[derive(Debug)]
 pub enum ItemOutcome {
-    Added { production: ProductionId, replaced: bool },
-    Duplicate { of: String },
+    Added {
+        production: ProductionId,
+        replaced: bool,
+    },
+    Duplicate {
+        of: String,
+    },
     Rejected,
     Excised(Vec<Excised>),
+    /// A `multi-attributes` declaration, which orders the rules loaded after it.
+    Declared,
     Skipped,
 }
 
@@ -217,6 +226,7 @@ impl Compilation {
                 ItemOutcome::Duplicate { .. } => summary.duplicates += 1,
                 ItemOutcome::Rejected => summary.rejected += 1,
                 ItemOutcome::Excised(excised) => summary.excised += excised.len(),
+                ItemOutcome::Declared => {}
                 ItemOutcome::Skipped => summary.skipped_commands += 1,
             }
         }
@@ -240,8 +250,32 @@ impl Compilation {
             Item::Command(command) if command.name.text == "excise" => {
                 ItemOutcome::Excised(self.excise_command(command, diagnostics))
             }
-            Item::Command(_) | Item::SmemAdd(_) => ItemOutcome::Skipped,
+            Item::Command(command) => self.declare_multi_attribute(command),
+            Item::SmemAdd(_) => ItemOutcome::Skipped,
         }
+    }
+
+    /// `multi-attributes ATTR [N]` or `production optimize-attribute ATTR [N]`: declares the
+    /// attribute for the rules after it. Any other command, or a declaration the session
+    /// would refuse, is skipped.
+    fn declare_multi_attribute(&mut self, command: &Command) -> ItemOutcome {
+        let words: Vec<&str> = command.args.iter().map(|word| word.text.as_str()).collect();
+        let declaration = match (command.name.text.as_str(), words.as_slice()) {
+            ("multi-attributes", rest) => rest,
+            ("production", ["optimize-attribute", rest @ ..]) => rest,
+            _ => return ItemOutcome::Skipped,
+        };
+        let (attribute, values) = match declaration {
+            [attribute] => (*attribute, OrderOptions::DEFAULT_VALUES),
+            [attribute, values] => match values.parse::<u32>() {
+                Ok(values) if values > 0 => (*attribute, values),
+                _ => return ItemOutcome::Skipped,
+            },
+            _ => return ItemOutcome::Skipped,
+        };
+        let attribute = self.symbols.constants.symbol(attribute);
+        self.network.declare_multi_attribute(attribute, values);
+        ItemOutcome::Declared
     }
 
     fn add_production(

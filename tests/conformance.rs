@@ -41,7 +41,7 @@ fn case_dir(name: &str) -> PathBuf {
 }
 
 /// Runs a case's driver and compares everything the suite's README says must match.
-fn check_case(name: &str) {
+fn check_case(name: &str) -> Session {
     let dir = case_dir(name);
     let expected: Expected = serde_json::from_str(
         &std::fs::read_to_string(dir.join("expected.json")).expect("the case has expected.json"),
@@ -100,6 +100,7 @@ fn check_case(name: &str) {
             "{name}: live justifications"
         );
     }
+    session
 }
 
 /// What the session has written to `output` (a byte buffer).
@@ -257,4 +258,20 @@ conformance! {
     io_links => "15-io-links",
     parse_corner_cases => "16-parse-corner-cases",
     lookahead => "14-lookahead",
+}
+
+/// 17-join-order: the rules join nine values of one multi-valued attribute; in Soar's
+/// condition order they are cheap (the whole case takes milliseconds), joined as a cross
+/// product they would never finish. Beyond what every case checks, no rule may hold more
+/// than a few hundred partial matches at the end: a count, not a time, so the guard is the
+/// same on any machine (the cross product would hold 9^9).
+#[test]
+fn join_order() {
+    let session = check_case("17-join-order");
+    let agent = session.agent();
+    for (production, info) in agent.productions().in_load_order() {
+        let matches = agent.partial_matches(production).expect("a loaded production");
+        let tokens: usize = matches.conditions.iter().filter_map(|condition| condition.count).sum();
+        assert!(tokens <= 500, "{} holds {tokens} partial matches", info.name);
+    }
 }

@@ -92,3 +92,58 @@ fn loading_replies_name_what_loaded_them_and_errors_stay_apart() {
     assert_eq!(memory.errors(), "error: unknown command `frobnicate`; `help` lists the commands\n");
     assert!(session.had_errors());
 }
+
+#[test]
+fn multi_attributes_declares_for_the_rules_loaded_after_it_and_lists_as_soar_does() {
+    let Embedded { mut session, memory, .. } = embedded(OutputFormat::Text);
+    // The same rule before and after the declaration: only the second is ordered by it.
+    let rule = |name: &str| {
+        format!(
+            "sp {{{name} (state <s> ^name x ^disk <d> ^holds <h>) (<h> ^on <p>) (<d> ^on <p>) \
+             --> (<s> ^{name} <p>)}}"
+        )
+    };
+    assert!(session.execute_line(&rule("before")));
+    assert!(session.execute_line("multi-attributes"));
+    assert!(session.execute_line("multi-attributes disk 4\nproduction optimize-attribute holds"));
+    assert!(session.execute_line(&rule("after")));
+    assert!(session.execute_line("multi-attributes"));
+    let replies = memory.lock().unwrap().take_replies();
+    let texts: Vec<&str> = replies.iter().map(Reply::as_text).collect();
+    assert_eq!(texts, ["No multi-attributes found.\n", "Value\tSymbol\n10\tholds\n4\tdisk\n"]);
+    let data = replies[1].as_data().expect("the list is data too");
+    assert_eq!(data["multi_attributes"][0]["attribute"], "holds");
+    assert_eq!(data["multi_attributes"][1]["values"], 4);
+
+    let second_attribute = |name: &str| {
+        let agent = session.agent();
+        let production = agent.productions().by_name(name).expect("loaded");
+        let compiled = agent.network().production(production);
+        let first = &compiled.rule.conditions[compiled.order[1].index];
+        let tern_compiler::ir::Condition::Positive(triple) = first else { panic!("{first:?}") };
+        let tern_compiler::ir::FieldTest::Constant(attribute) = triple.attr[0] else {
+            panic!("{triple:?}")
+        };
+        agent.symbols().constant(attribute).and_then(|c| c.as_str()).unwrap_or("").to_owned()
+    };
+    // After the state's ^name: undeclared, ^disk and ^holds tie and the attribute interned
+    // later goes first; declared, ^holds (10 values) goes after ^disk (4). The rule loaded
+    // before the declarations keeps its order.
+    assert_eq!(second_attribute("before"), "holds");
+    assert_eq!(second_attribute("after"), "disk");
+}
+
+#[test]
+fn a_bad_multi_attributes_command_is_refused_with_its_usage() {
+    let Embedded { mut session, memory, .. } = embedded(OutputFormat::Text);
+    assert!(!session.execute_line("multi-attributes holds 0"));
+    assert!(!session.execute_line("multi-attributes holds many"));
+    assert!(!session.execute_line("multi-attributes a 1 2"));
+    assert!(session.execute_line("multi-attributes"));
+    let errors = memory.lock().unwrap().take_errors();
+    assert!(errors.contains("greater than 0"), "{errors}");
+    assert!(errors.contains("usage: multi-attributes [ATTR [N]]"), "{errors}");
+    let texts: Vec<String> =
+        memory.lock().unwrap().take_replies().iter().map(|r| r.as_text().to_owned()).collect();
+    assert_eq!(texts, ["No multi-attributes found.\n"], "nothing was declared");
+}

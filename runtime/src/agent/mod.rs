@@ -462,6 +462,19 @@ impl Agent {
     // Production memory
     // -----------------------------------------------------------------------------------------
 
+    /// Declares an attribute to have about `values` values, so that rules loaded from now on
+    /// join its conditions late (`multi-attributes ATTR N`). Rules already loaded, chunks
+    /// learned before, keep their order, as in Soar.
+    pub fn declare_multi_attribute(&mut self, attribute: &str, values: u32) {
+        let attribute = self.symbols.constants.symbol(attribute);
+        self.network.declare_multi_attribute(attribute, values);
+    }
+
+    /// The declared multi-valued attributes with their numbers of values, most recent first.
+    pub fn multi_attributes(&self) -> Vec<(Symbol, u32)> {
+        self.network.ordering().multi_attributes().to_vec()
+    }
+
     /// Checks a production and adds it, as `sp` does. A production with the name of a loaded
     /// one replaces it; one identical to a loaded one under another name is not added. The
     /// agent keeps the tree (to print the rule), so it takes it rather than a copy.

@@ -106,9 +106,9 @@ pub const COMMANDS: &[CommandSpec] = &[
     CommandSpec {
         name: "production",
         aliases: &[],
-        usage: "production firing-counts|excise|matches|find ...",
+        usage: "production firing-counts|excise|matches|optimize-attribute|find ...",
         summary: "production subcommands, as Soar 9.6 spells them",
-        details: "  production firing-counts [N | NAME]\n  production excise NAME | --all | --chunks | --default | --user | --rl | --never-fired\n  production matches ...   (as `matches`)",
+        details: "  production firing-counts [N | NAME]\n  production excise NAME | --all | --chunks | --default | --user | --rl | --never-fired\n  production matches ...   (as `matches`)\n  production optimize-attribute [ATTR [N]]   (as `multi-attributes`)",
     },
     CommandSpec {
         name: "excise",
@@ -177,8 +177,8 @@ pub const COMMANDS: &[CommandSpec] = &[
         name: "multi-attributes",
         aliases: &[],
         usage: "multi-attributes [ATTR [N]]",
-        summary: "accepted and ignored (a matcher hint in Soar)",
-        details: "",
+        summary: "declare that an attribute has many values, to order rules loaded later; list them",
+        details: "  ATTR              an attribute (a symbolic constant)\n  N                 about how many values it has at once, a whole number above 0 (default 10)\n  Applies to rules loaded after it, as in Soar; `production optimize-attribute` is the same command.",
     },
     CommandSpec {
         name: "visualize",
@@ -402,7 +402,7 @@ impl Session {
             "source" => self.source_command(args),
             "echo" => self.echo(args),
             "chunk" => self.chunk(args),
-            "multi-attributes" => Ok(()),
+            "multi-attributes" => self.multi_attributes(args),
             "visualize" => self.visualize(args),
             "help" => self.help(args),
             "smem" => {

@@ -1,9 +1,11 @@
-//! Production memory: `production firing-counts` (`fc`), `excise`, and `matches` (the match
-//! set, or one rule's partial matches condition by condition).
+//! Production memory: `production firing-counts` (`fc`), `excise`, `matches` (the match
+//! set, or one rule's partial matches condition by condition), and `multi-attributes`
+//! (`production optimize-attribute`), the declarations that order rules' conditions.
 
 use serde_json::json;
 use tern_compiler::ProductionId;
 use tern_compiler::ir::{Condition, FieldTest, Rule, RuleKind, Triple};
+use tern_compiler::order::OrderOptions;
 use tern_runtime::agent::inspect::MatchSetEntry;
 
 use super::{flag, parse_options};
@@ -17,12 +19,69 @@ impl Session {
             Some((&"firing-counts", rest)) => self.firing_counts(rest),
             Some((&"excise", rest)) => self.excise(rest),
             Some((&"matches", rest)) => self.matches(rest),
+            Some((&"optimize-attribute", rest)) => self.multi_attributes(rest),
             Some((other, _)) => Err(CommandError::Usage(format!(
-                "production: unknown subcommand `{other}`; valid: firing-counts excise matches"
+                "production: unknown subcommand `{other}`; valid: firing-counts excise matches \
+                 optimize-attribute"
             ))),
             None => Err(CommandError::Usage(
-                "usage: production firing-counts|excise|matches ...".into(),
+                "usage: production firing-counts|excise|matches|optimize-attribute ...".into(),
             )),
+        }
+    }
+
+    /// `multi-attributes [ATTR [N]]` (`production optimize-attribute`): declares that ATTR
+    /// has about N values (10 without N), so rules loaded from now on join its conditions
+    /// late; with no arguments, lists the declarations as Soar does, most recent first.
+    pub(crate) fn multi_attributes(&mut self, args: &[&str]) -> Result<(), CommandError> {
+        let usage = || CommandError::Usage("usage: multi-attributes [ATTR [N]]".into());
+        match args {
+            [] => {
+                let declared = self.agent.multi_attributes();
+                let symbols = self.agent.symbols();
+                let rows: Vec<(String, u32)> = declared
+                    .iter()
+                    .map(|&(attribute, values)| {
+                        let name = symbols
+                            .constant(attribute)
+                            .and_then(|constant| constant.as_str())
+                            .map_or_else(|| format!("{attribute:?}"), tern_grammar::format_symbol);
+                        (name, values)
+                    })
+                    .collect();
+                let text = if rows.is_empty() {
+                    "No multi-attributes found.\n".to_owned()
+                } else {
+                    let mut text = String::from("Value\tSymbol\n");
+                    for (name, values) in &rows {
+                        text.push_str(&format!("{values}\t{name}\n"));
+                    }
+                    text
+                };
+                let json = serde_json::json!({
+                    "multi_attributes": rows
+                        .iter()
+                        .map(|(name, values)| serde_json::json!({ "attribute": name, "values": values }))
+                        .collect::<Vec<_>>(),
+                });
+                self.reply_data(json, text);
+                Ok(())
+            }
+            [attribute] => {
+                self.agent.declare_multi_attribute(attribute, OrderOptions::DEFAULT_VALUES);
+                Ok(())
+            }
+            [attribute, values] => {
+                let values = values.parse::<u32>().ok().filter(|&n| n > 0).ok_or_else(|| {
+                    CommandError::Usage(format!(
+                        "multi-attributes: `{values}` is not a number of values; give a whole \
+                         number greater than 0"
+                    ))
+                })?;
+                self.agent.declare_multi_attribute(attribute, values);
+                Ok(())
+            }
+            _ => Err(usage()),
         }
     }
 
