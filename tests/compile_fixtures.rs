@@ -200,7 +200,7 @@ fn tern_compile_reports_and_prints() {
     assert!(stderr.contains("4 rules compiled into 4 productions"), "{stderr}");
     let (code, stdout, _) = run(&["--network", "tests/fixtures/rete/negations.soar"]);
     assert_eq!(code, Some(0));
-    assert!(stdout.starts_with("network: 4 productions, 11 beta nodes"), "{stdout}");
+    assert!(stdout.starts_with("network: 4 productions, 12 beta nodes"), "{stdout}");
     let (code, stdout, stderr) = run(&["tests/fixtures/semantic/unknown-function.soar"]);
     assert_eq!(code, Some(1), "an error fails the run");
     assert!(stdout.is_empty(), "nothing is printed without --network or --dot");
