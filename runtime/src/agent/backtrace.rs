@@ -401,7 +401,17 @@ impl Agent {
         walk.visited.push(instantiation);
         let inst = self.instantiations.get(instantiation.0).expect("just marked").clone();
         let production = self.network.get_production(inst.production).cloned();
-        for (position, matched) in inst.wmes.iter().enumerate() {
+        // The conditions are visited in the order the rule was written, not the order the
+        // network matches them in, so a chunk's conditions and variable names do not depend
+        // on how the rules it came from were ordered.
+        let mut positions: Vec<usize> = (0..inst.wmes.len()).collect();
+        if let Some(production) = &production {
+            positions.sort_by_key(|&position| {
+                production.order.get(position).map_or(usize::MAX, |placed| placed.index)
+            });
+        }
+        for position in positions {
+            let matched = &inst.wmes[position];
             let level = position as u16 + 1;
             let placed = production.as_ref().and_then(|p| p.order.get(position));
             match matched {
