@@ -353,7 +353,7 @@ fn many_unlinked_joins_are_not_visited() {
     let mut text = String::new();
     for index in 0..1_000 {
         text.push_str(&format!(
-            "sp {{absent*{index} (state <s> ^count <c>) (<s> ^absent{index} <c>) --> (<s> ^x <c>)}}\n"
+            "sp {{absent*{index} (state <s> ^count <c>) (<c> ^absent{index} <x>) --> (<s> ^x <x>)}}\n"
         ));
     }
     let rules = world.rules(&text);
@@ -501,9 +501,12 @@ fn excising_every_rule_frees_the_matchers_memory() {
 #[test]
 fn excising_a_shared_rule_keeps_the_tokens_of_the_other() {
     let mut world = World::new();
+    // `^size <z>` binds a variable, so it is joined after the test `^color red` and the two
+    // rules share their first two conditions (two constant tests would tie, and the one on the
+    // attribute seen later would go first).
     let rules = world.rules(
         "sp {one (state <s> ^item <i>) (<i> ^color red) --> (<s> ^red <i>)}
-         sp {two (state <s> ^item <i>) (<i> ^color red) (<i> ^size big) --> (<s> ^big-red <i>)}",
+         sp {two (state <s> ^item <i>) (<i> ^color red) (<i> ^size <z>) --> (<s> ^red-of-size <z>)}",
     );
     world.add("S1", "item", "I1");
     world.add("I1", "color", "red");
