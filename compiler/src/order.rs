@@ -228,13 +228,10 @@ impl<'a> Orderer<'a> {
                 // Nothing left is linked to what is bound (the checks report such rules):
                 // take the first positive condition left so the order is still total, and
                 // put negations whose variables are never bound last.
-                match remaining
+                remaining
                     .iter()
                     .position(|&index| matches!(self.conditions[index], Condition::Positive(_)))
-                {
-                    Some(position) => position,
-                    None => 0,
-                }
+                    .unwrap_or_default()
             } else {
                 // The tied candidates, last written first (the order Soar considers them in).
                 let ties: SmallVec<[usize; 8]> =
