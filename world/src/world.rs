@@ -783,6 +783,14 @@ impl World {
         Ok(())
     }
 
+    /// Records something said outside the world's actions: the instructor typing to the
+    /// robot in a chat, or the robot's question to an instructor who answers in person
+    /// rather than from the scenario. Returns the utterance's number in the dialogue (from 1).
+    pub fn record_utterance(&mut self, from: Party, to: Party, text: &str) -> usize {
+        self.dialogue.push(Utterance { step: self.step, from, to, text: text.trim().to_string() });
+        self.dialogue.len()
+    }
+
     /// What has been said, in order.
     pub fn dialogue(&self) -> &[Utterance] {
         &self.dialogue
