@@ -19,9 +19,12 @@ use tern_runtime::agent::Environment;
 use tern_runtime::io::{InputLink, OutputLink};
 use tern_runtime::wm::WmeId;
 use tern_world::topology::WaypointKind;
-use tern_world::{Action, ActionId, ActionStatus, Entity, Holder, Listener, Map, Percepts, World};
+use tern_world::{
+    Action, ActionId, ActionStatus, Entity, Holder, Listener, Map, Party, Percepts, World,
+};
 
 use crate::commands::{self, Command};
+use crate::interaction::{Incoming, InteractionLink};
 use crate::links::{Node, Value};
 
 /// Metres are put on the input link to the centimetre, angles to a tenth of a degree, and
@@ -73,9 +76,9 @@ impl Strategies {
     }
 }
 
-/// What the robot is asked to do. The instructor's language (frames under
-/// `^interaction`) comes with the language crate; a find request names its target by the
-/// map's id, as a fiducial would.
+/// What the robot is asked to do by the experiments and `tern robot`: a find request names
+/// its target by the map's id, as a fiducial would. The instructor's sentences are messages
+/// instead ([`RobotState::tell`]), which the agent's rules interpret.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Request {
     Find(Entity),
@@ -119,6 +122,18 @@ pub struct RobotState {
     next_request: u64,
     outcomes: Vec<RequestOutcome>,
     events: Vec<Event>,
+    /// Whether the instructor answers the robot's questions in person (`tern chat`): a
+    /// question to the instructor then waits for the instructor's next message instead of
+    /// taking the scenario's answer.
+    pub live_instructor: bool,
+    /// The instructor's messages not yet on the input link.
+    incoming: Vec<Incoming>,
+    /// The number of the instructor's newest message in the dialogue.
+    last_instructor_message: u64,
+    /// The number of the robot's newest `say`: the messages before it are answered.
+    answered_through: u64,
+    /// Whether a question to the instructor waits for an answer.
+    awaiting_reply: bool,
 }
 
 impl RobotState {
@@ -137,6 +152,41 @@ impl RobotState {
     /// Takes the events since the last call.
     pub fn take_events(&mut self) -> Vec<Event> {
         std::mem::take(&mut self.events)
+    }
+
+    /// The instructor says `sentence` to the robot: it goes into the dialogue and, parsed into
+    /// a frame, on the input link in the next input phase. A sentence that does not parse is
+    /// answered at once with the parser's message, which names the word (this reply is the
+    /// parser's, not the agent's) and goes into the dialogue too; the agent never sees it.
+    pub fn tell(&mut self, sentence: &str) -> Result<u64, String> {
+        let number = self.world.record_utterance(Party::Instructor, Party::Robot, sentence) as u64;
+        match tern_language::parse(sentence) {
+            Ok(frame) => {
+                self.last_instructor_message = number;
+                self.incoming.push(Incoming {
+                    number,
+                    text: frame.text.clone(),
+                    frame: Some(frame),
+                });
+                Ok(number)
+            }
+            Err(error) => {
+                let reply = error.to_string();
+                self.world.record_utterance(Party::Robot, Party::Instructor, &reply);
+                Err(reply)
+            }
+        }
+    }
+
+    /// Whether the robot asked the instructor something and waits for the answer (only with
+    /// [`RobotState::live_instructor`]).
+    pub fn awaiting_reply(&self) -> bool {
+        self.awaiting_reply
+    }
+
+    /// Whether messages wait to go on the input link.
+    pub fn has_incoming(&self) -> bool {
+        !self.incoming.is_empty()
     }
 }
 
@@ -181,6 +231,11 @@ enum CommandState {
     Complete,
     /// Malformed: nothing was done.
     Error(String),
+    /// A question to the instructor in person (`question`, its number in the dialogue),
+    /// waiting for the instructor's next message.
+    Awaiting { question: u64 },
+    /// The instructor's message `reply` answered the question `question`.
+    Replied { question: u64, reply: u64, answer: String },
 }
 
 /// Everything the bridge put on the input link.
@@ -193,6 +248,7 @@ struct Links {
     people: Node,
     person_nodes: BTreeMap<usize, Node>,
     settings: Node,
+    interaction: InteractionLink,
     /// The request on the input link: its number, its node and its description's node.
     request: Option<(u64, Node, Node)>,
 }
@@ -211,6 +267,11 @@ impl Bridge {
             next_request: 0,
             outcomes: Vec::new(),
             events: Vec::new(),
+            live_instructor: false,
+            incoming: Vec::new(),
+            last_instructor_message: 0,
+            answered_through: 0,
+            awaiting_reply: false,
         };
         let robot = RobotHandle(Arc::new(Mutex::new(state)));
         let bridge = Bridge {
@@ -242,6 +303,8 @@ impl Environment for Bridge {
         links.update_people(io, &percepts, state.world.map());
         links.update_settings(io, state.strategies);
         update_commands(&mut self.commands, io, &mut state);
+        let incoming = std::mem::take(&mut state.incoming);
+        links.interaction.update(io, incoming, state.answered_through);
         links.update_request(io, &mut state);
     }
 
@@ -297,6 +360,20 @@ fn execute(state: &mut RobotState, name: &str, command: Result<Command, String>)
         }
     };
     match command {
+        Command::Act(Action::Ask { to: Listener::Instructor, question })
+            if state.live_instructor =>
+        {
+            let number =
+                state.world.record_utterance(Party::Robot, Party::Instructor, &question) as u64;
+            state.awaiting_reply = true;
+            state.events.push(Event::Asked {
+                time,
+                to: "instructor".to_owned(),
+                question,
+                answer: None,
+            });
+            CommandState::Awaiting { question: number }
+        }
         Command::Act(action) => {
             let text = tern_world::text::describe_action(state.world.map(), &action);
             let id = state.world.start(action);
@@ -322,9 +399,27 @@ fn update_commands(commands: &mut Vec<Tracked>, io: &mut InputLink<'_>, state: &
     commands.retain_mut(|tracked| {
         if tracked.gone {
             tracked.node.clear(io);
+            if matches!(tracked.state, CommandState::Awaiting { .. }) {
+                state.awaiting_reply = false;
+            }
             return false;
         }
+        if let CommandState::Awaiting { question } = tracked.state
+            && state.last_instructor_message > question
+        {
+            let reply = state.last_instructor_message;
+            let answer = state.world.dialogue()[reply as usize - 1].text.clone();
+            tracked.state = CommandState::Replied { question, reply, answer };
+            state.awaiting_reply = false;
+        }
         let (status, reason) = match &tracked.state {
+            CommandState::Awaiting { .. } => ("running", None),
+            CommandState::Replied { question, reply, answer } => {
+                tracked.node.set(io, "message", Some(Value::Int(*question as i64)));
+                tracked.node.set(io, "reply", Some(Value::Int(*reply as i64)));
+                tracked.node.set(io, "answer", Some(Value::symbol(answer.clone())));
+                ("complete", None)
+            }
             CommandState::Complete => ("complete", None),
             CommandState::Error(reason) => ("error", Some(reason.clone())),
             CommandState::Action(action) => match state.world.status(*action) {
@@ -347,7 +442,9 @@ fn update_commands(commands: &mut Vec<Tracked>, io: &mut InputLink<'_>, state: &
     });
 }
 
-/// Records how an action ended, and for `ask` puts the answer on the command.
+/// Records how an action ended. A `say` or `ask` gets its number in the dialogue
+/// (`^message`); the instructor's answer to an `ask` goes on the interaction link as a
+/// message, and its number (`^reply`) and text (`^answer`) on the command.
 fn report_end(state: &mut RobotState, action: ActionId, node: &mut Node, io: &mut InputLink<'_>) {
     let record = state.world.record(action).clone();
     let time = state.world.time();
@@ -356,15 +453,25 @@ fn report_end(state: &mut RobotState, action: ActionId, node: &mut Node, io: &mu
         Action::Say { to, text } if record.status == ActionStatus::Success => {
             let to = listener_name(map, *to);
             state.events.push(Event::Said { time, to, text: text.clone() });
+            if let Some(number) = robot_utterance(&state.world, text) {
+                node.set(io, "message", Some(Value::Int(number as i64)));
+                state.answered_through = state.answered_through.max(number);
+            }
         }
-        Action::Ask { to, question } => {
-            let to = listener_name(map, *to);
+        Action::Ask { to: listener, question } => {
+            let to = listener_name(map, *listener);
+            if let Some(number) = robot_utterance(&state.world, question) {
+                node.set(io, "message", Some(Value::Int(number as i64)));
+            }
             if let Some(answer) = &record.answer {
                 node.set(io, "answer", Some(Value::symbol(answer.clone())));
-                // Until the instructor's language lands, an answer that names a location is
-                // also given as the location's id.
-                if let Some(location) = answer_location(map, answer) {
-                    node.set(io, "answer-location", Some(Value::symbol(location)));
+                // The answer was said right after the question.
+                let number = state.world.dialogue().len() as u64;
+                if *listener == Listener::Instructor {
+                    let frame = tern_language::parse(answer).ok();
+                    state.last_instructor_message = number;
+                    state.incoming.push(Incoming { number, text: answer.clone(), frame });
+                    node.set(io, "reply", Some(Value::Int(number as i64)));
                 }
             }
             state.events.push(Event::Asked {
@@ -390,16 +497,14 @@ fn ended(record: &tern_world::ActionRecord, world: &World) -> Event {
     }
 }
 
-/// The id of the location an answer such as `the kitchen.` or `In the copy room` names.
-fn answer_location(map: &Map, answer: &str) -> Option<String> {
-    let mut text = answer.trim().trim_end_matches(['.', '!']).trim().to_lowercase();
-    for prefix in ["it is in ", "it's in ", "in ", "the "] {
-        if let Some(rest) = text.strip_prefix(prefix) {
-            text = rest.to_owned();
-        }
-    }
-    let text = text.strip_prefix("the ").unwrap_or(&text);
-    map.find_location(text).map(|location| map.location(location).key.clone())
+/// The number in the dialogue of the robot's newest utterance of `text`.
+fn robot_utterance(world: &World, text: &str) -> Option<u64> {
+    let text = text.trim();
+    let index = world
+        .dialogue()
+        .iter()
+        .rposition(|utterance| utterance.from == Party::Robot && utterance.text == text)?;
+    Some(index as u64 + 1)
 }
 
 fn listener_name(map: &Map, listener: Listener) -> String {
@@ -416,12 +521,14 @@ impl Links {
         let objects = Node::new(io, b'O');
         let people = Node::new(io, b'P');
         let settings = Node::new(io, b'S');
+        let interaction = InteractionLink::create(io);
         let map_node = write_map(io, map);
         input.set(io, "self", Some(Value::Identifier(robot.id())));
         input.set(io, "map", Some(Value::Identifier(map_node)));
         input.set(io, "objects", Some(Value::Identifier(objects.id())));
         input.set(io, "people", Some(Value::Identifier(people.id())));
         input.set(io, "settings", Some(Value::Identifier(settings.id())));
+        input.set(io, "interaction", Some(Value::Identifier(interaction.id())));
         Links {
             input,
             robot,
@@ -430,6 +537,7 @@ impl Links {
             people,
             person_nodes: BTreeMap::new(),
             settings,
+            interaction,
             request: None,
         }
     }

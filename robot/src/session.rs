@@ -204,6 +204,69 @@ impl RobotSession {
     }
 }
 
+/// Why [`RobotSession::run_until_waiting`] stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pause {
+    /// Nothing is running and nothing has happened for [`IDLE_DECISIONS`] decisions: the
+    /// robot waits for the instructor.
+    Quiescent,
+    /// The robot asked the instructor something and waits for the answer.
+    Question,
+    /// The decision limit was reached first: a runaway, stopped.
+    Limit,
+    /// The agent halted, or was interrupted from outside.
+    Halted,
+}
+
+/// Decisions without an action running, an event or a message to take in after which the
+/// robot counts as waiting for the instructor (3 simulated seconds).
+pub const IDLE_DECISIONS: u64 = 30;
+
+impl RobotSession {
+    /// Runs decisions until the robot waits for the instructor (it is idle, or asked a
+    /// question) or `max_decisions` have run; `on_events` sees what the robot does as it
+    /// happens. Returns why it stopped and the decisions run.
+    pub fn run_until_waiting(
+        &mut self,
+        max_decisions: u64,
+        mut on_events: impl FnMut(&[Event]),
+    ) -> (Pause, u64) {
+        let start = self.session.agent().decision_cycle();
+        let mut idle = 0;
+        loop {
+            let ran = self.session.agent().decision_cycle() - start;
+            {
+                let state = self.robot.lock();
+                if state.awaiting_reply() && !state.has_incoming() {
+                    return (Pause::Question, ran);
+                }
+            }
+            if idle >= IDLE_DECISIONS {
+                return (Pause::Quiescent, ran);
+            }
+            if ran >= max_decisions {
+                return (Pause::Limit, ran);
+            }
+            let outcome = self.session.agent_mut().run(RunUnit::Decisions, Some(1));
+            let events = self.robot.lock().take_events();
+            if !events.is_empty() {
+                on_events(&events);
+            }
+            if outcome.decisions == 0 || outcome.stop == StopReason::Interrupted {
+                return (Pause::Halted, self.session.agent().decision_cycle() - start);
+            }
+            let state = self.robot.lock();
+            let busy = state.world.current().is_some() || state.has_incoming();
+            idle = if busy || !events.is_empty() { 0 } else { idle + 1 };
+        }
+    }
+
+    /// The decision limit of a request, which also bounds a run between two lines of a chat.
+    pub fn max_decisions(&self) -> u64 {
+        self.max_decisions
+    }
+}
+
 /// The `smem --add` that gives the robot what it knows before it starts: one long-term
 /// identifier per location, and one per fact of the map.
 pub fn facts_source(map: &Map) -> String {

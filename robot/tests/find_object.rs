@@ -247,7 +247,8 @@ fn search_alone_adds_scan_and_explore() {
 
 #[test]
 fn interaction_alone_adds_ask() {
-    let mut options = unit_agent(&["interaction/load.soar"]);
+    // The answer is a frame whose reference (`The lounge.`) reference resolution resolves.
+    let mut options = unit_agent(&["reference/load.soar", "interaction/load.soar"]);
     options.scenario = tern_world::Scenario::from_toml(
         "[[answer]]\nwho = \"instructor\"\nquestion = \"Where is the green box?\"\nanswer = \"The lounge.\"\n",
         &options.map,
