@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use tern_session::{Session, SessionOptions};
 
 pub mod bench_cmd;
+pub mod chat_cmd;
 pub mod check;
 pub mod compile_cmd;
 pub mod experiment_cmd;
@@ -59,6 +60,8 @@ pub enum Command {
     /// The robot agent: find objects and people in the building by the standard library.
     #[command(subcommand)]
     Robot(robot_cmd::RobotCommand),
+    /// Talk to the robot: the instructor's sentences in, the robot's answers and actions out.
+    Chat(chat_cmd::ChatArgs),
     /// The paper's experiments, over many seeds, with tables and figures.
     #[command(subcommand)]
     Experiment(experiment_cmd::ExperimentCommand),
@@ -163,6 +166,7 @@ pub fn finish(cli: Cli) -> anyhow::Result<Finished> {
         Some(Command::Compile(args)) => compile_cmd::run(&args, global)?,
         Some(Command::World(command)) => world_cmd::run(command, global)?,
         Some(Command::Robot(command)) => robot_cmd::run(command, global)?,
+        Some(Command::Chat(args)) => chat_cmd::run(&args, global)?,
         Some(Command::Experiment(command)) => experiment_cmd::run(command, global)?,
         Some(Command::Language(command)) => language_cmd::run(command, format, global)?,
     };

@@ -131,7 +131,7 @@ fn requests(args: &RequestsArgs) -> anyhow::Result<ExitCode> {
     Ok(if found == targets.len() { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
 
-fn options(args: &WorldArgs) -> anyhow::Result<RobotOptions> {
+pub(crate) fn options(args: &WorldArgs) -> anyhow::Result<RobotOptions> {
     let strategies = Strategies::parse(&args.strategies).map_err(anyhow::Error::msg)?;
     let map = match &args.map {
         None => Map::default_building(),
@@ -185,7 +185,7 @@ fn entity(map: &Map, key: &str) -> anyhow::Result<Entity> {
 }
 
 /// Starts a robot whose trace goes to stdout, and the printer of what it does.
-fn start(options: &RobotOptions) -> anyhow::Result<(RobotSession, Printer)> {
+pub(crate) fn start(options: &RobotOptions) -> anyhow::Result<(RobotSession, Printer)> {
     let interrupt = Arc::new(AtomicBool::new(false));
     let stdout = SessionStdout::new(interrupt.clone());
     let output = tern_session::shared_output(stdout.clone());
@@ -199,7 +199,7 @@ fn start(options: &RobotOptions) -> anyhow::Result<(RobotSession, Printer)> {
 /// Writes the robot's actions, what it says and the outcomes to stdout, keeping the first
 /// failure to write (and stopping the robot then).
 #[derive(Debug)]
-struct Printer {
+pub(crate) struct Printer {
     /// The agent's trace goes here; its failures count as the printer's.
     stdout: SessionStdout,
     interrupt: Arc<AtomicBool>,
@@ -207,7 +207,7 @@ struct Printer {
 }
 
 impl Printer {
-    fn line(&mut self, text: &str) {
+    pub(crate) fn line(&mut self, text: &str) {
         if self.failure.is_some() || self.stdout.failed() {
             self.interrupt.store(true, Ordering::SeqCst);
             return;
@@ -219,7 +219,7 @@ impl Printer {
     }
 
     /// The first failure of a write, the printer's or the trace's.
-    fn result(&mut self) -> Result<(), OutputError> {
+    pub(crate) fn result(&mut self) -> Result<(), OutputError> {
         match self.failure.take() {
             Some(error) => Err(error),
             None => self.stdout.result(),
@@ -229,23 +229,13 @@ impl Printer {
     fn events(&mut self, events: &[Event]) {
         for event in events {
             let line = match event {
-                Event::Started { time, text, .. } => format!("{time:>7.1} s  start  {text}"),
-                Event::Ended { time, text, status, .. } => {
-                    let how = match status {
-                        ActionStatus::Running => "running".to_owned(),
-                        ActionStatus::Success => "done".to_owned(),
-                        ActionStatus::Failure(FailureReason::Interrupted) => "stopped".to_owned(),
-                        ActionStatus::Failure(reason) => format!("failed ({reason})"),
-                    };
-                    format!("{time:>7.1} s  end    {text}: {how}")
-                }
                 Event::Said { text, to, .. } => format!("robot to {to}: {text}"),
                 Event::Asked { to, answer: Some(answer), .. } => format!("{to}: {answer}"),
-                Event::Asked { answer: None, .. } => continue,
-                Event::Refused { command, reason, .. } => {
-                    format!("refused command {command}: {reason}")
-                }
-                Event::Reported(_) => continue,
+                Event::Asked { answer: None, .. } | Event::Reported(_) => continue,
+                other => match action_line(other) {
+                    Some(line) => line,
+                    None => continue,
+                },
             };
             self.line(&line);
         }
@@ -273,7 +263,26 @@ impl Printer {
     }
 }
 
-fn picture(robot: &RobotSession, path: Option<&Path>) -> anyhow::Result<()> {
+/// The line of an action's start or end, or of a refused command, with the simulated time;
+/// none for what the robot says and hears.
+pub(crate) fn action_line(event: &Event) -> Option<String> {
+    Some(match event {
+        Event::Started { time, text, .. } => format!("{time:>7.1} s  start  {text}"),
+        Event::Ended { time, text, status, .. } => {
+            let how = match status {
+                ActionStatus::Running => "running".to_owned(),
+                ActionStatus::Success => "done".to_owned(),
+                ActionStatus::Failure(FailureReason::Interrupted) => "stopped".to_owned(),
+                ActionStatus::Failure(reason) => format!("failed ({reason})"),
+            };
+            format!("{time:>7.1} s  end    {text}: {how}")
+        }
+        Event::Refused { command, reason, .. } => format!("refused command {command}: {reason}"),
+        Event::Said { .. } | Event::Asked { .. } | Event::Reported(_) => return None,
+    })
+}
+
+pub(crate) fn picture(robot: &RobotSession, path: Option<&Path>) -> anyhow::Result<()> {
     let Some(path) = path else { return Ok(()) };
     let state = robot.robot().lock();
     let bytes = match path.extension().and_then(|e| e.to_str()) {
