@@ -152,6 +152,22 @@ fn it_is_the_most_recent_object_of_the_dialogue() {
 }
 
 #[test]
+fn here_it_is_makes_the_robot_look_where_it_is() {
+    // `it` is the stapler the robot asked about; the robot looks around the lobby again,
+    // finds no stapler there, and asks for help.
+    let mut chat = Conversation::new("S,I", &DIALOGUE, None);
+    chat.tell("Find the stapler");
+    chat.said();
+    chat.tell("Here it is");
+    assert_eq!(chat.operators(), ["resolve-from-dialogue"]);
+    assert_eq!(
+        chat.selected(&["accept-belief", "go-to-location"]),
+        ["accept-belief", "go-to-location"]
+    );
+    assert_eq!(chat.said(), ["I can't find the stapler. Can you help?"]);
+}
+
+#[test]
 fn an_indefinite_description_is_always_new() {
     // The red box the robot saw when it looked around is not what `a box` refers to: the new
     // box is anchored only to a box the robot sees, and with only short-term memory it
