@@ -4,7 +4,8 @@
 //! [`Bridge`] implements the runtime's [`Environment`] for a [`World`]. In every input phase
 //! it advances the world by a fixed number of steps (none before the first decision), then
 //! brings the input link up to date: the robot, the map (once), what is visible, the status of
-//! each command, the request being worked on and the strategy settings. Only what changed is
+//! each command, the instructor's messages (as frames, [`crate::interaction`]), the request
+//! being worked on and the strategy settings. Only what changed is
 //! touched (see [`crate::links`]). In every output phase it reads the commands the agent put
 //! on the output link and starts their actions. docs/ROBOT.md is the reference for both
 //! links.
