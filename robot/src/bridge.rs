@@ -215,8 +215,10 @@ pub struct Bridge {
 /// A command seen on the output link.
 #[derive(Debug)]
 struct Tracked {
-    /// The WME `(output-link ^name C)`.
+    /// The WME `(output-link ^name C)`, and its time tag: the agent may remove the command
+    /// and put another in the same WME slot, which must be taken for a new command.
     wme: WmeId,
+    timetag: u64,
     /// `^status` and friends, on the command's identifier.
     node: Node,
     state: CommandState,
@@ -317,7 +319,10 @@ impl Environment for Bridge {
         present.sort_by_key(|(wme, _, _)| *wme);
         // A command the agent took away while its action ran stops the action.
         for tracked in &mut self.commands {
-            if !tracked.gone && !present.iter().any(|(wme, _, _)| *wme == tracked.wme) {
+            let here = |&(wme, _, _): &(WmeId, String, String)| {
+                wme == tracked.wme && io.timetag(wme) == tracked.timetag
+            };
+            if !tracked.gone && !present.iter().any(here) {
                 tracked.gone = true;
                 if let CommandState::Action(action) = tracked.state
                     && state.world.current() == Some(action)
@@ -329,7 +334,9 @@ impl Environment for Bridge {
             }
         }
         for (wme, name, _) in present {
-            if self.commands.iter().any(|tracked| tracked.wme == wme) {
+            let timetag = io.timetag(wme);
+            if self.commands.iter().any(|tracked| tracked.wme == wme && tracked.timetag == timetag)
+            {
                 continue;
             }
             let id = io.value(wme);
@@ -338,6 +345,7 @@ impl Environment for Bridge {
             let command_state = execute(&mut state, &name, command);
             self.commands.push(Tracked {
                 wme,
+                timetag,
                 node: Node::existing(id),
                 state: command_state,
                 gone: false,

@@ -134,6 +134,12 @@ impl<'a> OutputLink<'a> {
     pub fn value(&self, wme: WmeId) -> Symbol {
         self.agent.memory.wme(wme).value
     }
+
+    /// The time tag of a WME: what tells it from a later WME in the same slot (slots are
+    /// reused once a WME is gone, time tags never are).
+    pub fn timetag(&self, wme: WmeId) -> u64 {
+        self.agent.memory.wme(wme).timetag
+    }
 }
 
 fn children(agent: &Agent, id: Symbol) -> Vec<(WmeId, String, String)> {
