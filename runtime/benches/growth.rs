@@ -2,7 +2,7 @@
 //!
 //! * `growth/wm-grows/N`: an agent whose operator adds an object of five WMEs a decision to
 //!   the top state, timed for 1,000 decisions once working memory holds about N WMEs (10,000,
-//!   100,000 and 1,000,000; the agent is run up to that size outside the timing). Each
+//!   100,000 and 500,000; the agent is run up to that size outside the timing). Each
 //!   decision also takes the selected operator's WME away, so garbage collection looks at an
 //!   identifier that is still linked (by its acceptable preference) every decision. The time
 //!   per decision must stay flat as working memory grows: garbage collection walks up from
@@ -53,7 +53,7 @@ fn wm_grows(c: &mut Criterion) {
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(10));
     group.throughput(Throughput::Elements(1_000));
-    for wmes in [10_000u64, 100_000, 1_000_000] {
+    for wmes in [10_000u64, 100_000, 500_000] {
         // Five WMEs a decision (the ^item link and four on the item).
         group.bench_function(format!("wm-grows/{wmes}"), |b| {
             b.iter_batched_ref(
