@@ -8,8 +8,12 @@
 //! * `epmem/record`: recording alone (the memory's bookkeeping and its database writes), one
 //!   episode per iteration, without the agent's walk of working memory.
 //! * `epmem/query`: cue queries over 100,000 stored episodes.
+//! * `smem/open`: a file database of 100,000 facts (`TERN_BENCH_SMEM_FACTS` sets another
+//!   number; 340,000 make a file of about 66 MB), made once, then per iteration: opening it,
+//!   one query (a person by name and type), retrieving the winner and closing it. Opening
+//!   reads nothing but two counters, so this stays in milliseconds however large the file.
 //!
-//! Both memories use their in-memory SQLite databases, as by default.
+//! The other benchmarks use in-memory SQLite databases, as by default.
 
 use std::hint::black_box;
 
@@ -19,7 +23,9 @@ use tern_grammar::ast::Item;
 use tern_runtime::memory::epmem::{
     Bounds, Cue, CueLiteral, CueTarget, EpisodeWme, EpisodicMemory, WmValue,
 };
-use tern_runtime::memory::smem::{CueElement, CueValue, Query, SemanticMemory, SmemValue};
+use tern_runtime::memory::smem::{
+    CueElement, CueValue, DatabaseChoice, Query, SemanticMemory, SmemValue,
+};
 use tern_runtime::{Agent, RunUnit};
 
 const FACTS: usize = 10_000;
@@ -28,7 +34,7 @@ const QUERIES: usize = 2_000;
 fn facts() -> (SemanticMemory, ConstantTable, Vec<Query>) {
     let mut constants = ConstantTable::new();
     let mut smem = SemanticMemory::new();
-    smem.connect(&mut constants).expect("an in-memory database opens");
+    smem.connect().expect("an in-memory database opens");
     let (type_, person, name, city, age) = (
         constants.symbol("type"),
         constants.symbol("person"),
@@ -83,7 +89,7 @@ fn smem_query(c: &mut Criterion) {
     group.bench_function("query 2,000 cues over 10,000 facts", |b| {
         b.iter(|| {
             for query in &queries {
-                let found = smem.query(query, &constants, 1);
+                let found = smem.query(query, &constants, 1).expect("the query runs");
                 black_box(found);
             }
         })
@@ -92,7 +98,7 @@ fn smem_query(c: &mut Criterion) {
     group.bench_function("query and activate 2,000 cues", |b| {
         b.iter(|| {
             for query in &queries {
-                if let Some(&lti) = smem.query(query, &constants, 1).first() {
+                if let Some(&lti) = smem.query(query, &constants, 1).unwrap().first() {
                     smem.access(lti).unwrap();
                 }
             }
@@ -301,5 +307,91 @@ fn epmem_record(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, smem_query, epmem_agent, epmem_record, epmem_query);
+/// A semantic memory on the file `path`, as `smem --set database file` and `--set path` make.
+fn on_file(path: &std::path::Path) -> SemanticMemory {
+    let mut smem = SemanticMemory::new();
+    smem.settings.database = DatabaseChoice::File;
+    smem.settings.path = path.display().to_string();
+    smem
+}
+
+/// Makes the file database of `count` people in 100 cities once (its size names it).
+#[allow(clippy::disallowed_methods, reason = "the benchmark makes its own scratch file")]
+fn facts_file(count: usize) -> std::path::PathBuf {
+    let directory = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("smem-bench");
+    let path = directory.join(format!("facts-{count}.db"));
+    if path.exists() {
+        return path;
+    }
+    std::fs::create_dir_all(&directory).expect("a scratch directory");
+    let partial = directory.join(format!("facts-{count}.db.partial"));
+    for suffix in ["", "-wal", "-shm"] {
+        let _ = std::fs::remove_file(format!("{}{suffix}", partial.display()));
+    }
+    let mut constants = ConstantTable::new();
+    let mut smem = on_file(&partial);
+    smem.settings.lazy_commit = true;
+    smem.connect().expect("the file database opens");
+    let [type_, person, name, city, age, note] =
+        ["type", "person", "name", "city", "age", "note"].map(|text| constants.symbol(text));
+    let text = constants.symbol("a line of text about this person");
+    let cities: Vec<u64> = (0..100)
+        .map(|index| {
+            let lti = smem.new_lti().expect("a new LTI");
+            let city_name = constants.symbol(&format!("city{index}"));
+            smem.append(lti, &[(name, SmemValue::Constant(city_name))], &constants).unwrap();
+            lti
+        })
+        .collect();
+    for index in 0..count {
+        let lti = smem.new_lti().expect("a new LTI");
+        let person_name = constants.symbol(&format!("person{index}"));
+        let years = constants.integer((index % 80) as i64);
+        let augmentations = [
+            (type_, SmemValue::Constant(person)),
+            (name, SmemValue::Constant(person_name)),
+            (city, SmemValue::Lti(cities[index % cities.len()])),
+            (age, SmemValue::Constant(years)),
+            (note, SmemValue::Constant(text)),
+        ];
+        smem.append(lti, &augmentations, &constants).unwrap();
+    }
+    smem.disconnect().expect("the facts are committed");
+    std::fs::rename(&partial, &path).expect("the finished file takes its name");
+    path
+}
+
+fn smem_open(c: &mut Criterion) {
+    let count = std::env::var("TERN_BENCH_SMEM_FACTS")
+        .ok()
+        .and_then(|text| text.parse().ok())
+        .unwrap_or(100_000);
+    let path = facts_file(count);
+    let mut constants = ConstantTable::new();
+    let (type_, person, name) =
+        (constants.symbol("type"), constants.symbol("person"), constants.symbol("name"));
+    let wanted = constants.symbol(&format!("person{}", count / 2));
+    let query = Query {
+        positive: vec![
+            CueElement { attr: type_, value: CueValue::Constant(person) },
+            CueElement { attr: name, value: CueValue::Constant(wanted) },
+        ],
+        ..Query::default()
+    };
+    let mut group = c.benchmark_group("smem");
+    group.bench_function(format!("open, query and retrieve over {count} facts"), |b| {
+        b.iter(|| {
+            let mut smem = on_file(&path);
+            smem.connect().expect("the file database opens");
+            let found = smem.query(&query, &constants, 1).expect("the query runs");
+            let lti = found.first().copied().expect("the person is there");
+            let record = smem.get(lti, &mut constants).expect("the LTI reads");
+            black_box(record);
+            smem.disconnect().expect("the database closes");
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, smem_query, smem_open, epmem_agent, epmem_record, epmem_query);
 criterion_main!(benches);

@@ -584,7 +584,8 @@ fn nan_and_the_infinities_are_stored_and_reloaded_as_they_are() {
     let mut agent = Agent::new();
     on_files(&path, "")(&mut agent);
     agent.smem_connect().unwrap();
-    let lti = agent.smem().get(1).expect("the fact was stored");
+    let memories = agent.memories_mut();
+    let lti = memories.smem.get(1, memories.constants).unwrap().expect("the fact was stored");
     let values: Vec<String> = lti
         .augmentations
         .iter()
@@ -662,8 +663,10 @@ fn a_full_database_stops_the_run_with_the_decision_undone_whole() {
     on_files(&path, "")(&mut agent);
     agent.smem_connect().unwrap();
     assert_eq!(agent.smem().lti_count(), held - 1);
+    let memories = agent.memories_mut();
     for lti in 1..held as u64 {
-        assert_eq!(agent.smem().get(lti).map(|l| l.augmentations.len()), Some(3), "@{lti}");
+        let record = memories.smem.get(lti, memories.constants).unwrap();
+        assert_eq!(record.map(|l| l.augmentations.len()), Some(3), "@{lti}");
     }
 }
 

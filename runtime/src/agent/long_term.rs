@@ -297,7 +297,7 @@ impl Agent {
         {
             return Err(shared_file_error(&long_term.smem.wanted_location()));
         }
-        long_term.smem.connect(&mut self.symbols.constants)
+        long_term.smem.connect()
     }
 
     /// Opens episodic memory's database if it is not open.
@@ -1320,9 +1320,16 @@ impl Agent {
             SmemCommand::Query { query, neg, math, prohibit, depth } => {
                 self.long_term.smem.stats.queries += 1;
                 let cue = self.read_smem_query(&names, query, neg, math, &prohibit);
-                let winner = cue.and_then(|cue| {
-                    self.long_term.smem.query(&cue, &self.symbols.constants, 1).first().copied()
+                let found = cue.map_or(Ok(Vec::new()), |cue| {
+                    self.long_term.smem.query(&cue, &self.symbols.constants, 1)
                 });
+                let winner = match found {
+                    Ok(found) => found.first().copied(),
+                    Err(error) => {
+                        self.smem_store_error(error);
+                        None
+                    }
+                };
                 match winner {
                     Some(lti) => {
                         self.add_memory_result(state, true, result, names.success, query);
@@ -1441,12 +1448,14 @@ impl Agent {
                 continue;
             }
             let sti = made[&current];
-            let augmentations = self
-                .long_term
-                .smem
-                .get(current)
-                .map(|r| r.augmentations.clone())
-                .unwrap_or_default();
+            let record = self.long_term.smem.get(current, &mut self.symbols.constants);
+            let augmentations = match record {
+                Ok(record) => record.map(|r| r.augmentations).unwrap_or_default(),
+                Err(error) => {
+                    self.smem_store_error(error);
+                    Vec::new()
+                }
+            };
             for (attr, value) in augmentations {
                 let value = match value {
                     SmemValue::Constant(symbol) => symbol,

@@ -1,10 +1,18 @@
 //! Semantic memory: long-term identifiers (LTIs) with their augmentations, activation by
 //! recency, cue-based queries, and `print @`.
 //!
-//! The memory is kept in memory for queries (an index from each (attribute, value) and each
-//! attribute to the LTIs that have it) and written through to its [`Database`], which is the
-//! record that survives the run. Symbols are the agent's: constants are interned in the
-//! agent's constant table, so the memory needs that table to load or print.
+//! The memory lives in its [`Database`] and is read where it lies: opening a database reads
+//! two counters, a query is SQL over the tables and their index by (attribute, value), and a
+//! retrieval reads the LTI's augmentations when it is retrieved. SQLite's page cache is the
+//! only cache, so a large memory costs little time to open and little memory to hold.
+//! Symbols are the agent's: a retrieval interns the constants it reads in the agent's
+//! constant table; printing needs no table, since it prints the stored values.
+//!
+//! A database whose write or commit fails undoes the decision's writes (see [`super::store`])
+//! while the agent still holds them, as the failure's message says: the memory keeps the
+//! writes since the last commit in a journal, and on a failure copies what the database holds
+//! into an in-memory database with the undone writes replayed, which it reads from then on
+//! (and writes to, while the failed database refuses) until it connects anew.
 //!
 //! Soar 9.6.3's rules (see docs/LANGUAGE.md, "Semantic and episodic memory"): `smem --add`
 //! numbers new LTIs clause by clause, values first, then the clause's own identifier; a query
@@ -13,7 +21,7 @@
 //! grows with each access. `smem --add` and `^store` do not access.
 
 use std::collections::BTreeMap;
-use std::fmt::Write;
+use std::fmt::Write as _;
 
 use compact_str::CompactString;
 use rustc_hash::FxHashMap;
@@ -21,7 +29,9 @@ use tern_compiler::symbols::{Constant, ConstantTable, Symbol};
 use tern_grammar::ast;
 use tern_grammar::printer::{format_float, format_symbol};
 
-use super::store::{Database, Location, MemoryKind, StoreError, Stored};
+use super::store::{
+    Database, Location, MemoryKind, StoreError, Stored, StoredCue, StoredLti, StoredQuery,
+};
 use super::{from_stored, to_stored};
 
 /// A value of an augmentation: a constant, or another long-term identifier.
@@ -155,14 +165,45 @@ pub struct Query {
 pub struct SemanticMemory {
     pub settings: SmemSettings,
     pub stats: SmemStats,
-    ltis: BTreeMap<u64, Lti>,
-    /// (attribute, value) to the LTIs that have it, with how many times.
-    by_value: FxHashMap<(Symbol, SmemValue), FxHashMap<u64, u32>>,
-    by_attr: FxHashMap<Symbol, FxHashMap<u64, u32>>,
     /// The recency counter; the next access gets this activation.
     max_cycle: u64,
     sequence: u64,
     database: Option<Database>,
+    /// After the database failed: the agent's semantic memory as it stands, in an in-memory
+    /// database of its own (what the file had committed, the writes the failure undid, and
+    /// those made since, which the file refuses). Reads go to it until the memory connects
+    /// anew.
+    held: Option<Database>,
+    /// The writes since the database's last commit, oldest first, so that a failure that
+    /// undoes them in the database leaves them in `held`.
+    journal: Vec<Write>,
+    /// How many of `journal`'s writes belong to decisions already released into the open
+    /// transaction; a failure that undoes only the current decision undoes the ones after.
+    released: usize,
+}
+
+/// One write to a semantic memory database, as the journal keeps it.
+#[derive(Debug, Clone)]
+enum Write {
+    Lti { lti: u64, activation: f64, sequence: u64 },
+    Augmentations { lti: u64, position: usize, augmentations: Vec<(Stored, Stored)>, replace: bool },
+    MaxCycle(u64),
+    Clear,
+}
+
+impl Write {
+    fn apply(&self, database: &mut Database) -> Result<(), StoreError> {
+        match self {
+            Write::Lti { lti, activation, sequence } => {
+                database.smem_put_lti(*lti, *activation, *sequence)
+            }
+            Write::Augmentations { lti, position, augmentations, replace } => {
+                database.smem_write_augmentations(*lti, *position, augmentations, *replace)
+            }
+            Write::MaxCycle(max_cycle) => database.smem_set_max_cycle(*max_cycle),
+            Write::Clear => database.smem_clear(),
+        }
+    }
 }
 
 impl Default for SemanticMemory {
@@ -176,12 +217,12 @@ impl SemanticMemory {
         SemanticMemory {
             settings: SmemSettings::default(),
             stats: SmemStats::default(),
-            ltis: BTreeMap::new(),
-            by_value: FxHashMap::default(),
-            by_attr: FxHashMap::default(),
             max_cycle: 1,
             sequence: 0,
             database: None,
+            held: None,
+            journal: Vec::new(),
+            released: 0,
         }
     }
 
@@ -205,8 +246,9 @@ impl SemanticMemory {
         }
     }
 
-    /// Opens the database the settings name, if none is open, and loads what it holds.
-    pub fn connect(&mut self, constants: &mut ConstantTable) -> Result<(), StoreError> {
+    /// Opens the database the settings name, if none is open. Nothing is read into memory
+    /// but the two counters: queries and retrievals read the database where it lies.
+    pub fn connect(&mut self) -> Result<(), StoreError> {
         if self.database.is_some() {
             return Ok(());
         }
@@ -216,37 +258,21 @@ impl SemanticMemory {
             database.smem_clear()?;
             database.commit(true)?;
         }
-        let snapshot = database.load_smem()?;
-        self.clear_contents();
-        self.max_cycle = snapshot.max_cycle.unwrap_or(1);
-        for stored in snapshot.ltis {
-            let augmentations: Vec<(Symbol, SmemValue)> = stored
-                .augmentations
-                .iter()
-                .map(|(attr, value)| {
-                    let attr = from_stored(constants, attr);
-                    let value = match value {
-                        Stored::Lti(number) => SmemValue::Lti(*number),
-                        other => SmemValue::Constant(from_stored(constants, other)),
-                    };
-                    (attr, value)
-                })
-                .collect();
-            self.sequence = self.sequence.max(stored.sequence);
-            let record = self.ltis.entry(stored.lti).or_default();
-            record.activation = stored.activation;
-            record.sequence = stored.sequence;
-            for &(attr, value) in &augmentations {
-                index_add(&mut self.by_value, &mut self.by_attr, stored.lti, attr, value);
-            }
-            record.augmentations = augmentations;
-        }
+        self.max_cycle = database.smem_max_cycle()?.unwrap_or(1);
+        self.sequence = database.smem_max_sequence()?;
+        self.held = None;
+        self.journal.clear();
+        self.released = 0;
         self.database = Some(database);
         Ok(())
     }
 
-    /// Closes the database (committing what was written).
+    /// Closes the database (committing what was written). The memory is empty until it
+    /// connects again.
     pub fn disconnect(&mut self) -> Result<(), StoreError> {
+        self.held = None;
+        self.journal.clear();
+        self.released = 0;
         if let Some(mut database) = self.database.take() {
             database.commit(true)?;
         }
@@ -266,55 +292,141 @@ impl SemanticMemory {
 
     /// Commits what was written since the last commit.
     pub fn commit(&mut self) -> Result<(), StoreError> {
-        match self.database.as_mut() {
-            Some(database) => database.commit(false),
-            None => Ok(()),
+        let Some(database) = self.database.as_mut() else { return Ok(()) };
+        let result = database.commit(false);
+        if self.held.is_none() {
+            if database.failure().is_some() {
+                self.hold();
+            } else if !database.in_transaction() {
+                self.journal.clear();
+                self.released = 0;
+            } else {
+                self.released = self.journal.len();
+            }
         }
-    }
-
-    fn clear_contents(&mut self) {
-        self.ltis.clear();
-        self.by_value.clear();
-        self.by_attr.clear();
-        self.max_cycle = 1;
-        self.sequence = 0;
+        result
     }
 
     /// Removes every memory (`smem --clear`).
     pub fn clear(&mut self) -> Result<(), StoreError> {
-        self.clear_contents();
-        if let Some(database) = self.database.as_mut() {
-            database.smem_clear()?;
+        self.max_cycle = 1;
+        self.sequence = 0;
+        if self.database.is_none() {
+            return Ok(());
         }
-        Ok(())
+        self.write(Write::Clear)
     }
 
-    fn database(&mut self) -> Option<&mut Database> {
-        self.database.as_mut()
+    /// The database reads go to: the held copy after a failure, else the database itself.
+    fn view(&self) -> Option<&Database> {
+        self.held.as_ref().or(self.database.as_ref())
+    }
+
+    /// Writes to the database (connecting first if need be), and to the held copy after a
+    /// failure. The first write or commit that fails makes the held copy.
+    fn write(&mut self, write: Write) -> Result<(), StoreError> {
+        if self.database.is_none() {
+            self.connect()?;
+        }
+        if let Some(held) = self.held.as_mut() {
+            write.apply(held)?;
+        } else {
+            self.journal.push(write.clone());
+        }
+        let Some(database) = self.database.as_mut() else { return Ok(()) };
+        let result = write.apply(database);
+        if self.held.is_none() && database.failure().is_some() {
+            self.hold();
+        }
+        result
+    }
+
+    /// After the database failed and undid writes (the current decision's, or every one since
+    /// the last commit), copies what it holds into an in-memory database and replays the
+    /// undone writes there, so the agent's memory still holds them, as the failure's message
+    /// says. This reads the whole database, once, and only on a failure.
+    fn hold(&mut self) {
+        let Some(database) = self.database.as_ref() else { return };
+        let undone = database.failure().map_or(1, |(_, undone)| undone);
+        let from = if undone > 1 { 0 } else { self.released.min(self.journal.len()) };
+        let journal = std::mem::take(&mut self.journal);
+        self.released = 0;
+        let copy = (|| {
+            let snapshot = database.load_smem()?;
+            let mut held = Database::open(MemoryKind::Semantic, Location::Memory)?;
+            held.lazy_commit = true;
+            for lti in snapshot.ltis {
+                held.smem_put_lti(lti.lti, lti.activation, lti.sequence)?;
+                held.smem_write_augmentations(lti.lti, 0, &lti.augmentations, false)?;
+            }
+            if let Some(max_cycle) = snapshot.max_cycle {
+                held.smem_set_max_cycle(max_cycle)?;
+            }
+            for write in &journal[from..] {
+                write.apply(&mut held)?;
+            }
+            Ok::<Database, StoreError>(held)
+        })();
+        // A copy that cannot be made leaves reads on the database, which holds what it
+        // committed; the failure already said that the two differ.
+        self.held = copy.ok();
     }
 
     // -----------------------------------------------------------------------------------------
     // Reading
     // -----------------------------------------------------------------------------------------
 
-    pub fn get(&self, lti: u64) -> Option<&Lti> {
-        self.ltis.get(&lti)
+    /// An LTI's record, its constants interned in the agent's table.
+    pub fn get(&self, lti: u64, constants: &mut ConstantTable) -> Result<Option<Lti>, StoreError> {
+        let Some(view) = self.view() else { return Ok(None) };
+        let Some(stored) = view.smem_lti(lti)? else { return Ok(None) };
+        let augmentations = stored
+            .augmentations
+            .iter()
+            .map(|(attr, value)| {
+                let attr = from_stored(constants, attr);
+                let value = match value {
+                    Stored::Lti(number) => SmemValue::Lti(*number),
+                    other => SmemValue::Constant(from_stored(constants, other)),
+                };
+                (attr, value)
+            })
+            .collect();
+        Ok(Some(Lti { augmentations, activation: stored.activation, sequence: stored.sequence }))
     }
 
+    /// An LTI's activation and sequence, if it exists.
+    fn header(&self, lti: u64) -> Result<Option<(f64, u64)>, StoreError> {
+        self.view().map_or(Ok(None), |view| view.smem_lti_header(lti))
+    }
+
+    /// Whether LTI `lti` exists (not when the database cannot say).
     pub fn contains(&self, lti: u64) -> bool {
-        self.ltis.contains_key(&lti)
+        self.header(lti).is_ok_and(|header| header.is_some())
     }
 
+    /// How many LTIs and augmentations the memory holds.
+    pub fn counts(&self) -> Result<(usize, usize), StoreError> {
+        self.view().map_or(Ok((0, 0)), Database::smem_counts)
+    }
+
+    /// How many LTIs the memory holds (0 when the database cannot say).
     pub fn lti_count(&self) -> usize {
-        self.ltis.len()
+        self.counts().map_or(0, |(ltis, _)| ltis)
     }
 
+    /// How many augmentations the memory holds (0 when the database cannot say).
     pub fn augmentation_count(&self) -> usize {
-        self.ltis.values().map(|lti| lti.augmentations.len()).sum()
+        self.counts().map_or(0, |(_, augmentations)| augmentations)
     }
 
+    fn try_max_lti(&self) -> Result<u64, StoreError> {
+        self.view().map_or(Ok(0), Database::smem_max_lti)
+    }
+
+    /// The largest LTI number (0 when there is none or the database cannot say).
     pub fn max_lti(&self) -> u64 {
-        self.ltis.keys().next_back().copied().unwrap_or(0)
+        self.try_max_lti().unwrap_or(0)
     }
 
     pub fn max_cycle(&self) -> u64 {
@@ -327,21 +439,16 @@ impl SemanticMemory {
 
     /// Makes LTI `number` if it does not exist.
     pub fn ensure(&mut self, number: u64) -> Result<(), StoreError> {
-        if self.ltis.contains_key(&number) {
+        if self.header(number)?.is_some() {
             return Ok(());
         }
         self.sequence += 1;
-        let sequence = self.sequence;
-        self.ltis.insert(number, Lti { augmentations: Vec::new(), activation: 0.0, sequence });
-        if let Some(database) = self.database() {
-            database.smem_put_lti(number, 0.0, sequence)?;
-        }
-        Ok(())
+        self.write(Write::Lti { lti: number, activation: 0.0, sequence: self.sequence })
     }
 
     /// Makes a new LTI with the next number.
     pub fn new_lti(&mut self) -> Result<u64, StoreError> {
-        let number = self.max_lti() + 1;
+        let number = self.try_max_lti()? + 1;
         self.ensure(number)?;
         Ok(number)
     }
@@ -356,21 +463,15 @@ impl SemanticMemory {
         self.ensure(lti)?;
         self.sequence += 1;
         let sequence = self.sequence;
-        let record = self.ltis.get_mut(&lti).expect("ensured above");
-        let position = record.augmentations.len();
-        record.augmentations.extend_from_slice(augmentations);
-        record.sequence = sequence;
-        let activation = record.activation;
-        for &(attr, value) in augmentations {
-            index_add(&mut self.by_value, &mut self.by_attr, lti, attr, value);
-        }
-        if let Some(database) = self.database.as_mut() {
-            let stored: Vec<(Stored, Stored)> =
-                augmentations.iter().map(|&(a, v)| store_pair(constants, a, v)).collect();
-            database.smem_write_augmentations(lti, position, &stored, false)?;
-            database.smem_put_lti(lti, activation, sequence)?;
-        }
-        Ok(())
+        let (position, activation) = match self.view() {
+            Some(view) => {
+                (view.smem_next_position(lti)?, view.smem_lti_header(lti)?.map_or(0.0, |h| h.0))
+            }
+            None => (0, 0.0),
+        };
+        let stored = augmentations.iter().map(|&(a, v)| store_pair(constants, a, v)).collect();
+        self.write(Write::Augmentations { lti, position, augmentations: stored, replace: false })?;
+        self.write(Write::Lti { lti, activation, sequence })
     }
 
     /// Replaces an LTI's augmentations (`^store`, `smem --remove`).
@@ -380,55 +481,37 @@ impl SemanticMemory {
         augmentations: Vec<(Symbol, SmemValue)>,
         constants: &ConstantTable,
     ) -> Result<(), StoreError> {
+        let stored = augmentations.iter().map(|&(a, v)| store_pair(constants, a, v)).collect();
+        self.replace_stored(lti, stored)
+    }
+
+    fn replace_stored(
+        &mut self,
+        lti: u64,
+        augmentations: Vec<(Stored, Stored)>,
+    ) -> Result<(), StoreError> {
         self.ensure(lti)?;
         self.sequence += 1;
         let sequence = self.sequence;
-        let record = self.ltis.get_mut(&lti).expect("ensured above");
-        let old = std::mem::replace(&mut record.augmentations, augmentations.clone());
-        record.sequence = sequence;
-        let activation = record.activation;
-        for (attr, value) in old {
-            index_remove(&mut self.by_value, &mut self.by_attr, lti, attr, value);
-        }
-        for &(attr, value) in &augmentations {
-            index_add(&mut self.by_value, &mut self.by_attr, lti, attr, value);
-        }
-        if let Some(database) = self.database.as_mut() {
-            let stored: Vec<(Stored, Stored)> =
-                augmentations.iter().map(|&(a, v)| store_pair(constants, a, v)).collect();
-            database.smem_write_augmentations(lti, 0, &stored, true)?;
-            database.smem_put_lti(lti, activation, sequence)?;
-        }
-        Ok(())
+        let activation = self.header(lti)?.map_or(0.0, |(activation, _)| activation);
+        self.write(Write::Augmentations { lti, position: 0, augmentations, replace: true })?;
+        self.write(Write::Lti { lti, activation, sequence })
     }
 
     /// Records an access of an LTI (a retrieval or a query's winner).
     pub fn access(&mut self, lti: u64) -> Result<(), StoreError> {
         let cycle = self.max_cycle;
-        let Some(record) = self.ltis.get_mut(&lti) else { return Ok(()) };
-        match self.settings.activation_mode {
-            ActivationMode::Recency => {
-                record.activation = cycle as f64;
-                self.max_cycle += 1;
-            }
-            ActivationMode::Frequency => {
-                record.activation += 1.0;
-                self.max_cycle += 1;
-            }
-            ActivationMode::BaseLevel => {
-                // Tern keeps no access history; base-level falls back to recency.
-                record.activation = cycle as f64;
-                self.max_cycle += 1;
-            }
-        }
+        let Some((activation, sequence)) = self.header(lti)? else { return Ok(()) };
+        let activation = match self.settings.activation_mode {
+            ActivationMode::Recency => cycle as f64,
+            ActivationMode::Frequency => activation + 1.0,
+            // Tern keeps no access history; base-level falls back to recency.
+            ActivationMode::BaseLevel => cycle as f64,
+        };
+        self.max_cycle += 1;
         self.stats.activation_updates += 1;
-        let (activation, sequence) = (record.activation, record.sequence);
-        let max_cycle = self.max_cycle;
-        if let Some(database) = self.database() {
-            database.smem_put_lti(lti, activation, sequence)?;
-            database.smem_set_max_cycle(max_cycle)?;
-        }
-        Ok(())
+        self.write(Write::Lti { lti, activation, sequence })?;
+        self.write(Write::MaxCycle(self.max_cycle))
     }
 
     // -----------------------------------------------------------------------------------------
@@ -508,128 +591,35 @@ impl SemanticMemory {
     // Queries
     // -----------------------------------------------------------------------------------------
 
-    fn has(&self, lti: u64, element: &CueElement) -> bool {
-        match element.value {
-            CueValue::Any => self.by_attr.get(&element.attr).is_some_and(|m| m.contains_key(&lti)),
-            CueValue::Constant(value) => self
-                .by_value
-                .get(&(element.attr, SmemValue::Constant(value)))
-                .is_some_and(|m| m.contains_key(&lti)),
-            CueValue::Lti(value) => self
-                .by_value
-                .get(&(element.attr, SmemValue::Lti(value)))
-                .is_some_and(|m| m.contains_key(&lti)),
-        }
-    }
-
-    fn candidates_of(&self, element: &CueElement) -> Option<&FxHashMap<u64, u32>> {
-        match element.value {
-            CueValue::Any => self.by_attr.get(&element.attr),
-            CueValue::Constant(value) => {
-                self.by_value.get(&(element.attr, SmemValue::Constant(value)))
-            }
-            CueValue::Lti(value) => self.by_value.get(&(element.attr, SmemValue::Lti(value))),
-        }
-    }
-
-    /// The numbers of an attribute's values on an LTI.
-    fn numbers(&self, lti: u64, attr: Symbol, constants: &ConstantTable) -> Vec<f64> {
-        self.ltis.get(&lti).map_or_else(Vec::new, |record| {
-            record
-                .augmentations
-                .iter()
-                .filter(|(a, _)| *a == attr)
-                .filter_map(|(_, value)| match value {
-                    SmemValue::Constant(symbol) => constants.number_of(*symbol).map(|n| n.as_f64()),
-                    SmemValue::Lti(_) => None,
-                })
-                .collect()
-        })
-    }
-
     /// The best matches of a query, best first: the highest activation, then the most
-    /// recently stored. At most `limit` of them.
-    pub fn query(&self, query: &Query, constants: &ConstantTable, limit: usize) -> Vec<u64> {
-        if query.positive.is_empty() && query.math.is_empty() {
-            return Vec::new();
-        }
-        // Every positive element and math attribute must have been stored at all.
-        let mut positive = query.positive.clone();
-        for &(attr, _) in &query.math {
-            positive.push(CueElement { attr, value: CueValue::Any });
-        }
-        let mut smallest: Option<&FxHashMap<u64, u32>> = None;
-        for element in &positive {
-            let Some(set) = self.candidates_of(element) else { return Vec::new() };
-            if smallest.is_none_or(|s| set.len() < s.len()) {
-                smallest = Some(set);
-            }
-        }
-        let Some(candidates) = smallest else { return Vec::new() };
-        let has_extreme =
-            query.math.iter().any(|(_, t)| matches!(t, MathTest::Max | MathTest::Min));
-        let mut passing: Vec<(u64, f64, u64)> = Vec::new();
-        'candidates: for &lti in candidates.keys() {
-            if query.prohibit.contains(&lti) {
-                continue;
-            }
-            for element in &positive {
-                if !self.has(lti, element) {
-                    continue 'candidates;
-                }
-            }
-            for element in &query.negative {
-                if self.has(lti, element) {
-                    continue 'candidates;
-                }
-            }
-            for &(attr, test) in &query.math {
-                let values = self.numbers(lti, attr, constants);
-                let pass = match test {
-                    MathTest::Less(x) => values.iter().any(|&v| v < x),
-                    MathTest::Greater(x) => values.iter().any(|&v| v > x),
-                    MathTest::LessOrEqual(x) => values.iter().any(|&v| v <= x),
-                    MathTest::GreaterOrEqual(x) => values.iter().any(|&v| v >= x),
-                    MathTest::Max | MathTest::Min => !values.is_empty(),
-                };
-                if !pass {
-                    continue 'candidates;
-                }
-            }
-            let record = &self.ltis[&lti];
-            passing.push((lti, record.activation, record.sequence));
-        }
-        if has_extreme {
-            // The extreme value wins outright; ties by activation, then recency of storage.
-            let key = |lti: u64| -> Vec<f64> {
-                query
-                    .math
-                    .iter()
-                    .filter_map(|&(attr, test)| {
-                        let values = self.numbers(lti, attr, constants);
-                        match test {
-                            MathTest::Max => Some(values.iter().copied().fold(f64::MIN, f64::max)),
-                            MathTest::Min => Some(-values.iter().copied().fold(f64::MAX, f64::min)),
-                            _ => None,
-                        }
-                    })
-                    .collect()
-            };
-            passing.sort_by(|a, b| {
-                key(b.0)
-                    .partial_cmp(&key(a.0))
-                    .unwrap_or(std::cmp::Ordering::Equal)
-                    .then(b.1.total_cmp(&a.1))
-                    .then(b.2.cmp(&a.2))
-            });
-        } else if limit == 1 {
-            let best =
-                passing.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1).then(a.2.cmp(&b.2)));
-            return best.map(|(lti, _, _)| vec![lti]).unwrap_or_default();
-        } else {
-            passing.sort_by(|a, b| b.1.total_cmp(&a.1).then(b.2.cmp(&a.2)));
-        }
-        passing.into_iter().take(limit).map(|(lti, _, _)| lti).collect()
+    /// recently stored. At most `limit` of them. The database answers it (SQL over its
+    /// indexes; see [`Database::smem_query`]).
+    pub fn query(
+        &self,
+        query: &Query,
+        constants: &ConstantTable,
+        limit: usize,
+    ) -> Result<Vec<u64>, StoreError> {
+        let Some(view) = self.view() else { return Ok(Vec::new()) };
+        let cue = |element: &CueElement| StoredCue {
+            attr: to_stored(constants, element.attr),
+            value: match element.value {
+                CueValue::Constant(symbol) => Some(to_stored(constants, symbol)),
+                CueValue::Lti(number) => Some(Stored::Lti(number)),
+                CueValue::Any => None,
+            },
+        };
+        let stored = StoredQuery {
+            positive: query.positive.iter().map(cue).collect(),
+            negative: query.negative.iter().map(cue).collect(),
+            math: query
+                .math
+                .iter()
+                .map(|&(attr, test)| (to_stored(constants, attr), test))
+                .collect(),
+            prohibit: query.prohibit.clone(),
+        };
+        view.smem_query(&stored, limit)
     }
 
     // -----------------------------------------------------------------------------------------
@@ -644,22 +634,26 @@ impl SemanticMemory {
         values: &[SmemValue],
         constants: &ConstantTable,
     ) -> Result<(), String> {
-        let Some(record) = self.ltis.get(&lti) else {
+        let record = self.view().map_or(Ok(None), |view| view.smem_lti(lti));
+        let Some(record) = record.map_err(|e| e.to_string())? else {
             return Err("Error: No LTI found for that id.".into());
         };
-        let mut kept = record.augmentations.clone();
+        let mut kept = record.augmentations;
         match attr {
             None => kept.clear(),
             Some(attr) => {
-                if !kept.iter().any(|(a, _)| *a == attr) {
+                let attr = to_stored(constants, attr);
+                if !kept.iter().any(|(a, _)| same_stored(a, &attr)) {
                     return Err("Error: Attribute was not found.".into());
                 }
                 if values.is_empty() {
-                    kept.retain(|(a, _)| *a != attr);
+                    kept.retain(|(a, _)| !same_stored(a, &attr));
                 } else {
-                    for value in values {
-                        let Some(position) =
-                            kept.iter().position(|(a, v)| *a == attr && v == value)
+                    for &value in values {
+                        let value = stored_value(constants, value);
+                        let Some(position) = kept
+                            .iter()
+                            .position(|(a, v)| same_stored(a, &attr) && same_stored(v, &value))
                         else {
                             return Err("Error: Value does not exist on attribute.".into());
                         };
@@ -668,121 +662,130 @@ impl SemanticMemory {
                 }
             }
         }
-        self.replace(lti, kept, constants).map_err(|e| e.to_string())
+        self.replace_stored(lti, kept).map_err(|e| e.to_string())
     }
 
     // -----------------------------------------------------------------------------------------
     // Printing
     // -----------------------------------------------------------------------------------------
 
-    /// `(@3 ^floor 1 ^name |room 103| ^type room [+2.000])`.
-    pub fn format_lti(&self, lti: u64, constants: &ConstantTable) -> String {
-        let mut out = format!("(@{lti}");
-        if let Some(record) = self.ltis.get(&lti) {
-            let mut by_attr: BTreeMap<String, Vec<String>> = BTreeMap::new();
-            for &(attr, value) in &record.augmentations {
-                let value = match value {
-                    SmemValue::Constant(symbol) => constant_text(constants, symbol),
-                    SmemValue::Lti(number) => format!("@{number}"),
-                };
-                by_attr.entry(constant_text(constants, attr)).or_default().push(value);
-            }
-            for (attr, values) in by_attr {
-                let _ = write!(out, " ^{attr}");
-                for value in values {
-                    let _ = write!(out, " {value}");
-                }
-            }
-            let sign = if record.activation >= 0.0 { "+" } else { "" };
-            let _ = write!(out, " [{sign}{:.3}]", record.activation);
-        }
-        out.push(')');
-        out
+    /// `(@3 ^floor 1 ^name |room 103| ^type room [+2.000])`; a database that cannot be read
+    /// is said in place of the augmentations. The text comes from the database's values, so
+    /// the constant table is not needed.
+    pub fn format_lti(&self, lti: u64, _constants: &ConstantTable) -> String {
+        self.lti_text(lti).unwrap_or_else(|error| format!("(@{lti} {error})"))
+    }
+
+    fn lti_text(&self, lti: u64) -> Result<String, StoreError> {
+        let record = self.view().map_or(Ok(None), |view| view.smem_lti(lti))?;
+        Ok(match record {
+            Some(record) => stored_lti_text(&record),
+            None => format!("(@{lti})"),
+        })
     }
 
     /// `print @`: every LTI, in increasing number, one line each.
-    pub fn print_all(&self, constants: &ConstantTable) -> String {
+    pub fn print_all(&self, _constants: &ConstantTable) -> Result<String, StoreError> {
+        let Some(view) = self.view() else { return Ok(String::new()) };
         let mut out = String::new();
-        for &lti in self.ltis.keys() {
-            out.push_str(&self.format_lti(lti, constants));
+        for record in view.load_smem()?.ltis {
+            out.push_str(&stored_lti_text(&record));
             out.push('\n');
         }
-        out
+        Ok(out)
     }
 
     /// `print @N --depth D`: LTI N, then breadth first the LTIs it reaches, indented two
     /// spaces per level.
-    pub fn print_from(&self, lti: u64, depth: u32, constants: &ConstantTable) -> String {
+    pub fn print_from(
+        &self,
+        lti: u64,
+        depth: u32,
+        _constants: &ConstantTable,
+    ) -> Result<String, StoreError> {
+        let Some(view) = self.view() else { return Ok(String::new()) };
         let mut out = String::new();
         let mut seen = vec![lti];
         let mut queue = std::collections::VecDeque::from([(lti, 0u32)]);
         while let Some((current, level)) = queue.pop_front() {
+            let record = view.smem_lti(current)?;
             out.push_str(&"  ".repeat(level as usize));
-            out.push_str(&self.format_lti(current, constants));
+            match &record {
+                Some(record) => out.push_str(&stored_lti_text(record)),
+                None => out.push_str(&format!("(@{current})")),
+            }
             out.push('\n');
             if level + 1 >= depth {
                 continue;
             }
-            if let Some(record) = self.ltis.get(&current) {
-                for &(_, value) in &record.augmentations {
-                    if let SmemValue::Lti(child) = value
-                        && !seen.contains(&child)
-                    {
-                        seen.push(child);
-                        queue.push_back((child, level + 1));
-                    }
+            for (_, value) in record.iter().flat_map(|record| &record.augmentations) {
+                if let Stored::Lti(child) = *value
+                    && !seen.contains(&child)
+                {
+                    seen.push(child);
+                    queue.push_back((child, level + 1));
                 }
             }
         }
-        out
+        Ok(out)
     }
 }
 
-fn index_add(
-    by_value: &mut FxHashMap<(Symbol, SmemValue), FxHashMap<u64, u32>>,
-    by_attr: &mut FxHashMap<Symbol, FxHashMap<u64, u32>>,
-    lti: u64,
-    attr: Symbol,
-    value: SmemValue,
-) {
-    *by_value.entry((attr, value)).or_default().entry(lti).or_default() += 1;
-    *by_attr.entry(attr).or_default().entry(lti).or_default() += 1;
-}
-
-fn index_remove(
-    by_value: &mut FxHashMap<(Symbol, SmemValue), FxHashMap<u64, u32>>,
-    by_attr: &mut FxHashMap<Symbol, FxHashMap<u64, u32>>,
-    lti: u64,
-    attr: Symbol,
-    value: SmemValue,
-) {
-    fn decrement<K: std::hash::Hash + Eq>(
-        map: &mut FxHashMap<K, FxHashMap<u64, u32>>,
-        key: K,
-        lti: u64,
-    ) {
-        if let Some(counts) = map.get_mut(&key) {
-            if let Some(count) = counts.get_mut(&lti) {
-                *count -= 1;
-                if *count == 0 {
-                    counts.remove(&lti);
-                }
-            }
-            if counts.is_empty() {
-                map.remove(&key);
-            }
+/// An LTI as `print @` shows it: attributes sorted, values in store order, activation.
+fn stored_lti_text(record: &StoredLti) -> String {
+    let mut out = format!("(@{}", record.lti);
+    let mut by_attr: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for (attr, value) in &record.augmentations {
+        by_attr.entry(stored_text(attr)).or_default().push(stored_text(value));
+    }
+    for (attr, values) in by_attr {
+        let _ = write!(out, " ^{attr}");
+        for value in values {
+            let _ = write!(out, " {value}");
         }
     }
-    decrement(by_value, (attr, value), lti);
-    decrement(by_attr, attr, lti);
+    let sign = if record.activation >= 0.0 { "+" } else { "" };
+    let _ = write!(out, " [{sign}{:.3}])", record.activation);
+    out
+}
+
+/// A stored value as Soar prints it, rereadable (an LTI as `@N`).
+fn stored_text(stored: &Stored) -> String {
+    match stored {
+        Stored::Str(text) => format_symbol(text),
+        Stored::Int(value) => value.to_string(),
+        Stored::Float(value) => format_float(*value),
+        Stored::Lti(number) => format!("@{number}"),
+    }
+}
+
+/// Whether two stored values are the same symbol: floats by their bits (minus zero is zero,
+/// and every NaN is the one NaN the database keeps), as the constant table interns them.
+fn same_stored(a: &Stored, b: &Stored) -> bool {
+    let bits = |value: f64| {
+        if value.is_nan() {
+            f64::NAN.to_bits()
+        } else if value == 0.0 {
+            0
+        } else {
+            value.to_bits()
+        }
+    };
+    match (a, b) {
+        (Stored::Float(a), Stored::Float(b)) => bits(*a) == bits(*b),
+        _ => a == b,
+    }
+}
+
+fn stored_value(constants: &ConstantTable, value: SmemValue) -> Stored {
+    match value {
+        SmemValue::Constant(symbol) => to_stored(constants, symbol),
+        SmemValue::Lti(number) => Stored::Lti(number),
+    }
 }
 
 fn store_pair(constants: &ConstantTable, attr: Symbol, value: SmemValue) -> (Stored, Stored) {
-    let value = match value {
-        SmemValue::Constant(symbol) => to_stored(constants, symbol),
-        SmemValue::Lti(number) => Stored::Lti(number),
-    };
-    (to_stored(constants, attr), value)
+    (to_stored(constants, attr), stored_value(constants, value))
 }
 
 /// Interns a constant of the syntax tree.

@@ -44,8 +44,12 @@
 
 use std::path::{Path, PathBuf};
 
+use std::fmt::Write as _;
+
 use rusqlite::types::Value;
 use rusqlite::{Connection, ErrorCode, OpenFlags, params};
+
+use super::smem::MathTest;
 
 /// The version of the schema above. A database with another version is refused.
 pub const SCHEMA_VERSION: i64 = 1;
@@ -286,6 +290,8 @@ CREATE TABLE IF NOT EXISTS smem_augmentations (
     lti INTEGER NOT NULL, position INTEGER NOT NULL,
     attr_kind INTEGER NOT NULL, attr NOT NULL, value_kind INTEGER NOT NULL, value NOT NULL,
     PRIMARY KEY (lti, position)) WITHOUT ROWID;
+CREATE INDEX IF NOT EXISTS smem_augmentations_by_value
+    ON smem_augmentations (attr_kind, attr, value_kind, value);
 CREATE TABLE IF NOT EXISTS epmem_nodes (node INTEGER PRIMARY KEY, lti INTEGER);
 CREATE TABLE IF NOT EXISTS epmem_elements (
     element INTEGER PRIMARY KEY, parent INTEGER NOT NULL,
@@ -347,6 +353,9 @@ impl Database {
     fn prepare(&mut self) -> rusqlite::Result<Prepared> {
         let connection = &self.connection;
         connection.busy_timeout(std::time::Duration::ZERO)?;
+        // Queries are SQL whose text depends on the cue's shape; keep the shapes of an agent's
+        // queries prepared.
+        connection.set_prepared_statement_cache_capacity(64);
         match self.location {
             Location::File(_) => {
                 connection.pragma_update(None, "locking_mode", "EXCLUSIVE")?;
@@ -425,6 +434,11 @@ impl Database {
 
     pub fn location(&self) -> &Location {
         &self.location
+    }
+
+    /// Whether a transaction is open: writes not yet committed (a failure may undo them).
+    pub fn in_transaction(&self) -> bool {
+        self.in_transaction
     }
 
     /// Starts a transaction if none is open, and in it the decision's savepoint if none is
@@ -618,18 +632,237 @@ impl Database {
         })?;
         for row in rows {
             let (lti, attr_kind, attr, value_kind, value) = row?;
-            let unreadable = |what: &str| {
-                LoadError::Unreadable(format!("an augmentation of @{lti} with {what}"))
-            };
-            let position = *index.get(&lti).ok_or_else(|| unreadable("no such LTI"))?;
-            let attr = Stored::decode(attr_kind, attr)
-                .ok_or_else(|| unreadable(&format!("an attribute of kind {attr_kind}")))?;
-            let value = Stored::decode(value_kind, value)
-                .ok_or_else(|| unreadable(&format!("a value of kind {value_kind}")))?;
-            ltis[position].augmentations.push((attr, value));
+            let position = *index.get(&lti).ok_or_else(|| {
+                LoadError::Unreadable(format!("an augmentation of @{lti} with no such LTI"))
+            })?;
+            let augmentation = decode_augmentation(lti as u64, attr_kind, attr, value_kind, value)?;
+            ltis[position].augmentations.push(augmentation);
         }
         let max_cycle = self.meta("smem_max_cycle")?.map(|v| v.max(1) as u64);
         Ok(SmemSnapshot { ltis, max_cycle })
+    }
+
+    /// One LTI with its augmentations in store order, read where it lies.
+    pub fn smem_lti(&self, lti: u64) -> Result<Option<StoredLti>, StoreError> {
+        self.smem_lti_inner(lti).map_err(|error| self.load_error(error))
+    }
+
+    fn smem_lti_inner(&self, lti: u64) -> Result<Option<StoredLti>, LoadError> {
+        let Some((activation, sequence)) = self.smem_lti_header_inner(lti)? else {
+            return Ok(None);
+        };
+        let mut statement = self.connection.prepare_cached(
+            "SELECT attr_kind, attr, value_kind, value FROM smem_augmentations
+             WHERE lti = ?1 ORDER BY position",
+        )?;
+        let rows = statement.query_map(params![lti as i64], |row| {
+            Ok((
+                row.get::<_, i64>(0)?,
+                row.get::<_, Value>(1)?,
+                row.get::<_, i64>(2)?,
+                row.get::<_, Value>(3)?,
+            ))
+        })?;
+        let mut augmentations = Vec::new();
+        for row in rows {
+            let (attr_kind, attr, value_kind, value) = row?;
+            augmentations.push(decode_augmentation(lti, attr_kind, attr, value_kind, value)?);
+        }
+        Ok(Some(StoredLti { lti, activation, sequence, augmentations }))
+    }
+
+    /// An LTI's activation and sequence, if it exists.
+    pub fn smem_lti_header(&self, lti: u64) -> Result<Option<(f64, u64)>, StoreError> {
+        self.smem_lti_header_inner(lti).map_err(|error| self.load_error(error))
+    }
+
+    fn smem_lti_header_inner(&self, lti: u64) -> Result<Option<(f64, u64)>, LoadError> {
+        let Ok(key) = i64::try_from(lti) else { return Ok(None) };
+        let mut statement = self
+            .connection
+            .prepare_cached("SELECT activation, sequence FROM smem_ltis WHERE lti = ?1")?;
+        let mut rows = statement.query(params![key])?;
+        match rows.next()? {
+            Some(row) => Ok(Some((row.get::<_, f64>(0)?, row.get::<_, i64>(1)?.max(0) as u64))),
+            None => Ok(None),
+        }
+    }
+
+    /// The position after an LTI's last augmentation (0 if it has none).
+    pub fn smem_next_position(&self, lti: u64) -> Result<usize, StoreError> {
+        let position: rusqlite::Result<Option<i64>> = self
+            .connection
+            .prepare_cached("SELECT MAX(position) FROM smem_augmentations WHERE lti = ?1")
+            .and_then(|mut statement| {
+                statement.query_row(params![lti as i64], |row| row.get::<_, Option<i64>>(0))
+            });
+        position
+            .map(|last| last.map_or(0, |last| last.max(-1) as usize + 1))
+            .map_err(|e| self.error(e))
+    }
+
+    /// How many LTIs and augmentations the database holds.
+    pub fn smem_counts(&self) -> Result<(usize, usize), StoreError> {
+        let count = |sql: &str| -> rusqlite::Result<usize> {
+            self.connection
+                .query_row(sql, [], |row| row.get::<_, i64>(0))
+                .map(|n| n.max(0) as usize)
+        };
+        let ltis = count("SELECT count(*) FROM smem_ltis").map_err(|e| self.error(e))?;
+        let augmentations =
+            count("SELECT count(*) FROM smem_augmentations").map_err(|e| self.error(e))?;
+        Ok((ltis, augmentations))
+    }
+
+    /// The largest LTI number, 0 if there is none.
+    pub fn smem_max_lti(&self) -> Result<u64, StoreError> {
+        self.connection
+            .prepare_cached("SELECT MAX(lti) FROM smem_ltis")
+            .and_then(|mut statement| statement.query_row([], |row| row.get::<_, Option<i64>>(0)))
+            .map(|lti| lti.map_or(0, |lti| lti.max(0) as u64))
+            .map_err(|error| self.error(error))
+    }
+
+    /// The largest sequence of an LTI, 0 if there is none.
+    pub fn smem_max_sequence(&self) -> Result<u64, StoreError> {
+        self.connection
+            .query_row("SELECT MAX(sequence) FROM smem_ltis", [], |row| {
+                row.get::<_, Option<i64>>(0)
+            })
+            .map(|sequence| sequence.map_or(0, |sequence| sequence.max(0) as u64))
+            .map_err(|error| self.error(error))
+    }
+
+    /// The recency counter as last written, if it was.
+    pub fn smem_max_cycle(&self) -> Result<Option<u64>, StoreError> {
+        self.meta("smem_max_cycle")
+            .map(|value| value.map(|v| v.max(1) as u64))
+            .map_err(|error| self.error(error))
+    }
+
+    /// The best matches of a cue query, best first, at most `limit`: the LTIs that have every
+    /// positive element, none of the negative ones, a numeric value passing each math test,
+    /// and are not prohibited; ordered by the math query's maxima and minima, then by
+    /// activation, then by sequence (the most recently stored first).
+    ///
+    /// The query is driven by the element with the fewest rows (counted up to
+    /// [`QUERY_SAMPLE`] through the `smem_augmentations_by_value` index); the other elements
+    /// are checked per candidate through the primary key, which holds an LTI's few rows
+    /// together. An element no row has fails the query at once.
+    pub fn smem_query(&self, query: &StoredQuery, limit: usize) -> Result<Vec<u64>, StoreError> {
+        self.smem_query_inner(query, limit).map_err(|error| self.error(error))
+    }
+
+    fn smem_query_inner(&self, query: &StoredQuery, limit: usize) -> rusqlite::Result<Vec<u64>> {
+        let mut required: Vec<StoredCue> = query.positive.clone();
+        required.extend(
+            query.math.iter().map(|(attr, _)| StoredCue { attr: attr.clone(), value: None }),
+        );
+        if required.is_empty() || limit == 0 {
+            return Ok(Vec::new());
+        }
+        let mut driver = 0;
+        let mut fewest = i64::MAX;
+        for (index, element) in required.iter().enumerate() {
+            let mut values = Vec::new();
+            let test = cue_test("a", element, &mut values);
+            let sql = format!(
+                "SELECT count(*) FROM (SELECT 1 FROM smem_augmentations a WHERE {test} \
+                 LIMIT {QUERY_SAMPLE})"
+            );
+            let count: i64 = self
+                .connection
+                .prepare_cached(&sql)?
+                .query_row(rusqlite::params_from_iter(&values), |row| row.get(0))?;
+            if count == 0 {
+                return Ok(Vec::new());
+            }
+            if count < fewest {
+                fewest = count;
+                driver = index;
+            }
+        }
+        let mut values: Vec<Value> = Vec::new();
+        let mut select = String::from("SELECT DISTINCT d.lti, l.activation, l.sequence");
+        let mut order = String::new();
+        let mut keys = 0;
+        for (attr, test) in &query.math {
+            let (aggregate, bound, direction) = match test {
+                MathTest::Max => ("max", f64::MIN, "DESC"),
+                MathTest::Min => ("min", f64::MAX, "ASC"),
+                _ => continue,
+            };
+            let key = format!("key{keys}");
+            keys += 1;
+            let element = StoredCue { attr: attr.clone(), value: None };
+            let test = cue_test("k", &element, &mut values);
+            // The bound is where Tern's fold of the values starts, so that (as before) an
+            // infinity on the far side counts as the largest finite float.
+            let _ = write!(
+                select,
+                ", {aggregate}((SELECT {aggregate}(CAST(k.value AS REAL)) FROM smem_augmentations k \
+                 WHERE k.lti = d.lti AND {test} AND {}), ?) AS {key}",
+                numeric("k")
+            );
+            values.push(Value::Real(bound));
+            let _ = write!(order, " {key} {direction},");
+        }
+        let mut sql = format!(
+            "{select} FROM smem_augmentations d CROSS JOIN smem_ltis l ON l.lti = d.lti WHERE {}",
+            cue_test("d", &required[driver], &mut values)
+        );
+        for (index, element) in required.iter().enumerate() {
+            if index != driver {
+                let test = cue_test("a", element, &mut values);
+                let _ = write!(
+                    sql,
+                    " AND EXISTS (SELECT 1 FROM smem_augmentations a WHERE a.lti = d.lti AND {test})"
+                );
+            }
+        }
+        for element in &query.negative {
+            let test = cue_test("a", element, &mut values);
+            let _ = write!(
+                sql,
+                " AND NOT EXISTS (SELECT 1 FROM smem_augmentations a WHERE a.lti = d.lti AND {test})"
+            );
+        }
+        for (attr, test) in &query.math {
+            let element = StoredCue { attr: attr.clone(), value: None };
+            let test_sql = cue_test("a", &element, &mut values);
+            let comparison = match test {
+                MathTest::Less(bound) => Some(("<", *bound)),
+                MathTest::Greater(bound) => Some((">", *bound)),
+                MathTest::LessOrEqual(bound) => Some(("<=", *bound)),
+                MathTest::GreaterOrEqual(bound) => Some((">=", *bound)),
+                MathTest::Max | MathTest::Min => None,
+            };
+            let _ = write!(
+                sql,
+                " AND EXISTS (SELECT 1 FROM smem_augmentations a WHERE a.lti = d.lti AND {test_sql} \
+                 AND {}",
+                numeric("a")
+            );
+            if let Some((operator, bound)) = comparison {
+                let _ = write!(sql, " AND CAST(a.value AS REAL) {operator} ?");
+                values.push(Value::Real(bound));
+            }
+            sql.push(')');
+        }
+        if !query.prohibit.is_empty() {
+            sql.push_str(" AND d.lti NOT IN (");
+            for (index, &lti) in query.prohibit.iter().enumerate() {
+                sql.push_str(if index == 0 { "?" } else { ", ?" });
+                values.push(Value::Integer(lti.min(i64::MAX as u64) as i64));
+            }
+            sql.push(')');
+        }
+        let _ = write!(sql, " ORDER BY{order} l.activation DESC, l.sequence DESC LIMIT ?");
+        values.push(Value::Integer(limit.min(i64::MAX as usize) as i64));
+        let mut statement = self.connection.prepare_cached(&sql)?;
+        let rows =
+            statement.query_map(rusqlite::params_from_iter(&values), |row| row.get::<_, i64>(0))?;
+        rows.map(|lti| lti.map(|lti| lti as u64)).collect()
     }
 
     /// Writes an LTI's activation and sequence (making the LTI if it is new).
@@ -909,6 +1142,69 @@ impl Drop for Database {
         // nowhere to go: the next open sees the last commit that went through.
         let _ = self.commit(true);
     }
+}
+
+/// How many rows of a query's element are counted, at most, to choose the element that
+/// drives the query (the one with the fewest rows).
+const QUERY_SAMPLE: u32 = 64;
+
+/// A cue element as the database matches it: an attribute, and a value or (`None`) any.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StoredCue {
+    pub attr: Stored,
+    pub value: Option<Stored>,
+}
+
+/// A cue query in stored values (see [`Database::smem_query`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StoredQuery {
+    pub positive: Vec<StoredCue>,
+    pub negative: Vec<StoredCue>,
+    pub math: Vec<(Stored, MathTest)>,
+    pub prohibit: Vec<u64>,
+}
+
+/// The SQL test that row `alias` of `smem_augmentations` is `element`; its values are pushed
+/// in the order of their `?`.
+fn cue_test(alias: &str, element: &StoredCue, values: &mut Vec<Value>) -> String {
+    let (attr_kind, attr) = element.attr.encode();
+    values.push(Value::Integer(attr_kind));
+    values.push(attr);
+    match &element.value {
+        None => format!("{alias}.attr_kind = ? AND {alias}.attr = ?"),
+        Some(value) => {
+            let (value_kind, value) = value.encode();
+            values.push(Value::Integer(value_kind));
+            values.push(value);
+            format!(
+                "{alias}.attr_kind = ? AND {alias}.attr = ? AND {alias}.value_kind = ? \
+                 AND {alias}.value = ?"
+            )
+        }
+    }
+}
+
+/// The SQL test that row `alias`'s value is a number (an integer or a float that is not NaN,
+/// which is stored as text), as a math query compares them.
+fn numeric(alias: &str) -> String {
+    format!("{alias}.value_kind IN (1, 2) AND typeof({alias}.value) IN ('integer', 'real')")
+}
+
+/// One row of `smem_augmentations`, decoded.
+fn decode_augmentation(
+    lti: u64,
+    attr_kind: i64,
+    attr: Value,
+    value_kind: i64,
+    value: Value,
+) -> Result<(Stored, Stored), LoadError> {
+    let unreadable =
+        |what: &str| LoadError::Unreadable(format!("an augmentation of @{lti} with {what}"));
+    let attr = Stored::decode(attr_kind, attr)
+        .ok_or_else(|| unreadable(&format!("an attribute of kind {attr_kind}")))?;
+    let value = Stored::decode(value_kind, value)
+        .ok_or_else(|| unreadable(&format!("a value of kind {value_kind}")))?;
+    Ok((attr, value))
 }
 
 fn sqlite_error(memory: MemoryKind, path: &str, error: rusqlite::Error) -> StoreError {

@@ -492,7 +492,8 @@ fn smem_query(agent: &mut Agent, text: &str, count: usize) -> Result<String, Com
             }
         }
     }
-    let found = memories.smem.query(&query, memories.constants, count);
+    let found =
+        memories.smem.query(&query, memories.constants, count).map_err(|e| usage(e.to_string()))?;
     let mut out = String::new();
     if found.is_empty() {
         out.push_str("SMem| No results for query.\n");
@@ -572,7 +573,7 @@ pub fn print_lti(agent: &mut Agent, args: &[&str]) -> Result<String, CommandErro
     agent.smem_connect().map_err(|e| usage(e.to_string()))?;
     let memories = agent.memories_mut();
     match target.unwrap_or("@") {
-        "@" => Ok(memories.smem.print_all(memories.constants)),
+        "@" => memories.smem.print_all(memories.constants).map_err(|e| usage(e.to_string())),
         word => {
             let number: u64 = word[1..].parse().map_err(|_| {
                 usage(format!(
@@ -582,7 +583,10 @@ pub fn print_lti(agent: &mut Agent, args: &[&str]) -> Result<String, CommandErro
             if !memories.smem.contains(number) {
                 return Err(usage(format!("print: there is no long-term identifier @{number}")));
             }
-            Ok(memories.smem.print_from(number, depth.max(1), memories.constants))
+            memories
+                .smem
+                .print_from(number, depth.max(1), memories.constants)
+                .map_err(|e| usage(e.to_string()))
         }
     }
 }
