@@ -697,7 +697,7 @@ impl Database {
                 statement.query_row(params![lti as i64], |row| row.get::<_, Option<i64>>(0))
             });
         position
-            .map(|last| last.map_or(0, |last| last.max(-1) as usize + 1))
+            .map(|last| last.and_then(|last| usize::try_from(last).ok()).map_or(0, |last| last + 1))
             .map_err(|e| self.error(e))
     }
 
@@ -797,13 +797,15 @@ impl Database {
             let element = StoredCue { attr: attr.clone(), value: None };
             let test = cue_test("k", &element, &mut values);
             // The bound is where Tern's fold of the values starts, so that (as before) an
-            // infinity on the far side counts as the largest finite float.
+            // infinity on the far side counts as the largest finite float, and an LTI whose
+            // only value is NaN comes last.
             let _ = write!(
                 select,
-                ", {aggregate}((SELECT {aggregate}(CAST(k.value AS REAL)) FROM smem_augmentations k \
-                 WHERE k.lti = d.lti AND {test} AND {}), ?) AS {key}",
+                ", {aggregate}(coalesce((SELECT {aggregate}(CAST(k.value AS REAL)) \
+                 FROM smem_augmentations k WHERE k.lti = d.lti AND {test} AND {}), ?), ?) AS {key}",
                 numeric("k")
             );
+            values.push(Value::Real(bound));
             values.push(Value::Real(bound));
             let _ = write!(order, " {key} {direction},");
         }
@@ -837,11 +839,18 @@ impl Database {
                 MathTest::GreaterOrEqual(bound) => Some((">=", *bound)),
                 MathTest::Max | MathTest::Min => None,
             };
+            // A comparison needs a number; `^max` and `^min` need a value that is a number or
+            // NaN (which takes part but can never be the extreme).
+            let values_wanted = match comparison {
+                Some(_) => numeric("a"),
+                None => {
+                    format!("({} OR a.value_kind = 2 AND a.value = '{NAN_TEXT}')", numeric("a"))
+                }
+            };
             let _ = write!(
                 sql,
                 " AND EXISTS (SELECT 1 FROM smem_augmentations a WHERE a.lti = d.lti AND {test_sql} \
-                 AND {}",
-                numeric("a")
+                 AND {values_wanted}"
             );
             if let Some((operator, bound)) = comparison {
                 let _ = write!(sql, " AND CAST(a.value AS REAL) {operator} ?");
@@ -1325,6 +1334,60 @@ mod tests {
                 "Constant(Float(-0.5))"
             ]
         );
+    }
+
+    #[test]
+    fn smem_queries_keep_soar_s_order_and_compare_only_numbers() {
+        let mut database = Database::open(MemoryKind::Semantic, Location::Memory).unwrap();
+        let text = |t: &str| Stored::Str(t.into());
+        // (lti, activation, its ages): @2 also has a NaN, a word and a float; @3 has 20 twice.
+        let people: [(u64, f64, Vec<Stored>); 4] = [
+            (1, 3.0, vec![Stored::Int(30)]),
+            (
+                2,
+                1.0,
+                vec![Stored::Int(40), Stored::Float(f64::NAN), text("old"), Stored::Float(2.5)],
+            ),
+            (3, 2.0, vec![Stored::Int(20), Stored::Int(20)]),
+            (4, 2.0, vec![Stored::Float(f64::NAN)]),
+        ];
+        for (lti, activation, ages) in &people {
+            database.smem_put_lti(*lti, *activation, *lti).unwrap();
+            let mut pairs = vec![(text("type"), text("person"))];
+            pairs.extend(ages.iter().map(|age| (text("age"), age.clone())));
+            database.smem_write_augmentations(*lti, 0, &pairs, false).unwrap();
+        }
+        let person = StoredCue { attr: text("type"), value: Some(text("person")) };
+        let ask = |math: Vec<MathTest>, prohibit: Vec<u64>, limit: usize| {
+            let query = StoredQuery {
+                positive: vec![person.clone()],
+                math: math.into_iter().map(|test| (text("age"), test)).collect(),
+                prohibit,
+                ..StoredQuery::default()
+            };
+            database.smem_query(&query, limit).unwrap()
+        };
+        // Activation first, then the later sequence among equals; each LTI once.
+        assert_eq!(ask(vec![], vec![], 10), [1, 4, 3, 2]);
+        assert_eq!(ask(vec![], vec![1], 2), [4, 3]);
+        // A NaN alone passes `^max` and `^min` but comes last, as the fold over it gives the
+        // far bound.
+        assert_eq!(ask(vec![MathTest::Max], vec![], 10), [2, 1, 3, 4]);
+        assert_eq!(ask(vec![MathTest::Min], vec![], 10), [2, 3, 1, 4]);
+        assert_eq!(ask(vec![MathTest::Less(25.0)], vec![], 10), [3, 2]);
+        // Neither a NaN nor a word is greater than 100.
+        assert_eq!(ask(vec![MathTest::Greater(100.0)], vec![], 10), Vec::<u64>::new());
+        let negative = StoredQuery {
+            positive: vec![person.clone()],
+            negative: vec![StoredCue { attr: text("age"), value: Some(Stored::Int(20)) }],
+            ..StoredQuery::default()
+        };
+        assert_eq!(database.smem_query(&negative, 10).unwrap(), [1, 4, 2]);
+        let nothing = StoredQuery {
+            positive: vec![person, StoredCue { attr: text("name"), value: None }],
+            ..StoredQuery::default()
+        };
+        assert_eq!(database.smem_query(&nothing, 10).unwrap(), Vec::<u64>::new());
     }
 
     #[test]
