@@ -29,8 +29,11 @@ use support::wanted;
 
 const SIZES: [usize; 3] = [50_000, 100_000, 200_000];
 
-/// The two families of rules: their name and the text of rule `index`.
-const FAMILIES: [(&str, fn(usize) -> String); 2] = [
+/// The text of rule `index` of a family.
+type Rule = fn(usize) -> String;
+
+/// The two families of rules: their name and the text of each rule.
+const FAMILIES: [(&str, Rule); 2] = [
     ("distinct", |index| {
         format!(
             "sp {{distinct*{index} (state <s> ^a{index} <x>) (<x> ^b {index}) --> (<s> ^c{index} <x>)}}\n"
@@ -44,7 +47,7 @@ const FAMILIES: [(&str, fn(usize) -> String); 2] = [
 ];
 
 /// Writes the file of `count` rules of a family into the benchmark's scratch directory.
-fn rule_file(family: &str, rule: fn(usize) -> String, count: usize) -> PathBuf {
+fn rule_file(family: &str, rule: Rule, count: usize) -> PathBuf {
     let directory = Path::new(env!("CARGO_TARGET_TMPDIR")).join("source-bench");
     std::fs::create_dir_all(&directory).expect("a scratch directory");
     let path = directory.join(format!("{family}-{count}.soar"));
