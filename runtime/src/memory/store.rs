@@ -795,7 +795,7 @@ impl Database {
             let key = format!("key{keys}");
             keys += 1;
             let element = StoredCue { attr: attr.clone(), value: None };
-            let test = cue_test("k", &element, &mut values);
+            let test = cue_test("+k", &element, &mut values);
             // The bound is where Tern's fold of the values starts, so that (as before) an
             // infinity on the far side counts as the largest finite float, and an LTI whose
             // only value is NaN comes last.
@@ -815,7 +815,7 @@ impl Database {
         );
         for (index, element) in required.iter().enumerate() {
             if index != driver {
-                let test = cue_test("a", element, &mut values);
+                let test = cue_test("+a", element, &mut values);
                 let _ = write!(
                     sql,
                     " AND EXISTS (SELECT 1 FROM smem_augmentations a WHERE a.lti = d.lti AND {test})"
@@ -823,7 +823,7 @@ impl Database {
             }
         }
         for element in &query.negative {
-            let test = cue_test("a", element, &mut values);
+            let test = cue_test("+a", element, &mut values);
             let _ = write!(
                 sql,
                 " AND NOT EXISTS (SELECT 1 FROM smem_augmentations a WHERE a.lti = d.lti AND {test})"
@@ -831,7 +831,7 @@ impl Database {
         }
         for (attr, test) in &query.math {
             let element = StoredCue { attr: attr.clone(), value: None };
-            let test_sql = cue_test("a", &element, &mut values);
+            let test_sql = cue_test("+a", &element, &mut values);
             let comparison = match test {
                 MathTest::Less(bound) => Some(("<", *bound)),
                 MathTest::Greater(bound) => Some((">", *bound)),
@@ -1174,7 +1174,10 @@ pub struct StoredQuery {
 }
 
 /// The SQL test that row `alias` of `smem_augmentations` is `element`; its values are pushed
-/// in the order of their `?`.
+/// in the order of their `?`. An alias written `+a` tests row `a` with each column behind
+/// SQLite's unary `+`, which keeps the planner off the index by value: a test of one
+/// candidate LTI's rows must go through the primary key, which holds them together, not scan
+/// every row with the attribute.
 fn cue_test(alias: &str, element: &StoredCue, values: &mut Vec<Value>) -> String {
     let (attr_kind, attr) = element.attr.encode();
     values.push(Value::Integer(attr_kind));
