@@ -209,11 +209,12 @@ impl std::fmt::Display for StoreFailure {
 }
 
 impl LongTermMemories {
-    /// Calls `visit` with every symbol the memories hold (for the symbol collector). The
-    /// records of states are not among them: a state is kept by the goal stack, and a record
-    /// of a state that is gone is dropped when its identifier is freed.
+    /// Calls `visit` with every symbol the memories hold (for the symbol collector): episodic
+    /// memory's elements. Semantic memory keeps its contents in its database as text, and
+    /// interns (pinned) what a retrieval reads. The records of states are not among them: a
+    /// state is kept by the goal stack, and a record of a state that is gone is dropped when
+    /// its identifier is freed.
     pub(crate) fn mark_symbols(&self, visit: &mut dyn FnMut(Symbol)) {
-        self.smem.visit_symbols(visit);
         self.epmem.visit_symbols(visit);
     }
 

@@ -213,18 +213,6 @@ impl Default for SemanticMemory {
 }
 
 impl SemanticMemory {
-    /// Calls `visit` with every constant the memory holds (for the symbol collector).
-    pub fn visit_symbols(&self, visit: &mut dyn FnMut(Symbol)) {
-        for lti in self.ltis.values() {
-            for &(attr, value) in &lti.augmentations {
-                visit(attr);
-                if let SmemValue::Constant(value) = value {
-                    visit(value);
-                }
-            }
-        }
-    }
-
     pub fn new() -> SemanticMemory {
         SemanticMemory {
             settings: SmemSettings::default(),
