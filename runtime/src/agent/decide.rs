@@ -11,9 +11,7 @@ use smallvec::SmallVec;
 use tern_compiler::ir::PreferenceKind;
 use tern_compiler::symbols::Symbol;
 
-use super::state::{
-    Goal, Impasse, ImpasseKind, PrefId, SlotId, StateLinks, WmeOrigin, kind_index,
-};
+use super::state::{Goal, Impasse, ImpasseKind, PrefId, SlotId, StateLinks, WmeOrigin, kind_index};
 use super::{Agent, IoLinks, SelectionPolicy};
 use crate::trace::{Decision, TraceEvent};
 use crate::wm::WmeId;
