@@ -2,11 +2,10 @@
 //! user runs them. Each fixture under `tests/fixtures/chat/` is one dialogue; its transcript
 //! (`I: ...` / `R: ...` and the robot's actions) is the snapshot `snapshots/chat-NAME.snap`.
 
-use std::process::{Command, Output};
+#[path = "support/cli.rs"]
+mod cli;
 
-fn tern(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tern")).args(args).output().expect("the tern binary runs")
-}
+use cli::{stderr, stdout, tern};
 
 fn fixture(name: &str) -> String {
     format!("{}/tests/fixtures/chat/{name}.txt", env!("CARGO_MANIFEST_DIR"))
@@ -18,8 +17,8 @@ fn dialogue(name: &str, extra: &[&str]) -> String {
     let mut args = vec!["chat", "--script", script.as_str()];
     args.extend_from_slice(extra);
     let output = tern(&args);
-    let text = String::from_utf8_lossy(&output.stdout).into_owned();
-    let errors = String::from_utf8_lossy(&output.stderr).into_owned();
+    let text = stdout(&output);
+    let errors = stderr(&output);
     assert_eq!(output.status.code(), Some(0), "{text}{errors}");
     assert!(errors.is_empty(), "{errors}");
     text
@@ -52,7 +51,7 @@ fn a_robot_that_says_something_else_than_the_script_expects_exits_1() {
     let output = tern(&["chat", "--script", script.to_str().expect("a path")]);
     std::fs::remove_file(&script).ok();
     assert_eq!(output.status.code(), Some(1));
-    let errors = String::from_utf8_lossy(&output.stderr);
+    let errors = stderr(&output);
     assert!(
         errors.contains(
             ":2: the robot was to say `I am in the kitchen.`, and said `I am in the lobby.`"
@@ -67,7 +66,7 @@ fn repl_commands_are_reachable_with_a_colon() {
     std::fs::write(&script, ":print --depth 1 s1\n").expect("written");
     let output = tern(&["chat", "--script", script.to_str().expect("a path")]);
     std::fs::remove_file(&script).ok();
-    let text = String::from_utf8_lossy(&output.stdout);
+    let text = stdout(&output);
     assert_eq!(output.status.code(), Some(0), "{text}");
     assert!(text.contains("^dialogue") && text.contains("^world"), "{text}");
 }

@@ -2,30 +2,12 @@
 //! text and as JSON lines, errors on stderr naming the word, another lexicon, and the exit
 //! codes (0 every sentence parsed, 1 one did not, 2 a lexicon that cannot be used).
 
-use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
-fn tern(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tern")).args(args).output().expect("the tern binary runs")
-}
+#[path = "support/cli.rs"]
+mod cli;
 
-fn stdout(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-/// A file of the test's own under the temporary directory.
-fn scratch(name: &str, text: &str) -> PathBuf {
-    let directory =
-        std::env::temp_dir().join(format!("tern-language-command-{}", std::process::id()));
-    std::fs::create_dir_all(&directory).expect("a temporary directory");
-    let path = directory.join(name);
-    std::fs::write(&path, text).expect("the file is written");
-    path
-}
+use cli::{scratch, stderr, stdout, tern};
 
 #[test]
 fn parse_prints_each_frame_as_text() {

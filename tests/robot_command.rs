@@ -1,29 +1,12 @@
 //! `tern robot find` and `tern robot requests`, run as a user runs them: what they print and
 //! their exit codes (0 found, 1 not found, 2 a bad target, map, scenario or file).
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn tern(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_tern")).args(args).output().expect("the tern binary runs")
-}
+#[path = "support/cli.rs"]
+mod cli;
 
-fn stdout(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
-
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
-/// A file of the test's own under the temporary directory.
-fn scratch(name: &str, text: &str) -> PathBuf {
-    let directory = std::env::temp_dir().join(format!("tern-robot-command-{}", std::process::id()));
-    std::fs::create_dir_all(&directory).expect("a temporary directory");
-    let path = directory.join(name);
-    std::fs::write(&path, text).expect("the file is written");
-    path
-}
+use cli::{scratch, stderr, stdout, tern};
 
 #[test]
 fn find_prints_the_actions_and_where_it_found_the_target() {
