@@ -185,7 +185,6 @@ pub struct ConstantTable {
     lifetimes: Vec<Lifetime>,
     /// Freed slots, reused before the table grows.
     free: Vec<u32>,
-    collectable: usize,
     /// Collectable constants made since the table was made.
     collectable_made: u64,
     index: HashIndex<u32>,
@@ -223,7 +222,6 @@ impl ConstantTable {
 
     fn push(&mut self, constant: Constant, lifetime: Lifetime) -> u32 {
         if lifetime == Lifetime::Collectable {
-            self.collectable += 1;
             self.collectable_made += 1;
         }
         if let Some(index) = self.free.pop() {
@@ -263,7 +261,6 @@ impl ConstantTable {
         let slot = &mut self.lifetimes[index as usize];
         if *slot == Lifetime::Collectable {
             *slot = Lifetime::Pinned;
-            self.collectable -= 1;
         }
     }
 
@@ -351,9 +348,9 @@ impl ConstantTable {
         self.collectable_made
     }
 
-    /// How many live constants are collectable.
+    /// How many live constants are collectable (a walk of the table).
     pub fn collectable_count(&self) -> usize {
-        self.collectable
+        self.lifetimes.iter().filter(|&&lifetime| lifetime == Lifetime::Collectable).count()
     }
 
     /// Frees every collectable constant that `is_live` does not keep (it is asked with each
@@ -371,7 +368,6 @@ impl ConstantTable {
             self.free.push(index as u32);
             freed += 1;
         }
-        self.collectable -= freed;
         // Reuse low slots first, so that a table that stops growing keeps its slots dense.
         self.free.sort_unstable_by(|a, b| b.cmp(a));
         freed

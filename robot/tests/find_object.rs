@@ -174,14 +174,20 @@ fn with_no_strategy_left_the_robot_asks_for_help() {
     assert_eq!(said, ["I can't find the green box. Can you help?"]);
 }
 
+/// `options` with a scenario in which the instructor answers `Where is the green box?` with
+/// `answer`.
+fn answering(mut options: RobotOptions, answer: &str) -> RobotOptions {
+    let scenario = format!(
+        "[[answer]]\nwho = \"instructor\"\nquestion = \"Where is the green box?\"\nanswer = \"{answer}\"\n"
+    );
+    options.scenario = tern_world::Scenario::from_toml(&scenario, &options.map)
+        .expect("a scenario of the default building");
+    options
+}
+
 #[test]
 fn the_instructor_says_where_to_look() {
-    let mut options = Harness::strategies("I");
-    options.scenario = tern_world::Scenario::from_toml(
-        "[[answer]]\nwho = \"instructor\"\nquestion = \"Where is the green box?\"\nanswer = \"It is in the lounge.\"\n",
-        &options.map,
-    )
-    .expect("a scenario of the default building");
+    let options = answering(Harness::strategies("I"), "It is in the lounge.");
     let mut robot = Harness::new(options);
     let (outcome, strategies) = robot.find("green-box");
     assert!(outcome.found, "{outcome:?}");
@@ -248,13 +254,8 @@ fn search_alone_adds_scan_and_explore() {
 #[test]
 fn interaction_alone_adds_ask() {
     // The answer is a frame whose reference (`The lounge.`) reference resolution resolves.
-    let mut options = unit_agent(&["reference/load.soar", "interaction/load.soar"]);
-    options.scenario = tern_world::Scenario::from_toml(
-        "[[answer]]\nwho = \"instructor\"\nquestion = \"Where is the green box?\"\nanswer = \"The lounge.\"\n",
-        &options.map,
-    )
-    .expect("a scenario of the default building");
-    let mut robot = Harness::new(options);
+    let agent = unit_agent(&["reference/load.soar", "interaction/load.soar"]);
+    let mut robot = Harness::new(answering(agent, "The lounge."));
     let (outcome, strategies) = robot.find("green-box");
     assert!(outcome.found, "{outcome:?}");
     assert_eq!(strategies, ["ask", "go-to-location"]);

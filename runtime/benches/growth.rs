@@ -1,13 +1,14 @@
 //! `cargo bench -p tern-runtime --bench growth`: what a decision costs as a run gets long.
 //!
-//! * `growth/wm-grows/N`: an agent whose operator adds an object of five WMEs a decision to
-//!   the top state, timed for 1,000 decisions once working memory holds about N WMEs (10,000,
-//!   100,000 and 500,000; the agent is run up to that size outside the timing). Each
-//!   decision also takes the selected operator's WME away, so garbage collection looks at an
-//!   identifier that is still linked (by its acceptable preference) every decision. The time
-//!   per decision must stay flat as working memory grows: garbage collection walks up from
-//!   what changed, not over all of working memory.
-//! * `growth/counter/N`: the counter of runtime/tests/collector.rs (a new operator and a new
+//! * `growth/wm-grows/N`: tests/fixtures/long_runs/grow.soar, whose operator adds an object
+//!   of five WMEs a decision to the top state, timed for 1,000 decisions once working memory
+//!   holds about N WMEs (10,000, 100,000 and 500,000; the agent is run up to that size
+//!   outside the timing). Each decision also takes the selected operator's WME away, so
+//!   garbage collection looks at an identifier that is still linked (by its acceptable
+//!   preference) every decision. The time per decision must stay flat as working memory
+//!   grows: garbage collection walks up from what changed, not over all of working memory,
+//!   and the growing slot adds its new value without being re-decided whole.
+//! * `growth/counter/N`: tests/fixtures/long_runs/counter.soar (a new operator and a new
 //!   integer every decision), timed for 10,000 decisions after N decisions (0 and 200,000):
 //!   the symbol collector keeps the symbol tables at a constant size, so the time per
 //!   decision does not grow either.
@@ -25,19 +26,10 @@ mod support;
 use support::add_rules;
 
 /// Adds `(<s> ^item <i>) (<i> ^number <n> ^a 1 ^b 2 ^c 3)` every decision.
-const GROWING: &str = "
-sp {init :o-support (state <s> ^superstate nil -^count) --> (<s> ^count 0)}
-sp {propose (state <s> ^count <c>) --> (<s> ^operator <o> + =) (<o> ^name grow ^from <c>)}
-sp {apply (state <s> ^operator <o> ^count <c>) (<o> ^name grow ^from <c>)
-   --> (<s> ^count <c> - (+ <c> 1) ^item <i>) (<i> ^number <c> ^a 1 ^b 2 ^c 3)}
-";
+const GROWING: &str = include_str!("../../tests/fixtures/long_runs/grow.soar");
 
-const COUNTER: &str = "
-sp {init :o-support (state <s> ^superstate nil -^count) --> (<s> ^count 0)}
-sp {propose (state <s> ^count <c>) --> (<s> ^operator <o> + =) (<o> ^name inc ^from <c>)}
-sp {apply (state <s> ^operator <o> ^count <c>) (<o> ^name inc ^from <c>)
-   --> (<s> ^count <c> - (+ <c> 1))}
-";
+/// A new operator and a new integer every decision.
+const COUNTER: &str = include_str!("../../tests/fixtures/long_runs/counter.soar");
 
 fn agent(name: &str, source: &str, decisions: u64) -> Agent {
     let mut agent = Agent::new();

@@ -9,12 +9,10 @@ mod support;
 use support::add_productions;
 
 /// Counts up by one each decision: a new operator identifier and a new integer each time.
-const COUNTER: &str = "
-sp {init :o-support (state <s> ^superstate nil -^count) --> (<s> ^count 0)}
-sp {propose (state <s> ^count <c>) --> (<s> ^operator <o> + =) (<o> ^name inc ^from <c>)}
-sp {apply (state <s> ^operator <o> ^count <c>) (<o> ^name inc ^from <c>)
-   --> (<s> ^count <c> - (+ <c> 1))}
-";
+const COUNTER: &str = include_str!("../../tests/fixtures/long_runs/counter.soar");
+
+/// Retracts and refires in every wave, with a new identifier each time.
+const REFIRE: &str = include_str!("../../tests/fixtures/long_runs/refire.soar");
 
 /// The top state's `^count`.
 fn count_of(agent: &Agent) -> Option<i64> {
@@ -72,10 +70,7 @@ fn collecting_every_decision_gives_the_same_run() {
 fn a_rule_that_retracts_and_refires_every_wave_leaves_nothing_behind() {
     let mut agent = Agent::new();
     agent.settings_mut().warnings = false;
-    add_productions(
-        &mut agent,
-        "sp {loop (state <s> ^superstate nil) (<s> -^next) --> (<s> ^next <n>)}",
-    );
+    add_productions(&mut agent, REFIRE);
     agent.settings_mut().max_elaborations = 500;
     let outcome = agent.run(RunUnit::Decisions, Some(40));
     assert_eq!(outcome.stop, StopReason::Completed);

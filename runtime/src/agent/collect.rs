@@ -7,7 +7,7 @@
 //! many as the last collection visited, so a collection costs a constant amount per symbol
 //! made), the next input phase starts by marking every symbol that the agent's records hold:
 //! working memory, preference memory, instantiations (their bindings and matched WMEs),
-//! goals, slots, the RHS functions' pending effects, the memories, and the literal
+//! goals, slots, the RHS functions' pending effects, episodic memory, and the literal
 //! identifiers of loaded rules. Identifiers that are not marked and are not states, and
 //! collectable constants that are not marked, are freed, and their slots are reused.
 //!
@@ -83,6 +83,7 @@ impl Marks {
         self.visits += 1;
         let (bits, index) = match symbol.identifier_index() {
             Some(index) => (&mut self.identifiers, index),
+            // A constant's bits are its index.
             None => (&mut self.constants, symbol.bits()),
         };
         if let Some(word) = bits.get_mut(index as usize / 64) {
@@ -145,17 +146,11 @@ impl Agent {
             self.symbols.identifiers.sweep(|index| Marks::is_marked(&identifiers, index));
         let freed_constants =
             self.symbols.constants.sweep(|index| Marks::is_marked(&constants, index));
-        for &id in &freed_ids {
-            if let Some(index) = id.identifier_index() {
-                debug_assert!(
-                    self.links.get(index as usize).is_none_or(|&count| count == 0),
-                    "a freed identifier still has links"
-                );
-                if let Some(count) = self.links.get_mut(index as usize) {
-                    *count = 0;
-                }
-            }
-        }
+        // No WME links to an unmarked identifier, so its slot's link count is 0 for the next.
+        debug_assert!(
+            freed_ids.iter().all(|&id| self.link_count(id) == 0),
+            "a freed identifier still has links"
+        );
         self.long_term.forget_identifiers(&freed_ids);
         let stats = &mut self.collector.stats;
         stats.collections += 1;

@@ -369,16 +369,19 @@ impl Agent {
     }
 
     fn decide_slot(&mut self, slot: SlotId) {
-        if self.add_new_values(slot) {
-            return;
+        let only_added = self.add_new_values(slot);
+        if !only_added {
+            self.decide_whole_slot(slot);
         }
-        self.decide_whole_slot(slot);
         // The slot is gone if it was left empty.
         let Some(record) = self.slots.get_mut(slot.0) else { return };
-        record.only_added = true;
         record.added.clear();
-        record.values = None;
-        if record.wmes.len() > WIDE_SLOT {
+        if !only_added {
+            // The whole decision may have taken any WME away.
+            record.only_added = true;
+            record.values = None;
+        }
+        if record.values.is_none() && record.wmes.len() > WIDE_SLOT {
             let values = self.slot_values(slot);
             self.slot_mut(slot).values = Some(Box::new(values));
         }
@@ -388,7 +391,7 @@ impl Agent {
         self.slot_ref(slot).wmes.iter().map(|&(wme, _)| self.memory.wme(wme).value).collect()
     }
 
-    /// Decides a non-context slot that has only gained acceptable preferences for values it
+    /// Decides a (non-context) slot that has only gained acceptable preferences for values it
     /// did not hold, and holds only acceptable preferences: every value of such a slot wins,
     /// so the new values become WMEs, each supported by its one preference, and the rest is
     /// as it was. This keeps a slot that grows by a value a decision (an agent's list of what
@@ -396,7 +399,7 @@ impl Agent {
     /// when the change was anything else.
     fn add_new_values(&mut self, slot: SlotId) -> bool {
         let record = self.slot_ref(slot);
-        if record.context || !record.only_added || record.added.is_empty() {
+        if !record.only_added || record.added.is_empty() || record.added.len() > WIDE_SLOT {
             return false;
         }
         let acceptable = kind_index(PreferenceKind::Acceptable);
@@ -405,7 +408,7 @@ impl Agent {
             .iter()
             .enumerate()
             .all(|(kind, list)| kind == acceptable || list.is_empty());
-        if !only_acceptable || record.added.len() > WIDE_SLOT {
+        if !only_acceptable {
             return false;
         }
         let mut added = record.added.clone();
@@ -417,7 +420,7 @@ impl Agent {
         for (n, &preference) in added.iter().enumerate() {
             let value = self.pref(preference).value;
             let again = added[..n].iter().any(|&other| self.pref(other).value == value);
-            if again || !self.pref(preference).in_memory || self.slot_has_value(slot, value) {
+            if again || self.slot_has_value(slot, value) {
                 return false;
             }
         }
@@ -429,14 +432,9 @@ impl Agent {
             record.wmes.push((wme, preference));
             if let Some(values) = record.values.as_mut() {
                 values.insert(value);
-            } else if record.wmes.len() > WIDE_SLOT {
-                let values = self.slot_values(slot);
-                self.slot_mut(slot).values = Some(Box::new(values));
             }
             self.note_persistent_wme(wme, preference);
         }
-        let record = self.slot_mut(slot);
-        record.added.clear();
         true
     }
 

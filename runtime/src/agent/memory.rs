@@ -321,7 +321,6 @@ impl Agent {
             if let Some(record) = self.slots.get_mut(slot.0) {
                 record.wmes.clear();
                 record.values = None;
-                record.only_added = false;
                 record.acceptable_wmes.clear();
             }
         }

@@ -72,32 +72,24 @@ impl Agent {
             goal.preferences.push(preference);
             self.preferences.get_mut(preference.0).expect("just used").goal_position = position;
         }
-        self.note_slot_change(slot, kind, Some(preference));
+        self.mark_slot_changed(slot, kind, Some(preference));
         if self.watching(5) {
             let text = self.preference_text(preference);
             self.emit(TraceEvent::Preference { preference: text, retracted: false });
         }
     }
 
-    pub(crate) fn mark_slot_changed(&mut self, slot: SlotId, kind: PreferenceKind) {
-        self.note_slot_change(slot, kind, None);
-    }
-
-    /// Puts a slot on the list to decide; `added` is the acceptable preference the change
-    /// added, if that is all it did.
-    fn note_slot_change(&mut self, slot: SlotId, kind: PreferenceKind, added: Option<PrefId>) {
+    /// Puts a slot on the list to decide (a context slot: marks its goal's context changed).
+    /// `added` is the preference the change added, if adding it was all the change did: a
+    /// non-context slot that only gains acceptable preferences is decided by adding their
+    /// values (`Agent::add_new_values`).
+    pub(crate) fn mark_slot_changed(
+        &mut self,
+        slot: SlotId,
+        kind: PreferenceKind,
+        added: Option<PrefId>,
+    ) {
         let record = self.slots.get_mut(slot.0).expect("a removed slot was used");
-        if !record.context {
-            match added {
-                Some(preference) if kind == PreferenceKind::Acceptable && record.only_added => {
-                    record.added.push(preference);
-                }
-                _ => {
-                    record.only_added = false;
-                    record.added.clear();
-                }
-            }
-        }
         if record.context {
             if matches!(kind, PreferenceKind::Acceptable | PreferenceKind::Require) {
                 record.acceptables_changed = true;
@@ -106,7 +98,18 @@ impl Agent {
             if let Some(goal) = self.goals.iter_mut().find(|goal| goal.id == id) {
                 goal.context_changed = true;
             }
-        } else if !record.changed {
+            return;
+        }
+        match added {
+            Some(preference) if kind == PreferenceKind::Acceptable && record.only_added => {
+                record.added.push(preference);
+            }
+            _ => {
+                record.only_added = false;
+                record.added.clear();
+            }
+        }
+        if !record.changed {
             record.changed = true;
             self.changed_slots.push(slot);
         }
@@ -136,7 +139,7 @@ impl Agent {
                 self.stale_slots.push(slot);
             }
             record.stale |= 1 << kind_index(kind);
-            self.mark_slot_changed(slot, kind);
+            self.mark_slot_changed(slot, kind, None);
         }
         if let Some(goal) = self.goals.get_mut(level as usize - 1) {
             // The list is empty while its goal is being removed (it took the list).
