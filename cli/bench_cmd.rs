@@ -1,11 +1,14 @@
 //! `tern bench`: times whole decision cycles, so users can measure Tern without criterion.
 //!
-//! With no argument it runs the two benchmark agents of rules/bench/ (built into the binary):
-//! `count`, which counts to 100,000 with one proposal and one application per decision, and
-//! `hanoi`, Towers of Hanoi with 11 disks. Other agents are given as rule files. Each agent is
-//! parsed and loaded into a fresh agent with the trace off (not timed), then run to its
-//! `(halt)` (timed); the best of `--runs` runs is reported in decisions per second.
-//! `cargo bench -p tern-runtime --bench cycle` measures the same two agents with criterion.
+//! With no argument it runs the three benchmark agents of rules/bench/ (built into the
+//! binary): `count`, which counts to 100,000 with one proposal and one application per
+//! decision, `count-step`, the same bare cycle with no limit and no halt (run for exactly
+//! 100,000 decisions; Soar 9.6.3 runs it in 0.45 s as a whole process on the project
+//! machine), and `hanoi`, Towers of Hanoi with 11 disks. Other agents are given as rule files.
+//! Each agent is parsed and loaded into a fresh agent with the trace off (not timed), then run
+//! to its `(halt)`, or for its fixed number of decisions (timed); the best of `--runs` runs is
+//! reported in decisions per second. `cargo bench -p tern-runtime --bench cycle` measures the
+//! same agents with criterion.
 //!
 //! Only the productions of a file are loaded; its commands (`run`, `watch`, ...) are ignored,
 //! since the benchmark decides how the agent runs.
@@ -23,16 +26,29 @@ use crate::GlobalOptions;
 use crate::source_files::report_diagnostics;
 use crate::stdout::OutputError;
 
+/// A benchmark agent built into the binary.
+struct BuiltIn {
+    name: &'static str,
+    source: &'static str,
+    /// How many decisions to run an agent that never halts; `None` runs it to its `(halt)`.
+    decisions: Option<u64>,
+}
+
 /// The benchmark agents built into the binary.
-const BUILT_IN: [(&str, &str); 2] = [
-    ("count", include_str!("../rules/bench/count.soar")),
-    ("hanoi", include_str!("../rules/bench/hanoi.soar")),
+const BUILT_IN: [BuiltIn; 3] = [
+    BuiltIn { name: "count", source: include_str!("../rules/bench/count.soar"), decisions: None },
+    BuiltIn {
+        name: "count-step",
+        source: include_str!("../rules/bench/count-step.soar"),
+        decisions: Some(100_000),
+    },
+    BuiltIn { name: "hanoi", source: include_str!("../rules/bench/hanoi.soar"), decisions: None },
 ];
 
 #[derive(Debug, clap::Args)]
 pub struct BenchArgs {
-    /// Agents to time: `count`, `hanoi` (the built-in benchmarks, both by default), or rule
-    /// files whose productions make an agent that halts by itself.
+    /// Agents to time: `count`, `count-step`, `hanoi` (the built-in benchmarks, all three by
+    /// default), or rule files whose productions make an agent that halts by itself.
     #[arg(value_name = "AGENT")]
     pub agents: Vec<String>,
     /// How many times to run each agent; the fastest run is reported.
@@ -50,28 +66,39 @@ struct Timing {
     decisions: u64,
     firings: u64,
     best: Duration,
+    /// Halted by itself, or ran all its decisions (`fixed`).
     halted: bool,
+    /// Run for a fixed number of decisions rather than to its halt.
+    fixed: bool,
 }
 
 /// Runs the benchmarks. Exit code: 0 when every agent ran and halted by itself, 1 when an
 /// agent could not be loaded or did not halt within `--max-decisions`.
 pub fn run(args: &BenchArgs, global: GlobalOptions) -> anyhow::Result<ExitCode> {
-    let mut sources: Vec<(String, SourceText)> = Vec::new();
+    // Each agent with its source and, for one that never halts, how many decisions to run.
+    let mut sources: Vec<(String, SourceText, Option<u64>)> = Vec::new();
     let names: Vec<String> = if args.agents.is_empty() {
-        BUILT_IN.iter().map(|(name, _)| (*name).to_owned()).collect()
+        BUILT_IN.iter().map(|built_in| built_in.name.to_owned()).collect()
     } else {
         args.agents.clone()
     };
     for name in names {
-        let source = match BUILT_IN.iter().find(|(built_in, _)| *built_in == name) {
-            Some((_, text)) => SourceText {
-                name: format!("<rules/bench/{name}.soar>"),
-                text: (*text).to_owned(),
-            },
-            None => read_source(&PathBuf::from(&name))
-                .with_context(|| format!("`{name}` is neither a built-in benchmark (count, hanoi) nor a readable rule file"))?,
+        let (source, decisions) = match BUILT_IN.iter().find(|built_in| built_in.name == name) {
+            Some(built_in) => (
+                SourceText {
+                    name: format!("<rules/bench/{name}.soar>"),
+                    text: built_in.source.to_owned(),
+                },
+                built_in.decisions,
+            ),
+            None => (
+                read_source(&PathBuf::from(&name)).with_context(|| {
+                    format!("`{name}` is neither a built-in benchmark (count, count-step, hanoi) nor a readable rule file")
+                })?,
+                None,
+            ),
         };
-        sources.push((name, source));
+        sources.push((name, source, decisions));
     }
     if cfg!(debug_assertions) {
         crate::stdout::write_line(
@@ -80,7 +107,7 @@ pub fn run(args: &BenchArgs, global: GlobalOptions) -> anyhow::Result<ExitCode> 
     }
     let mut timings = Vec::new();
     let mut failed = false;
-    for (name, source) in &sources {
+    for (name, source, fixed) in &sources {
         // Load once to check the file; a file with errors is reported and skipped.
         if load(source, global)?.is_none() {
             eprintln!("error: {name}: the rules have errors; `tern check {name}` lists them");
@@ -94,21 +121,28 @@ pub fn run(args: &BenchArgs, global: GlobalOptions) -> anyhow::Result<ExitCode> 
         for _ in 0..args.runs {
             let Some(mut agent) = load(source, global)? else { break };
             let started = Instant::now();
-            let outcome = agent.run(RunUnit::Decisions, Some(args.max_decisions));
+            let outcome = agent.run(RunUnit::Decisions, Some(fixed.unwrap_or(args.max_decisions)));
             let elapsed = started.elapsed();
             decisions = agent.stats().decisions;
             firings = agent.stats().firings;
-            halted = outcome.stop == StopReason::Halted;
+            // An agent run for a fixed number of decisions is done when it has run them.
+            halted = match fixed {
+                Some(_) => outcome.stop == StopReason::Completed,
+                None => outcome.stop == StopReason::Halted,
+            };
             best = Some(best.map_or(elapsed, |best| best.min(elapsed)));
             if !halted {
                 break;
             }
         }
         if !halted {
-            eprintln!(
-                "error: {name} did not halt within {} decisions (--max-decisions)",
-                args.max_decisions
-            );
+            match fixed {
+                Some(count) => eprintln!("error: {name} stopped before its {count} decisions"),
+                None => eprintln!(
+                    "error: {name} did not halt within {} decisions (--max-decisions)",
+                    args.max_decisions
+                ),
+            }
             failed = true;
         }
         timings.push(Timing {
@@ -117,6 +151,7 @@ pub fn run(args: &BenchArgs, global: GlobalOptions) -> anyhow::Result<ExitCode> 
             firings,
             best: best.unwrap_or_default(),
             halted,
+            fixed: fixed.is_some(),
         });
     }
     crate::stdout::write(&render(&timings, args.runs))?;
@@ -162,7 +197,12 @@ fn render(timings: &[Timing], runs: u32) -> String {
             timing.firings,
             seconds,
             thousands(rate.round() as u64),
-            if timing.halted { "" } else { "  (did not halt)" }
+            match (timing.halted, timing.fixed) {
+                (true, false) => "",
+                (true, true) => "  (fixed count, no halt)",
+                (false, false) => "  (did not halt)",
+                (false, true) => "  (stopped early)",
+            }
         ));
     }
     text.push_str(&format!(

@@ -54,13 +54,31 @@ fn an_agent_that_does_not_halt_is_stopped_and_reported() {
     assert!(stdout.contains("(did not halt)"), "{stdout}");
 }
 
+/// count-step never halts: it is run for exactly 100,000 decisions, and having run them is
+/// its success.
+#[test]
+fn the_count_step_agent_runs_its_fixed_decisions() {
+    let output = tern(&["bench", "count-step", "--runs", "1"]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "stderr: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    // One proposal and one application a decision, less the first decision's application.
+    let columns = row(&stdout, "count-step");
+    assert_eq!(columns[1..3], ["100000", "199999"], "{stdout}");
+    assert!(stdout.contains("(fixed count, no halt)"), "{stdout}");
+}
+
 #[test]
 fn an_unknown_agent_is_named() {
     let output = tern(&["bench", "no-such-agent"]);
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(2), "stderr: {stderr}");
     assert!(
-        stderr.contains("`no-such-agent` is neither a built-in benchmark (count, hanoi) nor a readable rule file"),
+        stderr.contains("`no-such-agent` is neither a built-in benchmark (count, count-step, hanoi) nor a readable rule file"),
         "{stderr}"
     );
     assert!(!stderr.contains("panicked"), "{stderr}");

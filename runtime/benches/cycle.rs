@@ -4,6 +4,10 @@
 //! * `cycle/count`: rules/bench/count.soar counts to 100,000, one proposal and one application
 //!   per decision (100,002 decisions). Target: at least 300,000 decisions per second (Soar
 //!   9.6.3 does 70,000 to 180,000 on the machine the target was set on).
+//! * `cycle/count-step`: rules/bench/count-step.soar (the agent of ../shared/bench in the
+//!   project's history): the same bare cycle with no limit and no halt, run for exactly
+//!   100,000 decisions. Soar 9.6.3 runs it in 0.45 s as a whole process on the project
+//!   machine; the target is twice that speed.
 //! * `cycle/hanoi`: rules/bench/hanoi.soar moves a tower of 11 disks, 2,047 moves (2,060
 //!   decisions).
 //! * `cycle/wide-slot`: one slot that grows to 5,000 values, one a wave: an elaboration adds
@@ -18,7 +22,7 @@
 //! Each agent is read with `tern_grammar::items` and loaded production by production into a
 //! new `Agent` (its commands are ignored; the trace is off), outside the timing; a sample is
 //! one run to the halt. Criterion reports the throughput in decisions per second. `tern bench`
-//! runs the same two agents without criterion.
+//! runs the same three agents without criterion.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -31,6 +35,7 @@ mod support;
 use support::add_rules;
 
 const COUNT: &str = include_str!("../../rules/bench/count.soar");
+const COUNT_STEP: &str = include_str!("../../rules/bench/count-step.soar");
 const HANOI: &str = include_str!("../../rules/bench/hanoi.soar");
 
 /// A quiet agent with every production of `source` loaded.
@@ -76,6 +81,27 @@ fn time_runs(
 fn bench_agent(c: &mut Criterion, name: &str, source: &'static str, measurement: Duration) {
     let decisions = run_to_halt(&mut load(name, source));
     time_runs(c, name, decisions, Some(measurement), || load(name, source));
+}
+
+/// count-step never halts: each sample runs a fresh agent for 100,000 decisions.
+fn bench_count_step(c: &mut Criterion) {
+    const DECISIONS: u64 = 100_000;
+    let mut group = c.benchmark_group("cycle");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(8));
+    group.throughput(Throughput::Elements(DECISIONS));
+    group.bench_function("count-step", |b| {
+        b.iter_batched(
+            || load("count-step", COUNT_STEP),
+            |mut agent| {
+                let outcome = agent.run(RunUnit::Decisions, Some(DECISIONS));
+                assert_eq!(outcome.stop, StopReason::Completed);
+                black_box(agent.stats().decisions)
+            },
+            BatchSize::PerIteration,
+        )
+    });
+    group.finish();
 }
 
 /// The wide-slot agent: `^n` counts to 5,000 in one phase, one value a wave, and stays.
@@ -132,6 +158,7 @@ fn bench_wide_retract(c: &mut Criterion) {
 fn main() {
     let mut criterion = Criterion::default().configure_from_args();
     bench_agent(&mut criterion, "count", COUNT, Duration::from_secs(8));
+    bench_count_step(&mut criterion);
     bench_agent(&mut criterion, "hanoi", HANOI, Duration::from_secs(4));
     bench_wide_slot(&mut criterion);
     bench_wide_retract(&mut criterion);

@@ -370,7 +370,7 @@ impl Agent {
 
     fn decide_slot(&mut self, slot: SlotId) {
         let only_added = self.add_new_values(slot);
-        if !only_added {
+        if !only_added && !self.clear_unpreferred_slot(slot) {
             self.decide_whole_slot(slot);
         }
         // The slot is gone if it was left empty.
@@ -435,6 +435,24 @@ impl Agent {
             }
             self.note_persistent_wme(wme, preference);
         }
+        true
+    }
+
+    /// Decides a (non-context) slot left with no preferences at all, as an object's slots are
+    /// when the rule that made the object retracts: every WME loses, in the order the whole
+    /// decision would take them away, and the slot goes. Returns false, deciding nothing, when
+    /// the slot has a preference.
+    fn clear_unpreferred_slot(&mut self, slot: SlotId) -> bool {
+        let record = self.slot_ref(slot);
+        if record.context || record.has_preferences() {
+            return false;
+        }
+        let losers = std::mem::take(&mut self.slot_mut(slot).wmes);
+        for &(wme, _) in &losers {
+            self.remove_wme(wme);
+            self.check_dependency_set(wme);
+        }
+        self.drop_slot_if_empty(slot);
         true
     }
 
@@ -649,7 +667,7 @@ impl Agent {
         let Some(kind) = impasse.take() else {
             let winner = candidates[0];
             self.remove_goals_below(level, "an operator was selected above it");
-            let (id, operator) = (self.goals[index].id, self.symbols.constants.symbol("operator"));
+            let (id, operator) = (self.goals[index].id, self.operator);
             let wme = self.add_wme(id, operator, winner, false, WmeOrigin::Architecture);
             let support = self.candidate_preference(slot, winner);
             self.goals[index].selected = Some((winner, wme));

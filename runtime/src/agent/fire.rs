@@ -105,7 +105,7 @@ impl Agent {
         bindings: &[Option<Symbol>],
     ) -> Option<rustc_hash::FxHashMap<String, Result<String, String>>> {
         let interpreter = self.command_interpreter.as_ref()?;
-        let cmd = self.functions.lookup("cmd")?;
+        let cmd = self.cmd_function?;
         let mut calls: Vec<&FunctionCall> = Vec::new();
         fn collect<'r>(
             value: &'r RhsValue,
@@ -231,7 +231,7 @@ impl Agent {
         };
         // A `:interrupt` rule stops the run at the end of the phase it fires in, as Soar's does.
         self.effects.interrupt |= rule.interrupt;
-        let operator = self.symbols.constants.symbol("operator");
+        let operator = self.operator;
         let rule_name: std::sync::Arc<str> = match self.productions.info(production) {
             Some(info) => info.shared_name.clone(),
             None => rule.name.as_str().into(),

@@ -235,6 +235,11 @@ pub struct Agent {
     pub(crate) rules_with_identifiers: Vec<ProductionId>,
     /// Reads the process's memory for `max-memory`.
     pub(crate) memory_probe: Option<MemoryProbe>,
+    /// The symbol `operator`, interned (and pinned) when the agent is made, so that the
+    /// decision cycle compares handles instead of looking the text up.
+    pub(crate) operator: Symbol,
+    /// The RHS function `cmd`, whose calls run before a firing (`run_rhs_commands`).
+    pub(crate) cmd_function: Option<tern_compiler::FunctionId>,
 }
 
 /// The top state's input/output link identifiers.
@@ -271,12 +276,16 @@ impl Default for Agent {
 impl Agent {
     /// A new agent with its top state, as Soar creates one.
     pub fn new() -> Agent {
+        let mut symbols = SymbolTable::new();
+        let operator = symbols.constants.symbol("operator");
+        let functions = RhsFunctions::new();
+        let cmd_function = functions.lookup("cmd");
         let mut agent = Agent {
-            symbols: SymbolTable::new(),
+            symbols,
             memory: WorkingMemory::new(),
             network: Network::new(),
             matcher: Matcher::new(),
-            functions: RhsFunctions::new(),
+            functions,
             effects: Effects::new(),
             productions: Productions::default(),
             settings: Settings::default(),
@@ -315,6 +324,8 @@ impl Agent {
             collector: collect::Collector::default(),
             rules_with_identifiers: Vec::new(),
             memory_probe: None,
+            operator,
+            cmd_function,
         };
         agent.create_top_state();
         agent

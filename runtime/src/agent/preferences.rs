@@ -41,9 +41,9 @@ impl Agent {
         self.preferences.get(preference.0).expect("a freed preference was used")
     }
 
-    /// The symbol `operator`, once it has been interned.
+    /// The symbol `operator` (an `Option` for callers written when it was looked up).
     pub(crate) fn operator_symbol(&self) -> Option<Symbol> {
-        self.symbols.constants.find_symbol("operator")
+        Some(self.operator)
     }
 
     /// Puts a preference into preference memory and marks its slot for a decision.

@@ -478,6 +478,7 @@ impl Matcher {
         list
     }
 
+    #[cfg(test)]
     fn linked_children(&self, node: u32) -> SmallVec<[u32; 8]> {
         let mut list = SmallVec::new();
         let mut child = self.nodes[node as usize].first_linked_child;
@@ -629,12 +630,21 @@ impl Matcher {
             Tag::Join => {
                 let (level, memory, hash_test) =
                     (state.level, state.memory, self.test_sets[state.test_set as usize].hash);
-                let wmes = self.wmes_to_join(context, memory, hash_test, parent_token, level);
-                for wme_id in wmes {
+                // The alpha memory's items are walked in place: a new token's activations
+                // never add an item to an alpha memory or take one away.
+                let (mut item, field) =
+                    self.first_item_to_join(context, memory, hash_test, parent_token, level);
+                while item != NONE {
+                    let record = &self.items[item as usize];
+                    let (wme_id, next) = match field {
+                        Some(field) => (record.wme, record.next_in_bucket[field]),
+                        None => (record.wme, record.next_in_memory),
+                    };
                     let wme = *context.memory.wme(WmeId(wme_id));
                     if self.tests_pass(context, node, parent_token, &wme, level) {
                         self.make_token(context, node, parent_token, wme_id);
                     }
+                    item = next;
                 }
             }
             Tag::Negative => {
@@ -696,6 +706,26 @@ impl Matcher {
                 self.tokens[token as usize].match_id = slot;
             }
             Tag::Root => unreachable!("the root has no parent"),
+        }
+    }
+
+    /// Where the walk over the items a parent token is compared with starts, and the field
+    /// whose bucket list it follows (`None`: the memory's whole list).
+    fn first_item_to_join(
+        &self,
+        context: Context<'_>,
+        memory: u32,
+        hash_test: Option<JoinTest>,
+        parent_token: u32,
+        level: u16,
+    ) -> (u32, Option<usize>) {
+        match hash_test {
+            Some(test) => {
+                let value = self.token_value(context, parent_token, test.other, level);
+                let key = (memory, test.field as u8, value);
+                (self.item_buckets.get(&key).copied().unwrap_or(NONE), Some(test.field as usize))
+            }
+            None => (self.alpha[memory as usize].first_item, None),
         }
     }
 
@@ -806,8 +836,14 @@ impl Matcher {
         if state.active_count == 1 {
             self.relink_children_right(node);
         }
-        for child in self.linked_children(node) {
+        // The list of linked children does not change while they are activated (a node is
+        // left-linked or unlinked only when its alpha memory fills or empties, which no
+        // activation does), so it is walked in place.
+        let mut child = self.nodes[node as usize].first_linked_child;
+        while child != NONE {
+            let next = self.nodes[child as usize].next_linked;
             self.left_activation(context, child, token);
+            child = next;
         }
     }
 
@@ -1271,22 +1307,26 @@ impl Matcher {
     /// The node got its first token that it passes on: its linked join children can now be
     /// reached from their alpha memories.
     fn relink_children_right(&mut self, node: u32) {
-        let children = self.linked_children(node);
-        for child in children {
+        // Right (un)linking leaves the list of linked children as it is.
+        let mut child = self.nodes[node as usize].first_linked_child;
+        while child != NONE {
             if self.nodes[child as usize].tag == Tag::Join {
                 self.link_right(child);
             }
+            child = self.nodes[child as usize].next_linked;
         }
     }
 
     /// The node passes on no token any more: its join children leave their alpha memories'
     /// successor lists.
     fn unlink_children_right(&mut self, node: u32) {
-        let children = self.linked_children(node);
-        for child in children {
+        // Right (un)linking leaves the list of linked children as it is.
+        let mut child = self.nodes[node as usize].first_linked_child;
+        while child != NONE {
             if self.nodes[child as usize].tag == Tag::Join {
                 self.unlink_right(child);
             }
+            child = self.nodes[child as usize].next_linked;
         }
     }
 
