@@ -54,7 +54,8 @@ pub struct BenchArgs {
     /// How many times to run each agent; the fastest run is reported.
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..))]
     pub runs: u32,
-    /// Stop an agent that has not halted after this many decisions.
+    /// Stop an agent that has not halted after this many decisions (and run one that never
+    /// halts, `count-step`, for at most this many).
     #[arg(long, default_value_t = 10_000_000)]
     pub max_decisions: u64,
 }
@@ -121,7 +122,9 @@ pub fn run(args: &BenchArgs, global: GlobalOptions) -> anyhow::Result<ExitCode> 
         for _ in 0..args.runs {
             let Some(mut agent) = load(source, global)? else { break };
             let started = Instant::now();
-            let outcome = agent.run(RunUnit::Decisions, Some(fixed.unwrap_or(args.max_decisions)));
+            // A fixed count is capped by `--max-decisions` too.
+            let budget = fixed.map_or(args.max_decisions, |count| count.min(args.max_decisions));
+            let outcome = agent.run(RunUnit::Decisions, Some(budget));
             let elapsed = started.elapsed();
             decisions = agent.stats().decisions;
             firings = agent.stats().firings;

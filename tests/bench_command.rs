@@ -54,11 +54,11 @@ fn an_agent_that_does_not_halt_is_stopped_and_reported() {
     assert!(stdout.contains("(did not halt)"), "{stdout}");
 }
 
-/// count-step never halts: it is run for exactly 100,000 decisions, and having run them is
-/// its success.
+/// count-step never halts: it is run for a fixed number of decisions (100,000, here capped
+/// by `--max-decisions` to keep a debug build quick), and having run them is its success.
 #[test]
 fn the_count_step_agent_runs_its_fixed_decisions() {
-    let output = tern(&["bench", "count-step", "--runs", "1"]);
+    let output = tern(&["bench", "count-step", "--runs", "1", "--max-decisions", "500"]);
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert_eq!(
         output.status.code(),
@@ -68,7 +68,7 @@ fn the_count_step_agent_runs_its_fixed_decisions() {
     );
     // One proposal and one application a decision, less the first decision's application.
     let columns = row(&stdout, "count-step");
-    assert_eq!(columns[1..3], ["100000", "199999"], "{stdout}");
+    assert_eq!(columns[1..3], ["500", "999"], "{stdout}");
     assert!(stdout.contains("(fixed count, no halt)"), "{stdout}");
 }
 

@@ -175,7 +175,28 @@ impl Agent {
         &self,
         match_id: MatchId,
     ) -> (Vec<Option<MatchedWme>>, Symbol, u32) {
-        self.with_match_contents(match_id, |wmes, goal, level| (wmes.to_vec(), goal, level))
+        let mut levels = self.buffer.match_levels.borrow_mut();
+        self.matcher.match_wmes(match_id, &mut levels);
+        let wmes: Vec<Option<MatchedWme>> = levels
+            .iter()
+            .map(|wme| wme.map(|wme| MatchedWme { wme, data: *self.memory.wme(wme) }))
+            .collect();
+        drop(levels);
+        let (goal, level) = self.deepest_goal(&wmes);
+        (wmes, goal, level)
+    }
+
+    /// The deepest state among the identifiers of a match's WMEs, and its level.
+    fn deepest_goal(&self, wmes: &[Option<MatchedWme>]) -> (Symbol, u32) {
+        let mut deepest = 1;
+        for matched in wmes.iter().flatten() {
+            let level = self.symbols.identifiers.level(matched.data.id);
+            if level > deepest {
+                deepest = level;
+            }
+        }
+        let deepest = deepest.min(self.goals.len() as u32).max(1);
+        (self.goals[deepest as usize - 1].id, deepest)
     }
 
     /// Calls `f` with what `match_contents` returns, without allocating the list of WMEs
@@ -193,15 +214,7 @@ impl Agent {
             .map(|wme| wme.map(|wme| MatchedWme { wme, data: *self.memory.wme(wme) }))
             .collect();
         drop(levels);
-        let mut deepest = 1;
-        for matched in wmes.iter().flatten() {
-            let level = self.symbols.identifiers.level(matched.data.id);
-            if level > deepest {
-                deepest = level;
-            }
-        }
-        let deepest = deepest.min(self.goals.len() as u32).max(1);
-        let goal = self.goals[deepest as usize - 1].id;
+        let (goal, deepest) = self.deepest_goal(&wmes);
         f(&wmes, goal, deepest)
     }
 
