@@ -5,7 +5,9 @@
 //! `--error-format json`). Spans are byte offsets ([`IndexType::Byte`]). A file name may be a
 //! real path or a synthetic name such as `<chunk chunk*x*t6-1>` for program-made source.
 
-use ariadne::{CharSet, Config, IndexType, Label, Report, ReportKind, Source};
+use std::fmt;
+
+use ariadne::{Cache, CharSet, Config, IndexType, Label, Report, ReportKind, Source};
 
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::span::Span;
@@ -23,7 +25,7 @@ pub fn render(diagnostics: &[Diagnostic], file_name: &str, source: &str, color: 
 pub struct Renderer<'a> {
     file_name: &'a str,
     source: &'a str,
-    cache: Option<(&'a str, Source<&'a str>)>,
+    cache: Option<Source<&'a str>>,
 }
 
 impl std::fmt::Debug for Renderer<'_> {
@@ -46,9 +48,9 @@ impl<'a> Renderer<'a> {
         }
         let mut out = Vec::new();
         let (file_name, source) = (self.file_name, self.source);
-        let cache = self.cache.get_or_insert_with(|| (file_name, Source::from(source)));
+        let indexed = self.cache.get_or_insert_with(|| Source::from(source));
         for diagnostic in diagnostics {
-            render_one(&mut out, diagnostic, cache, source, color);
+            render_one(&mut out, diagnostic, file_name, indexed, source, color);
         }
         String::from_utf8_lossy(&out).into_owned()
     }
@@ -71,50 +73,113 @@ fn visible_range(span: Span, source: &str) -> Option<std::ops::Range<usize>> {
     Some(start..end)
 }
 
+/// Where a label is drawn, for ariadne: the file, and which of the report's snippets the
+/// label is in. ariadne starts a new snippet where a label's line comes before the line of the
+/// label before it, and heads every snippet of the report's own source with the report's
+/// location, but a snippet of another source with its first label's. So the snippet of the
+/// primary label has the report's id, and every other snippet an id of its own: each header
+/// names its own snippet's place.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct Snippet<'a> {
+    file_name: &'a str,
+    number: usize,
+}
+
+/// Every snippet is the same source text, indexed once.
+struct SnippetCache<'s, 'a> {
+    source: &'s Source<&'a str>,
+}
+
+impl<'a> Cache<Snippet<'a>> for SnippetCache<'_, 'a> {
+    type Storage = &'a str;
+
+    fn fetch(&mut self, _: &Snippet<'a>) -> Result<&Source<&'a str>, impl fmt::Debug> {
+        Ok::<_, std::convert::Infallible>(self.source)
+    }
+
+    fn display<'b>(&self, snippet: &'b Snippet<'a>) -> Option<impl fmt::Display + 'b> {
+        Some(snippet.file_name)
+    }
+}
+
+/// The snippet of each label ariadne is given (`None` for labels it is not), numbered as
+/// ariadne will group them: labels in order, a new snippet when a label ends on an earlier
+/// line than the one before it.
+fn snippet_numbers(
+    ranges: &[Option<std::ops::Range<usize>>],
+    indexed: &Source<&str>,
+) -> Vec<Option<usize>> {
+    let mut number = 0;
+    let mut previous_line: Option<usize> = None;
+    ranges
+        .iter()
+        .map(|range| {
+            let range = range.as_ref()?;
+            let last_byte = if range.end > range.start { range.end - 1 } else { range.start };
+            let line = indexed.get_byte_line(last_byte).map_or(0, |(_, line, _)| line);
+            if previous_line.is_some_and(|previous| line < previous) {
+                number += 1;
+            }
+            previous_line = Some(line);
+            Some(number)
+        })
+        .collect()
+}
+
 fn render_one(
     out: &mut Vec<u8>,
     diagnostic: &Diagnostic,
-    cache: &mut (&str, Source<&str>),
+    file_name: &str,
+    indexed: &Source<&str>,
     source: &str,
     color: bool,
 ) {
-    let file_name = cache.0;
     let kind = match diagnostic.severity {
         Severity::Error => ReportKind::Error,
         Severity::Warning => ReportKind::Warning,
         Severity::Note => ReportKind::Advice,
     };
-    let anchor = diagnostic
-        .primary_span()
-        .or_else(|| diagnostic.labels.first().map(|label| label.span))
-        .and_then(|span| visible_range(span, source))
-        .unwrap_or(0..0);
+    let ranges: Vec<Option<std::ops::Range<usize>>> =
+        diagnostic.labels.iter().map(|label| visible_range(label.span, source)).collect();
+    if ranges.iter().all(Option::is_none) {
+        render_without_source(out, diagnostic, file_name);
+        return;
+    }
+    let snippets = snippet_numbers(&ranges, indexed);
+    // The report is anchored at the primary label (or the first one ariadne shows).
+    let anchor_index = diagnostic
+        .labels
+        .iter()
+        .zip(&ranges)
+        .position(|(label, range)| label.primary && range.is_some())
+        .or_else(|| ranges.iter().position(Option::is_some))
+        .unwrap_or(0);
+    let anchor = ranges[anchor_index].clone().unwrap_or(0..0);
+    let anchor_snippet = Snippet { file_name, number: snippets[anchor_index].unwrap_or(0) };
     let config = Config::default()
         .with_color(color)
         .with_index_type(IndexType::Byte)
         .with_char_set(CharSet::Unicode);
-    let mut report = Report::build(kind, (file_name, anchor))
+    let mut report = Report::build(kind, (anchor_snippet, anchor))
         .with_config(config)
         .with_code(diagnostic.code)
         .with_message(&diagnostic.message);
-    let visible = diagnostic.labels.iter().any(|label| visible_range(label.span, source).is_some());
-    if !visible {
-        render_without_source(out, diagnostic, file_name);
-        return;
-    }
     let mut hidden_labels = Vec::new();
-    for (order, label) in diagnostic.labels.iter().enumerate() {
-        match visible_range(label.span, source) {
-            Some(range) => {
+    for (order, ((label, range), snippet)) in
+        diagnostic.labels.iter().zip(ranges).zip(&snippets).enumerate()
+    {
+        match (range, snippet) {
+            (Some(range), Some(number)) => {
                 let priority = if label.primary { 1 } else { 0 };
+                let snippet = Snippet { file_name, number: *number };
                 report = report.with_label(
-                    Label::new((file_name, range))
+                    Label::new((snippet, range))
                         .with_message(&label.message)
                         .with_order(i32::try_from(order).unwrap_or(i32::MAX))
                         .with_priority(priority),
                 );
             }
-            None => hidden_labels.push(label.message.clone()),
+            _ => hidden_labels.push(label.message.clone()),
         }
     }
     for message in hidden_labels {
@@ -128,7 +193,7 @@ fn render_one(
     }
     // Writing into a Vec cannot fail; a failure could only come from ariadne itself, and
     // then the plain message is better than nothing.
-    if report.finish().write(&mut *cache, &mut *out).is_err() {
+    if report.finish().write(SnippetCache { source: indexed }, &mut *out).is_err() {
         out.extend_from_slice(
             format!(
                 "{}[{}]: {}\n",

@@ -238,3 +238,46 @@ fn every_diagnostic_code_is_documented() {
         assert!(language.contains(&format!("| {code} |")), "{code} is not in docs/LANGUAGE.md");
     }
 }
+
+/// The `╭─[ file:line:column ]` and `├─[ ... ]` headers of a rendered report, in order.
+fn snippet_headers(rendered: &str) -> Vec<&str> {
+    rendered
+        .lines()
+        .filter_map(|line| {
+            let start = line.find("─[ ")? + "─[ ".len();
+            Some(&line[start..line.rfind(" ]")?])
+        })
+        .collect()
+}
+
+#[test]
+fn each_snippet_of_a_report_is_headed_by_its_own_place() {
+    let source = "first line\nsecond line\nthird line\n";
+    let third = source.find("third").unwrap();
+    let second = source.find("line\nthird").unwrap();
+    let first = source.find("line").unwrap();
+    // A primary label after the secondary ones: ariadne draws the labels on earlier lines in
+    // snippets of their own, and each names its own line and column.
+    let diagnostic = tern_grammar::Diagnostic::warning("W1015", "two places")
+        .with_primary(Span::new(third, third + 5), "here")
+        .with_secondary(Span::new(second, second + 4), "and here")
+        .with_secondary(Span::new(first, first + 4), "and first here");
+    let rendered = tern_grammar::render(&[diagnostic], "two.soar", source, false);
+    assert_eq!(
+        snippet_headers(&rendered),
+        ["two.soar:3:1", "two.soar:2:8", "two.soar:1:7"],
+        "{rendered}"
+    );
+    // Labels in line order share one snippet, headed by the primary label.
+    let diagnostic = tern_grammar::Diagnostic::error("E1004", "in order")
+        .with_secondary(Span::new(first, first + 4), "before")
+        .with_primary(Span::new(third, third + 5), "here");
+    let rendered = tern_grammar::render(&[diagnostic], "two.soar", source, false);
+    assert_eq!(snippet_headers(&rendered), ["two.soar:3:1"], "{rendered}");
+    // A primary label in a later snippet than a secondary one still heads the report.
+    let diagnostic = tern_grammar::Diagnostic::error("E1004", "primary second")
+        .with_secondary(Span::new(third, third + 5), "after")
+        .with_primary(Span::new(first, first + 4), "here");
+    let rendered = tern_grammar::render(&[diagnostic], "two.soar", source, false);
+    assert_eq!(snippet_headers(&rendered), ["two.soar:3:1", "two.soar:1:7"], "{rendered}");
+}
