@@ -140,10 +140,6 @@ fn conformance_agents_compile() {
         .collect();
     agents.sort();
     assert!(agents.len() >= 16, "conformance agents are missing: {agents:?}");
-    // FIXME (issue 19, "The older forms Soar 9.6.3 loads"): these agents use forms Soar loads
-    // and Tern refuses; until they compile, each is checked to still have errors, so that the
-    // list shrinks when the compiler catches up.
-    const NOT_YET_COMPILED: &[&str] = &["18-older-forms"];
     for path in agents {
         let text = std::fs::read_to_string(&path).expect("agents are UTF-8");
         let source = SourceText { name: path.display().to_string(), text };
@@ -151,15 +147,6 @@ fn conformance_agents_compile() {
         let summary = compilation.load(&source);
         let errors: Vec<&Diagnostic> =
             summary.diagnostics.iter().filter(|diagnostic| diagnostic.is_error()).collect();
-        let case = path.parent().and_then(Path::file_name).and_then(|name| name.to_str());
-        if case.is_some_and(|case| NOT_YET_COMPILED.contains(&case)) {
-            assert!(
-                !errors.is_empty(),
-                "{} compiles now: take it off NOT_YET_COMPILED",
-                source.name
-            );
-            continue;
-        }
         assert!(
             errors.is_empty(),
             "{} does not compile:\n{}",

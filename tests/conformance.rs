@@ -272,6 +272,7 @@ conformance! {
     io_links => "15-io-links",
     parse_corner_cases => "16-parse-corner-cases",
     lookahead => "14-lookahead",
+    older_forms => "18-older-forms",
 }
 
 /// 17-join-order: the rules join nine values of one multi-valued attribute; in Soar's

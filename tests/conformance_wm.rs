@@ -1,6 +1,6 @@
 //! Working memory printed as Soar 9.6.3 prints it: after the conformance driver of 02 and 06
 //! has run, `print --depth 3 s1` must give their `expected-wm.txt` byte for byte, and so
-//! must 08's (chunking). Conformance 11, 15 and 16 print working memory inside their
+//! must 08's (chunking) and 18's (the older forms). Conformance 11, 15 and 16 print working memory inside their
 //! drivers; their prints are checked against the matching part of `expected.txt`.
 
 use std::path::{Path, PathBuf};
@@ -46,6 +46,13 @@ fn tie_justification_working_memory() {
 #[test]
 fn opnochange_result_working_memory() {
     check_expected_wm("08-opnochange-result");
+}
+
+/// 18's older forms: the chain named in a structured value, the identifier made for a
+/// variable bound only in a negation, and the acceptables kept where `<` was ignored.
+#[test]
+fn older_forms_working_memory() {
+    check_expected_wm("18-older-forms");
 }
 
 /// The text Soar printed for a `print` inside a driver: from `start` (the object's first

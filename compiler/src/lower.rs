@@ -107,6 +107,12 @@ struct Lowerer<'c, 'a> {
     next_scope: u32,
     /// The scope chain of each negation scope (to tell whether a binding is visible).
     scope_parents: FxHashMap<u32, Vec<u32>>,
+    /// For each variable the conditions test only inside negations and the right-hand side
+    /// uses, the right-hand side's own variable of the same name ([`Lowerer::rhs_variable`]).
+    rhs_twins: SmallVec<[(VarId, VarId); 1]>,
+    /// For each action lowered, the span of the identifier its source action names (the
+    /// call, for a function call), where E1011 points.
+    action_id_spans: Vec<Span>,
 }
 
 impl<'c, 'a> Lowerer<'c, 'a> {
@@ -120,6 +126,8 @@ impl<'c, 'a> Lowerer<'c, 'a> {
             scopes: Vec::new(),
             next_scope: 1,
             scope_parents: FxHashMap::default(),
+            rhs_twins: SmallVec::new(),
+            action_id_spans: Vec::new(),
         }
     }
 
@@ -159,7 +167,7 @@ impl<'c, 'a> Lowerer<'c, 'a> {
             }
         }
 
-        self.check_first_condition(production);
+        self.check_state_test(production);
         let mut conditions = Scratch::new();
         for condition in &production.conditions {
             self.condition(condition, &mut conditions);
@@ -198,6 +206,48 @@ impl<'c, 'a> Lowerer<'c, 'a> {
         let var = self.new_variable(variable.name.clone());
         self.occurrences[var.index()].first = Some(variable.span);
         var
+    }
+
+    /// A variable as the right-hand side sees it. A variable that the conditions test only
+    /// inside negations has no value when the rule fires, so Soar treats it as unbound on the
+    /// right: each firing makes a new identifier for it. It gets a variable of its own, with
+    /// the same name (so the identifier is named after it), and a warning (W1004), once.
+    fn rhs_variable(&mut self, variable: &ast::Variable) -> VarId {
+        let Some(var) = self.named(&variable.name) else {
+            return self.variable(variable);
+        };
+        let occurrences = &self.occurrences[var.index()];
+        // Bound nowhere at all (only relational tests outside negations) is E1005's.
+        let only_in_negations = !occurrences.bound_outside
+            && (occurrences.in_negation || !occurrences.bound_in_scopes.is_empty());
+        if !only_in_negations {
+            return var;
+        }
+        if let Some(&(_, twin)) = self.rhs_twins.iter().find(|(original, _)| *original == var) {
+            return twin;
+        }
+        let negated_at = occurrences.first;
+        let twin = self.new_variable(variable.name.clone());
+        // Not found by name: the conditions' variable keeps the name.
+        self.occurrences[twin.index()].generated = true;
+        self.rhs_twins.push((var, twin));
+        let name = &variable.name;
+        let mut warning = Diagnostic::warning(
+            codes::RHS_VARIABLE_IN_NEGATION,
+            format!(
+                "<{name}> is bound only inside a negation, so on the right it is a new identifier"
+            ),
+        )
+        .with_primary(variable.span, "a new identifier each time the rule fires");
+        if let Some(negated_at) = negated_at {
+            warning = warning
+                .with_secondary(negated_at, format!("bound here, inside a negation: <{name}>"));
+        }
+        self.diagnostics.push(warning.with_help(format!(
+            "a negated condition matches nothing, so its variables have no values; Soar makes \
+             a new identifier for <{name}> too. A variable of its own on the right says so"
+        )));
+        twin
     }
 
     fn named(&self, name: &str) -> Option<VarId> {
@@ -303,31 +353,25 @@ impl<'c, 'a> Lowerer<'c, 'a> {
     // Conditions
     // -----------------------------------------------------------------------------------------
 
-    fn check_first_condition(&mut self, production: &ast::Production) {
+    /// Some condition must test a state (or an impasse): a positive condition, outside every
+    /// negation, written `(state <s> ...)`. As in Soar, it need not be the first one.
+    fn check_state_test(&mut self, production: &ast::Production) {
         let Some(first) = production.conditions.first() else {
             self.diagnostics.push(
                 Diagnostic::error(codes::NO_CONDITIONS, "the rule has no conditions")
                     .with_primary(production.name.span, "this rule")
-                    .with_help("every rule starts with a condition on a state: `(state <s> ...)`"),
+                    .with_help("every rule has a condition on a state: `(state <s> ...)`"),
             );
             return;
         };
-        let tests_state = match first {
-            ast::Condition::Positive(block) => block.goal_kind.is_some(),
-            ast::Condition::Group { negated: false, conditions, .. } => matches!(
-                conditions.first(),
-                Some(ast::Condition::Positive(block)) if block.goal_kind.is_some()
-            ),
-            _ => false,
-        };
-        if !tests_state {
+        if !production.conditions.iter().any(tests_state) {
             self.diagnostics.push(
-                Diagnostic::error(
-                    codes::FIRST_CONDITION_NOT_STATE,
-                    "the first condition does not test a state",
-                )
-                .with_primary(first.span(), "expected `(state <s> ...)` here")
-                .with_help("begin the condition with `state`, as in `(state <s> ^attr value)`"),
+                Diagnostic::error(codes::NO_STATE_TEST, "no condition tests a state")
+                    .with_primary(first.span(), "expected `(state <s> ...)` among the conditions")
+                    .with_help(
+                        "begin a condition with `state`, as in `(state <s> ^attr value)`, \
+                         and link the others to <s>",
+                    ),
             );
         }
     }
@@ -491,15 +535,31 @@ impl<'c, 'a> Lowerer<'c, 'a> {
                 };
                 let value = match &value_test.value {
                     ast::Value::Test(test) => self.field_tests(test),
-                    ast::Value::Structured { attributes, span } => {
-                        let hint = constant_text(step);
-                        let object = self.generated_variable(hint);
-                        self.note_equality(object, *span);
+                    ast::Value::Structured { id: object_test, attributes, span } => {
+                        // The object's identifier: the test the text names, `(<c1> ^to ...)`,
+                        // or a fresh variable named after the attribute.
+                        let mut object_tests = match object_test {
+                            Some(test) => self.field_tests(test),
+                            None => SmallVec::new(),
+                        };
+                        let object = match object_tests.iter().find_map(|test| match test {
+                            FieldTest::Variable(var) => Some(*var),
+                            _ => None,
+                        }) {
+                            Some(var) => var,
+                            None => {
+                                let hint = constant_text(step);
+                                let var = self.generated_variable(hint);
+                                self.note_equality(var, *span);
+                                object_tests.insert(0, FieldTest::Variable(var));
+                                var
+                            }
+                        };
                         // The link to the structured object comes before its own tests.
                         expanded.push(Condition::Positive(Triple {
                             id: triple_id,
                             attr: attr.clone(),
-                            value: SmallVec::from_elem(FieldTest::Variable(object), 1),
+                            value: object_tests,
                             acceptable: value_test.acceptable,
                             span: value_test.span,
                         }));
@@ -759,25 +819,32 @@ impl<'c, 'a> Lowerer<'c, 'a> {
     // -----------------------------------------------------------------------------------------
 
     fn action(&mut self, action: &ast::Action, into: &mut Scratch<Action>) {
-        match action {
+        let made_before = into.len();
+        let id_span = match action {
             ast::Action::Call(call) => {
                 if let Some(call) = self.call(call, false) {
                     into.push(Action::Call(call));
                 }
+                call.span
             }
             ast::Action::Make(make) => {
-                let Some(id) = self.action_id(&make.id) else { return };
-                for attribute in &make.attributes {
-                    self.rhs_attribute(id.clone(), attribute, into);
+                if let Some(id) = self.action_id(&make.id) {
+                    for attribute in &make.attributes {
+                        self.rhs_attribute(id.clone(), &make.id, attribute, into);
+                    }
                 }
+                make.id.span()
             }
-        }
+        };
+        // Every action an action of the text makes names its identifier there.
+        let made = into.len() - made_before;
+        self.action_id_spans.extend(std::iter::repeat_n(id_span, made));
     }
 
     fn action_id(&mut self, id: &ast::RhsValue) -> Option<RhsValue> {
         match id {
             ast::RhsValue::Variable(variable) => {
-                let var = self.variable(variable);
+                let var = self.rhs_variable(variable);
                 self.occurrences[var.index()].rhs.push(variable.span);
                 Some(RhsValue::Variable(var))
             }
@@ -797,9 +864,11 @@ impl<'c, 'a> Lowerer<'c, 'a> {
         }
     }
 
+    /// One `^attr value ...` of an action on `id` (written `written_id`).
     fn rhs_attribute(
         &mut self,
         id: RhsValue,
+        written_id: &ast::RhsValue,
         attribute: &ast::RhsAttribute,
         into: &mut Scratch<Action>,
     ) {
@@ -832,17 +901,7 @@ impl<'c, 'a> Lowerer<'c, 'a> {
             let operator_attr = self.is_operator_attr(&attr);
             for item in &attribute.values {
                 let Some(value) = self.rhs_value(&item.value) else { continue };
-                if item.preferences.is_empty() {
-                    into.push(Action::Make(MakeAction {
-                        id: id.clone(),
-                        attr: attr.clone(),
-                        value,
-                        preference: PreferenceKind::Acceptable,
-                        referent: None,
-                        span: item.span,
-                    }));
-                    continue;
-                }
+                let made_before = into.len();
                 for preference in &item.preferences {
                     let (kind, referent) = match &preference.preference {
                         ast::Preference::Acceptable => (PreferenceKind::Acceptable, None),
@@ -877,26 +936,19 @@ impl<'c, 'a> Lowerer<'c, 'a> {
                             (kind, self.rhs_value(referent))
                         }
                     };
-                    if kind.is_binary() && referent.is_none() {
-                        continue;
-                    }
                     let allowed_anywhere =
                         matches!(kind, PreferenceKind::Acceptable | PreferenceKind::Reject);
                     if !allowed_anywhere && operator_attr == Some(false) {
-                        self.diagnostics.push(
-                            Diagnostic::error(
-                                codes::PREFERENCE_ON_NON_OPERATOR,
-                                format!(
-                                    "the preference `{}` is only allowed on `^operator`",
-                                    kind.symbol()
-                                ),
-                            )
-                            .with_primary(preference.span, "not allowed on this attribute")
-                            .with_help(
-                                "only `+` (acceptable) and `-` (reject) apply to attributes \
-                                 other than ^operator",
-                            ),
+                        self.non_operator_preference(
+                            kind,
+                            preference.span,
+                            written_id,
+                            attribute,
+                            item,
                         );
+                        continue;
+                    }
+                    if kind.is_binary() && referent.is_none() {
                         continue;
                     }
                     into.push(Action::Make(MakeAction {
@@ -908,8 +960,72 @@ impl<'c, 'a> Lowerer<'c, 'a> {
                         span: item.span.to(preference.span),
                     }));
                 }
+                // No preference, or only ones ignored on this attribute: the value is
+                // acceptable, as Soar makes it.
+                let ignored_all = !item.preferences.is_empty() && operator_attr == Some(false);
+                if (item.preferences.is_empty() || ignored_all) && into.len() == made_before {
+                    into.push(Action::Make(MakeAction {
+                        id: id.clone(),
+                        attr: attr.clone(),
+                        value,
+                        preference: PreferenceKind::Acceptable,
+                        referent: None,
+                        span: item.span,
+                    }));
+                }
             }
         }
+    }
+
+    /// A preference other than `+` and `-` on an attribute other than `^operator`. Soar
+    /// refuses the rule for a binary one (E1009); a unary one it ignores with a warning, and
+    /// the value keeps its acceptable preference (W1020, with Soar's words).
+    fn non_operator_preference(
+        &mut self,
+        kind: PreferenceKind,
+        span: Span,
+        written_id: &ast::RhsValue,
+        attribute: &ast::RhsAttribute,
+        item: &ast::RhsValueItem,
+    ) {
+        let attr_text = attribute.path.last().map(|step| step.to_string()).unwrap_or_default();
+        if kind.is_binary() {
+            self.diagnostics.push(
+                Diagnostic::error(
+                    codes::PREFERENCE_ON_NON_OPERATOR,
+                    format!(
+                        "the binary preference `{}` is only allowed on `^operator`",
+                        kind.symbol()
+                    ),
+                )
+                .with_primary(span, "not allowed on this attribute")
+                .with_note("Soar refuses the rule too: `Binary preference illegal for non-operator.`")
+                .with_help(
+                    "only `+` (acceptable) and `-` (reject) apply to attributes other than ^operator",
+                ),
+            );
+            return;
+        }
+        let id_text = written_id.to_string();
+        self.diagnostics.push(
+            Diagnostic::warning(
+                codes::NON_OPERATOR_PREFERENCE_IGNORED,
+                format!(
+                    "the only allowable non-operator preference is REJECT -: `{}` on \
+                     `^{attr_text}` is ignored",
+                    kind.symbol()
+                ),
+            )
+            .with_primary(span, "ignored; the value is acceptable")
+            .with_note(format!(
+                "Soar prints: WARNING: The only allowable non-operator preference is REJECT - . \
+                 Ignoring specified preferences. id = {id_text} attr = {attr_text} value = {}",
+                item.value
+            ))
+            .with_help(
+                "only `+` (acceptable) and `-` (reject) apply to attributes other than ^operator",
+            ),
+        );
     }
 
     /// `Some(true)` for the constant `operator`, `Some(false)` for another constant, `None`
@@ -926,7 +1042,7 @@ impl<'c, 'a> Lowerer<'c, 'a> {
     fn rhs_value(&mut self, value: &ast::RhsValue) -> Option<RhsValue> {
         match value {
             ast::RhsValue::Variable(variable) => {
-                let var = self.variable(variable);
+                let var = self.rhs_variable(variable);
                 self.occurrences[var.index()].rhs.push(variable.span);
                 Some(RhsValue::Variable(var))
             }
@@ -1013,49 +1129,13 @@ impl<'c, 'a> Lowerer<'c, 'a> {
         }
     }
 
+    /// New identifiers must be reachable from the left-hand side through the actions, or the
+    /// objects they make hang from nothing (E1011, at the action's identifier).
     fn check_rhs(&mut self, actions: &[Action]) {
-        // Variables bound only in negations cannot be used on the right.
-        for (index, occurrences) in self.occurrences.iter().enumerate() {
-            if self.variables[index].role == VariableRole::NegationLocal
-                && let Some(&span) = occurrences.rhs.first()
-            {
-                let name = &self.variables[index].name;
-                let mut diagnostic = Diagnostic::error(
-                    codes::RHS_VARIABLE_IN_NEGATION,
-                    format!("<{name}> is used on the right but bound only inside a negation"),
-                )
-                .with_primary(span, "has no value when the rule fires");
-                if let Some(first) = occurrences.first {
-                    diagnostic = diagnostic.with_secondary(first, "bound here, inside a negation");
-                }
-                self.diagnostics.push(diagnostic.with_help(
-                    "a negated condition matches nothing, so its variables have no values",
-                ));
-            }
-        }
-        // New identifiers must be reachable from the left-hand side through the actions, or
-        // the objects they make hang from nothing.
         let mut reachable: SmallVec<[bool; 16]> =
             self.variables.iter().map(|info| info.role == VariableRole::Bound).collect();
-        let mut changed = true;
-        while changed {
-            changed = false;
-            for action in actions {
-                if let Action::Make(make) = action
-                    && rhs_reachable(&make.id, &reachable)
-                {
-                    for value in [&make.attr, &make.value].into_iter().chain(make.referent.iter()) {
-                        if let RhsValue::Variable(var) = value
-                            && !reachable[var.index()]
-                        {
-                            reachable[var.index()] = true;
-                            changed = true;
-                        }
-                    }
-                }
-            }
-        }
-        for action in actions {
+        spread_reachable(actions, &mut reachable);
+        for (action, &id_span) in actions.iter().zip(&self.action_id_spans) {
             if let Action::Make(make) = action
                 && let RhsValue::Variable(var) = make.id
                 && !reachable[var.index()]
@@ -1067,13 +1147,36 @@ impl<'c, 'a> Lowerer<'c, 'a> {
                         codes::UNCONNECTED_ACTION,
                         format!("<{name}> is not bound on the left and not linked by any action"),
                     )
-                    .with_primary(make.span, "this action's object hangs from nothing")
+                    .with_primary(id_span, "this action's object hangs from nothing")
                     .with_help(format!(
                         "bind <{name}> in a condition, or link it with an action such as `(<s> ^attr <{name}>)`"
                     )),
                 );
-                // One report per variable is enough.
+                // One report per object: what it links is reported with it.
                 reachable[var.index()] = true;
+                spread_reachable(actions, &mut reachable);
+            }
+        }
+    }
+}
+
+/// Marks every variable an action on a reachable identifier links, until nothing changes.
+fn spread_reachable(actions: &[Action], reachable: &mut [bool]) {
+    let mut changed = true;
+    while changed {
+        changed = false;
+        for action in actions {
+            if let Action::Make(make) = action
+                && rhs_reachable(&make.id, reachable)
+            {
+                for value in [&make.attr, &make.value].into_iter().chain(make.referent.iter()) {
+                    if let RhsValue::Variable(var) = value
+                        && !reachable[var.index()]
+                    {
+                        reachable[var.index()] = true;
+                        changed = true;
+                    }
+                }
             }
         }
     }
@@ -1084,6 +1187,18 @@ fn rhs_reachable(value: &RhsValue, reachable: &[bool]) -> bool {
         RhsValue::Variable(var) => reachable[var.index()],
         RhsValue::Constant(symbol) => symbol.is_identifier(),
         RhsValue::Call(_) => false,
+    }
+}
+
+/// Whether a condition tests a state or an impasse outside every negation: a positive
+/// block written with `state` or `impasse`, or such a block in a group `{ ... }`.
+fn tests_state(condition: &ast::Condition) -> bool {
+    match condition {
+        ast::Condition::Positive(block) => block.goal_kind.is_some(),
+        ast::Condition::Group { negated: false, conditions, .. } => {
+            conditions.iter().any(tests_state)
+        }
+        _ => false,
     }
 }
 

@@ -187,8 +187,11 @@ pub struct ValueTest {
 pub enum Value {
     /// An ordinary test.
     Test(Test),
-    /// A structured value `(^b c ^d <e>)`: a new object linked through this attribute.
-    Structured { attributes: Vec<AttributeTest>, span: Span },
+    /// A structured value `(^b c ^d <e>)` or `(<x> ^b c)`: an object linked through this
+    /// attribute, tested in place. `id` is the object's identifier test when the text names
+    /// one, as in `^chain (<c1> ^to <c2>)`; without one the compiler gives the object a fresh
+    /// variable.
+    Structured { id: Option<Test>, attributes: Vec<AttributeTest>, span: Span },
 }
 
 /// A test on one field of a WME.

@@ -102,7 +102,8 @@ impl StripSpans for Value {
     fn strip_spans(&mut self) {
         match self {
             Value::Test(test) => test.strip_spans(),
-            Value::Structured { attributes, span } => {
+            Value::Structured { id, attributes, span } => {
+                id.strip_spans();
                 attributes.strip_spans();
                 span.strip_spans();
             }

@@ -58,8 +58,8 @@ pub const EMPTY_ACTION: &str = "E0211";
 pub const NON_CONSTANT_IN_DISJUNCTION: &str = "E0213";
 /// A `{ ... }` conjunctive test inside another one.
 pub const NESTED_CONJUNCTION: &str = "E0214";
-/// A structured value `^a (<x> ^b c)` that names its identifier.
-pub const STRUCTURED_VALUE_WITH_IDENTIFIER: &str = "E0215";
+/// A structured value `^a (state <x> ^b c)` that tests `state` or `impasse`.
+pub const STRUCTURED_VALUE_WITH_GOAL_TEST: &str = "E0215";
 /// A preference with no value before it, or a comma out of place, in an action.
 pub const PREFERENCE_WITHOUT_VALUE: &str = "E0216";
 /// The `&` preference, which Soar 9.6 does not have.
@@ -102,7 +102,7 @@ pub const ALL: &[(&str, &str)] = &[
     (EMPTY_ACTION, "an action without attributes"),
     (NON_CONSTANT_IN_DISJUNCTION, "a non-constant inside `<< >>`"),
     (NESTED_CONJUNCTION, "a conjunctive test inside another"),
-    (STRUCTURED_VALUE_WITH_IDENTIFIER, "a structured value that names its identifier"),
+    (STRUCTURED_VALUE_WITH_GOAL_TEST, "a structured value that tests `state` or `impasse`"),
     (PREFERENCE_WITHOUT_VALUE, "a preference or comma without a value"),
     (AMPERSAND_PREFERENCE, "the `&` preference"),
     (NESTING_TOO_DEEP, "brackets nested too deep"),

@@ -546,7 +546,10 @@ fn collect_attribute_variables(attribute: &AttributeTest, used: &mut HashSet<Com
     for value in &attribute.values {
         match &value.value {
             Value::Test(test) => collect_test_variables(test, used),
-            Value::Structured { attributes, .. } => {
+            Value::Structured { id, attributes, .. } => {
+                if let Some(id) = id {
+                    collect_test_variables(id, used);
+                }
                 for inner in attributes {
                     collect_attribute_variables(inner, used);
                 }

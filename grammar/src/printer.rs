@@ -211,9 +211,13 @@ fn format_attribute_test(attribute: &AttributeTest) -> String {
         out.push(' ');
         match &value.value {
             Value::Test(test) => out.push_str(&format_test(test)),
-            Value::Structured { attributes, .. } => {
+            Value::Structured { id, attributes, .. } => {
                 out.push('(');
-                let parts: Vec<String> = attributes.iter().map(format_attribute_test).collect();
+                let parts: Vec<String> = id
+                    .iter()
+                    .map(format_test)
+                    .chain(attributes.iter().map(format_attribute_test))
+                    .collect();
                 out.push_str(&parts.join(" "));
                 out.push(')');
             }

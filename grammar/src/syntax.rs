@@ -154,18 +154,7 @@ pub fn condition_block(
     let (goal_kind, id, omitted_at) = head;
     let id = match id {
         Some(test) => {
-            if let Test::Constant(constant) = &test {
-                diagnostics.push(
-                    Diagnostic::error(
-                        codes::CONSTANT_IDENTIFIER_TEST,
-                        "a condition's identifier test cannot be a constant",
-                    )
-                    .with_primary(constant.span, "a constant never matches an identifier")
-                    .with_help(
-                        "test a variable such as `<s>` here; a function call belongs after `-->`",
-                    ),
-                );
-            }
+            check_identifier_test(diagnostics, &test);
             test
         }
         // The compiler sees a fresh variable, as Soar makes one; `parser` names it once the
@@ -178,6 +167,24 @@ pub fn condition_block(
     ConditionBlock { goal_kind, id, attributes, span }
 }
 
+/// A condition's identifier test, or a structured value's, may not be a constant: it would
+/// never match an identifier (E0210).
+fn check_identifier_test(diagnostics: &mut Vec<Diagnostic>, test: &Test) {
+    if let Test::Constant(constant) = test {
+        diagnostics.push(
+            Diagnostic::error(
+                codes::CONSTANT_IDENTIFIER_TEST,
+                "a condition's identifier test cannot be a constant",
+            )
+            .with_primary(constant.span, "a constant never matches an identifier")
+            .with_help("test a variable such as `<s>` here; a function call belongs after `-->`"),
+        );
+    }
+}
+
+/// A structured value, `(^b c)` or, naming the object's identifier as Soar allows,
+/// `(<x> ^b c)`. Its object is linked through the attribute, so it cannot be tested as a
+/// state or an impasse (E0215).
 pub fn structured_value(
     diagnostics: &mut Vec<Diagnostic>,
     head: BlockHead,
@@ -185,20 +192,26 @@ pub fn structured_value(
     span: Span,
 ) -> Value {
     let (goal_kind, id, _) = head;
-    if goal_kind.is_some() || id.is_some() {
-        let label_span = id.as_ref().map_or(span, Test::span);
+    if let Some(kind) = goal_kind {
+        let word = match kind {
+            GoalKind::State => "state",
+            GoalKind::Impasse => "impasse",
+        };
         diagnostics.push(
             Diagnostic::error(
-                codes::STRUCTURED_VALUE_WITH_IDENTIFIER,
-                "a structured value cannot name its identifier",
+                codes::STRUCTURED_VALUE_WITH_GOAL_TEST,
+                format!("a structured value cannot test `{word}`"),
             )
-            .with_primary(label_span, "Tern reads only `(^attr value ...)` here")
-            .with_help(
-                "write the value as a variable, as in `^a <x>`, and test `(<x> ^b c)` in a condition of its own",
-            ),
+            .with_primary(span, format!("Tern reads `(<id> ^attr value ...)` here, without `{word}`"))
+            .with_help(format!(
+                "write the value as a variable, as in `^a <x>`, and test `({word} <x> ...)` in a condition of its own"
+            )),
         );
     }
-    Value::Structured { attributes, span }
+    if let Some(test) = &id {
+        check_identifier_test(diagnostics, test);
+    }
+    Value::Structured { id, attributes, span }
 }
 
 pub fn nested_conjunction(diagnostics: &mut Vec<Diagnostic>, tests: Vec<Test>, span: Span) -> Test {
@@ -244,7 +257,11 @@ pub fn broken_action(span: Span) -> Action {
 /// * `+ - ! ~` are unary preferences;
 /// * `> < =` followed by a value are binary (`> <o2>`, `= 0.5`); followed by a comma,
 ///   another sign, or the end of the attribute they are unary (best, worst, indifferent);
-/// * one comma may follow a value or a preference; it separates values.
+/// * one comma may follow a value or a preference. A value's preferences go on after it as
+///   long as signs follow (`+ =, >` and `+, =` are lists of two and three); a value after it
+///   starts the next value;
+/// * a comma right after a value ends its implicit acceptable preference: if preferences
+///   follow, the value keeps the acceptable as well (`<o>, =` is `<o> + =`), as in Soar.
 pub fn rhs_attribute(
     diagnostics: &mut Vec<Diagnostic>,
     path: RhsPath,
@@ -272,7 +289,7 @@ pub fn rhs_attribute(
                     diagnostic = diagnostic
                         .with_secondary(previous.span, "the previous value ends here")
                         .with_help(
-                            "a comma ends a value's preferences; remove the comma, or add a value",
+                            "one comma may follow a value or preference; remove the extra comma, or add a value",
                         );
                 } else {
                     diagnostic = diagnostic.with_help("write the value first, as in `^attr <v> +`");
@@ -283,9 +300,19 @@ pub fn rhs_attribute(
         };
         let mut item_span = value.span();
         let mut preferences = Vec::new();
-        // A comma right after a value with no preferences separates it from the next value.
-        if matches!(elements.peek(), Some(RhsElement::Sign(Token::Comma, _))) {
+        // A comma right after a value with no preferences separates it from the next value;
+        // if preferences come after it instead, Soar has already made the value's implicit
+        // acceptable preference, and reads them as more preferences of the same value.
+        if let Some(RhsElement::Sign(Token::Comma, comma_span)) = elements.peek() {
+            let comma_span = *comma_span;
             elements.next();
+            if matches!(
+                elements.peek(),
+                Some(RhsElement::Sign(token, _)) if *token != Token::Comma && *token != Token::Plus
+            ) {
+                preferences
+                    .push(PreferenceItem { preference: Preference::Acceptable, span: comma_span });
+            }
         }
         while let Some(RhsElement::Sign(token, sign_span)) = elements.peek() {
             let (token, sign_span) = (token.clone(), *sign_span);
@@ -337,9 +364,9 @@ pub fn rhs_attribute(
                 item_span = item_span.to(preference_span);
                 preferences.push(PreferenceItem { preference, span: preference_span });
             }
+            // One comma may follow a preference; more preferences may follow the comma.
             if matches!(elements.peek(), Some(RhsElement::Sign(Token::Comma, _))) {
                 elements.next();
-                break;
             }
         }
         values.push(RhsValueItem { value, preferences, span: item_span });

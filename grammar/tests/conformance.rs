@@ -27,15 +27,6 @@ fn conformance_files(name: &str) -> Vec<PathBuf> {
     files
 }
 
-/// Cases whose agents use forms Soar 9.6.3 loads and Tern does not yet (issue 19, "The older
-/// forms Soar 9.6.3 loads"). FIXME: they must parse like the others; until they do, each is
-/// checked to still have diagnostics, so that this list shrinks when the grammar catches up.
-const NOT_YET_PARSED: &[&str] = &["18-older-forms"];
-
-fn not_yet_parsed(path: &Path) -> bool {
-    NOT_YET_PARSED.iter().any(|case| path.components().any(|part| part.as_os_str() == *case))
-}
-
 #[test]
 fn every_agent_and_driver_parses_without_diagnostics() {
     let files: Vec<PathBuf> =
@@ -45,10 +36,6 @@ fn every_agent_and_driver_parses_without_diagnostics() {
         let source = std::fs::read_to_string(&path).expect("conformance files are UTF-8");
         let (file, diagnostics) = tern_grammar::parse(&source);
         let name = path.display().to_string();
-        if not_yet_parsed(&path) && path.ends_with("agent.soar") {
-            assert!(!diagnostics.is_empty(), "{name} parses now: take it off NOT_YET_PARSED");
-            continue;
-        }
         assert!(
             diagnostics.is_empty(),
             "{name} has diagnostics:\n{}",
