@@ -1,15 +1,21 @@
-//! `tern check FILE...`: parse rule files and report every diagnostic.
+//! `tern check FILE...`: read rule files and report every diagnostic, the parser's and the
+//! compiler's.
 //!
-//! Checking reads each file, parses it, and reports every problem; it does not stop at the
-//! first file with errors. The exit code is 0 when no file has an error (warnings are
-//! allowed) and 1 otherwise, including when a file cannot be read.
+//! Checking reads each file, parses it and checks every rule as loading it would (the
+//! compiler's checks: a rule with no state test, an action on an identifier bound nowhere,
+//! an unknown RHS function, a rule that replaces or duplicates a loaded one), and reports
+//! every problem as `tern compile` does, without printing a network. The files go into one
+//! network, in order, as `source` would load them into one agent. Checking does not stop at
+//! the first file with errors. The exit code is 0 when no file has an error (warnings and
+//! notes are allowed) and 1 otherwise, including when a file cannot be read.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use tern_grammar::ast::Item;
+use tern_grammar::Severity;
 use tern_session::read_source;
 
+use crate::compile_cmd::Compilation;
 use crate::source_files::{report_diagnostics, report_source_error};
 use crate::{ErrorFormat, GlobalOptions};
 
@@ -21,6 +27,7 @@ pub struct CheckArgs {
 }
 
 pub fn run(args: &CheckArgs, global: GlobalOptions) -> anyhow::Result<ExitCode> {
+    let mut compilation = Compilation::new();
     let mut failed_files = 0usize;
     for path in &args.files {
         let source = match read_source(path) {
@@ -31,24 +38,25 @@ pub fn run(args: &CheckArgs, global: GlobalOptions) -> anyhow::Result<ExitCode> 
                 continue;
             }
         };
-        let (file, diagnostics) = tern_grammar::parse(&source.text);
-        report_diagnostics(&diagnostics, &source, global)?;
-        let errors = diagnostics.iter().filter(|diagnostic| diagnostic.is_error()).count();
-        let warnings = diagnostics.len() - errors;
+        let summary = compilation.load(&source);
+        report_diagnostics(&summary.diagnostics, &source, global)?;
+        let errors = summary.errors();
         if errors > 0 {
             failed_files += 1;
         }
         if global.error_format == ErrorFormat::Human {
-            let productions =
-                file.items.iter().filter(|item| matches!(item, Item::Production(_))).count();
-            let others = file.items.len() - productions;
+            let notes = summary
+                .diagnostics
+                .iter()
+                .filter(|diagnostic| diagnostic.severity == Severity::Note)
+                .count();
             eprintln!(
                 "{}: {} loaded, {} other {}; {}",
                 source.name,
-                count(productions, "production"),
-                others,
-                if others == 1 { "command" } else { "commands" },
-                summary(errors, warnings),
+                count(summary.added, "production"),
+                summary.commands,
+                if summary.commands == 1 { "command" } else { "commands" },
+                problems(errors, summary.warnings(), notes),
             );
         }
     }
@@ -59,11 +67,11 @@ fn count(number: usize, noun: &str) -> String {
     if number == 1 { format!("1 {noun}") } else { format!("{number} {noun}s") }
 }
 
-fn summary(errors: usize, warnings: usize) -> String {
-    match (errors, warnings) {
-        (0, 0) => "no problems".to_string(),
-        (0, warnings) => count(warnings, "warning"),
-        (errors, 0) => count(errors, "error"),
-        (errors, warnings) => format!("{}, {}", count(errors, "error"), count(warnings, "warning")),
-    }
+fn problems(errors: usize, warnings: usize, notes: usize) -> String {
+    let parts: Vec<String> = [(errors, "error"), (warnings, "warning"), (notes, "note")]
+        .into_iter()
+        .filter(|&(number, _)| number > 0)
+        .map(|(number, noun)| count(number, noun))
+        .collect();
+    if parts.is_empty() { "no problems".to_string() } else { parts.join(", ") }
 }

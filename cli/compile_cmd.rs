@@ -91,6 +91,9 @@ pub struct FileSummary {
     pub excised: usize,
     /// Commands other than `excise` (and `smem --add` bodies), skipped.
     pub skipped_commands: usize,
+    /// Items that are not productions: commands and `smem --add` bodies, whether they did
+    /// something (`excise`, `multi-attributes`) or were skipped.
+    pub commands: usize,
 }
 
 impl FileSummary {
@@ -109,6 +112,7 @@ impl FileSummary {
         self.rejected += other.rejected;
         self.excised += other.excised;
         self.skipped_commands += other.skipped_commands;
+        self.commands += other.commands;
         // Only the counts of diagnostics matter for the totals.
         self.diagnostics.extend(other.diagnostics.iter().cloned());
     }
@@ -218,6 +222,9 @@ impl Compilation {
         for (item, diagnostics) in tern_grammar::items(&source.text) {
             summary.diagnostics.extend(diagnostics);
             let Some(item) = item else { continue };
+            if !matches!(item, Item::Production(_)) {
+                summary.commands += 1;
+            }
             match self.load_item(&item, source, &mut summary.diagnostics) {
                 ItemOutcome::Added { replaced, .. } => {
                     summary.added += 1;
