@@ -258,7 +258,7 @@ pub fn broken_action(span: Span) -> Action {
 /// * `> < =` followed by a value are binary (`> <o2>`, `= 0.5`); followed by a comma,
 ///   another sign, or the end of the attribute they are unary (best, worst, indifferent);
 /// * one comma may follow a value or a preference. A value's preferences go on after it as
-///   long as signs follow (`+ =, >` and `+, =` are lists of two and three); a value after it
+///   long as signs follow (`+ =, >` is three preferences, `+, =` two); a value after it
 ///   starts the next value;
 /// * a comma right after a value ends its implicit acceptable preference: if preferences
 ///   follow, the value keeps the acceptable as well (`<o>, =` is `<o> + =`), as in Soar.
