@@ -1,7 +1,8 @@
 //! The soak suite: long runs whose point is that nothing grows. Too slow for the normal test
-//! run in a debug build, so each test is `#[ignore]`d and `.ci/run` runs them with
-//! `cargo test --test soak -- --ignored --test-threads=1`. Resident memory is read from `/proc/self/status`;
-//! this binary holds only these tests, run one at a time, so what grows is the agent's.
+//! run in a debug build, so the test target needs the `soak` feature (Cargo.toml) and
+//! `.ci/run` runs it on its own: `cargo test --features soak --test soak -- --test-threads=1`.
+//! Resident memory is read from `/proc/self/status`; this binary holds only these tests, run
+//! one at a time, so what grows is the agent's.
 
 use std::sync::{Arc, Mutex};
 
@@ -31,7 +32,6 @@ fn run(session: &mut Session, decisions: u64) -> u64 {
 }
 
 #[test]
-#[ignore = "a long run; .ci/run runs the soak suite"]
 fn a_counter_stays_in_constant_memory() {
     let mut session = session("tests/fixtures/long_runs/counter.soar");
     let early = run(&mut session, 20_000);
@@ -44,7 +44,6 @@ fn a_counter_stays_in_constant_memory() {
 }
 
 #[test]
-#[ignore = "a long run; .ci/run runs the soak suite"]
 fn a_rule_that_refires_every_wave_stays_in_constant_memory() {
     let mut session = session("tests/fixtures/long_runs/refire.soar");
     // Each decision's state no-change impasse adds a substate (a few WMEs); the refiring
