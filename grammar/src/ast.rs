@@ -467,6 +467,24 @@ pub enum SmemValue {
     Node(SmemNode),
 }
 
+/// One `(<id> ^attr value ... -^attr ...)` of an `smem --query` cue or an `smem --remove`
+/// clause: an `smem --add` object whose attributes may be negated or have no value.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SmemCueObject {
+    pub id: SmemNode,
+    pub attributes: Vec<SmemCueAttribute>,
+    pub span: Span,
+}
+
+/// `^attr value ...`, `^attr` or `-^attr ...` in a cue.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SmemCueAttribute {
+    pub negated: bool,
+    pub attr: Constant,
+    pub values: Vec<SmemValue>,
+    pub span: Span,
+}
+
 /// An object of an `smem --add` body: a variable naming a new or shared object, or `@N`, an
 /// existing long-term identifier.
 #[derive(Debug, Clone, PartialEq, Serialize)]

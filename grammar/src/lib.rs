@@ -90,6 +90,13 @@ pub fn parse_smem_add_body(body: &str, base: usize) -> (Vec<SmemObject>, Vec<Dia
     parser::parse_smem_body(body, base)
 }
 
+/// Parses the text between the braces of an `smem --query {...}` cue or an `smem --remove
+/// {...}` clause: `smem --add` objects whose attributes may be negated (`-^attr`) or have no
+/// value. The objects are empty when there is an error.
+pub fn parse_smem_cue(body: &str, base: usize) -> (Vec<ast::SmemCueObject>, Vec<Diagnostic>) {
+    parser::parse_smem_cue(body, base)
+}
+
 fn item_span(item: &Item) -> Span {
     match item {
         Item::Production(production) => production.span,

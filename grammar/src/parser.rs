@@ -28,6 +28,14 @@ lalrpop_util::lalrpop_mod!(
 
 type GrammarError = ParseError<usize, Token, NoLexerError>;
 
+type SpannedToken = (usize, Token, usize);
+
+/// The tokens of an smem body as the grammar takes them.
+type SmemTokens<'t> = std::iter::Map<
+    std::iter::Cloned<std::slice::Iter<'t, SpannedToken>>,
+    fn(SpannedToken) -> Result<SpannedToken, NoLexerError>,
+>;
+
 /// Parses the text between the braces of `sp {...}`. `base` is the byte offset of `body` in
 /// its file. The production is `None` when any error was found; its span is the body's until
 /// the caller sets it to the whole `sp` command.
@@ -98,6 +106,29 @@ pub fn parse_production_body(body: &str, base: usize) -> (Option<Production>, Ve
 /// Parses the text between the braces of `smem --add {...}`. The objects are empty when any
 /// error was found.
 pub fn parse_smem_body(body: &str, base: usize) -> (Vec<SmemObject>, Vec<Diagnostic>) {
+    parse_smem_text(body, base, |recovered, diagnostics, tokens| {
+        grammar::SmemBodyParser::new().parse(recovered, diagnostics, body, base, tokens)
+    })
+}
+
+/// Parses an `smem --query` cue or an `smem --remove` clause (the text between its braces).
+/// The objects are empty when any error was found.
+pub fn parse_smem_cue(body: &str, base: usize) -> (Vec<SmemCueObject>, Vec<Diagnostic>) {
+    parse_smem_text(body, base, |recovered, diagnostics, tokens| {
+        grammar::SmemCueParser::new().parse(recovered, diagnostics, body, base, tokens)
+    })
+}
+
+/// The way through both smem parsers: lexing, the depth limit, the grammar and its errors.
+fn parse_smem_text<T>(
+    body: &str,
+    base: usize,
+    parse: impl for<'t> FnOnce(
+        &mut Vec<ErrorRecovery<usize, Token, NoLexerError>>,
+        &mut Vec<Diagnostic>,
+        SmemTokens<'t>,
+    ) -> Result<Vec<T>, GrammarError>,
+) -> (Vec<T>, Vec<Diagnostic>) {
     let lexed = lexer::lex(body, base);
     let diagnostics = lexed.diagnostics;
     let first_start = lexed.tokens.first().map_or(base, |token| token.0);
@@ -107,13 +138,9 @@ pub fn parse_smem_body(body: &str, base: usize) -> (Vec<SmemObject>, Vec<Diagnos
     let context = ErrorContext { tokens: &lexed.tokens, body_end: base + body.len(), first_start };
     let mut recovered = Vec::new();
     let mut grammar_diagnostics = Vec::new();
-    let result = grammar::SmemBodyParser::new().parse(
-        &mut recovered,
-        &mut grammar_diagnostics,
-        body,
-        base,
-        lexed.tokens.iter().cloned().map(Ok),
-    );
+    let ok: fn(SpannedToken) -> Result<SpannedToken, NoLexerError> = Ok;
+    let result =
+        parse(&mut recovered, &mut grammar_diagnostics, lexed.tokens.iter().cloned().map(ok));
     let mut syntax_errors = Vec::new();
     collect_recovered(&mut syntax_errors, recovered, &context);
     let objects = match result {
