@@ -159,3 +159,28 @@ fn children(agent: &Agent, id: Symbol) -> Vec<(WmeId, String, String)> {
     list.reverse();
     list
 }
+
+impl Agent {
+    /// The input link's operations for a command between runs (`wm add`, `wm remove`): what
+    /// they add is input, as an environment's WMEs are, and goes when its identifier is no
+    /// longer linked to a state.
+    pub fn command_input(&mut self) -> InputLink<'_> {
+        InputLink::new(self)
+    }
+
+    /// Whether a WME was made as input (by an environment or a command), so that a command
+    /// may remove it.
+    pub fn is_input_wme(&self, wme: WmeId) -> bool {
+        self.wme_info
+            .get(wme.index())
+            .copied()
+            .flatten()
+            .is_some_and(|info| info.origin == WmeOrigin::Input)
+    }
+
+    /// Hands the changes commands made to working memory to the matcher now, as Soar's `wm
+    /// add` and `wm remove` do, rather than at the next elaboration wave.
+    pub fn apply_command_changes(&mut self) {
+        self.do_buffered_changes();
+    }
+}
