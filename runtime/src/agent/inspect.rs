@@ -156,6 +156,19 @@ impl Agent {
             .collect()
     }
 
+    /// Each substate's goal dependency set, from the top down: the superstate WMEs its
+    /// persistent results depend on (`print --gds`). The top state has none.
+    pub fn goal_dependency_sets(&self) -> Vec<(Symbol, Vec<WmeId>)> {
+        self.goals
+            .iter()
+            .skip(1)
+            .map(|goal| {
+                let wmes = goal.dependencies.iter().copied();
+                (goal.id, wmes.filter(|&wme| self.memory.get(wme).is_some()).collect())
+            })
+            .collect()
+    }
+
     /// The bottom state: where `preferences` and `matches` look by default.
     pub fn bottom_state(&self) -> Option<Symbol> {
         self.goals.last().map(|goal| goal.id)
