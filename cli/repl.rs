@@ -5,7 +5,8 @@
 //! line is executed as a piece of a rule file: commands with Soar's names, aliases and
 //! prefixes, and `sp {...}` productions, which may run over several lines (the REPL waits
 //! until the braces close). The line editor (rustyline, with history) is only the front end
-//! in [`run_interactive`]. Ctrl-C during a run sets the agent's interrupt flag, which stops
+//! in [`run_interactive`]; it completes a word with what the session's `complete` reads from
+//! the command declarations. Ctrl-C during a run sets the agent's interrupt flag, which stops
 //! the run at the end of the current phase and leaves the agent as it was, and the rest of
 //! the line (or the file it sources) is skipped; Ctrl-C at the prompt drops the line being
 //! typed.
@@ -220,11 +221,37 @@ pub fn run(
     Ok((code, repl.session))
 }
 
+type Editor = rustyline::Editor<Completion, rustyline::history::DefaultHistory>;
+
+/// Tab completion: the session completes from its command declarations.
+struct Completion;
+
+impl rustyline::completion::Completer for Completion {
+    type Candidate = String;
+
+    fn complete(
+        &self,
+        line: &str,
+        pos: usize,
+        _: &rustyline::Context<'_>,
+    ) -> rustyline::Result<(usize, Vec<String>)> {
+        Ok(tern_session::complete(line.get(..pos).unwrap_or(line)))
+    }
+}
+
+impl rustyline::hint::Hinter for Completion {
+    type Hint = String;
+}
+impl rustyline::highlight::Highlighter for Completion {}
+impl rustyline::validate::Validator for Completion {}
+impl rustyline::Helper for Completion {}
+
 /// The line editor in front of the core: prompts, editing, history in `~/.tern_history`,
 /// Ctrl-C and Ctrl-D. The editor is handed back for the caller to drop last.
-fn run_interactive(repl: &mut Repl) -> anyhow::Result<rustyline::DefaultEditor> {
+fn run_interactive(repl: &mut Repl) -> anyhow::Result<Editor> {
     use rustyline::error::ReadlineError;
-    let mut editor = rustyline::DefaultEditor::new()?;
+    let mut editor = Editor::new()?;
+    editor.set_helper(Some(Completion));
     // While a run goes on the terminal is not in raw mode, so Ctrl-C arrives as a signal:
     // it only raises the agent's interrupt flag. At the prompt the editor reads it as a key.
     // The handler must be installed after the editor is made, which installs its own

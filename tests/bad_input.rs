@@ -59,7 +59,7 @@ fn an_unknown_command_is_named_and_the_file_goes_on() {
 }
 
 #[test]
-fn a_missing_sourced_file_is_named_and_the_file_goes_on() {
+fn a_missing_sourced_file_is_named_and_the_file_stops_there() {
     let run = outcome(tern_run(&[&fixture("missing-source.soar")]));
     assert_eq!(run.code, Some(1), "stderr: {}", run.stderr);
     assert!(
@@ -68,7 +68,14 @@ fn a_missing_sourced_file_is_named_and_the_file_goes_on() {
         "the path is resolved from the sourcing file: {}",
         run.stderr
     );
-    assert!(run.stdout.contains("still here"), "stdout: {}", run.stdout);
+    assert!(
+        run.stderr.contains(
+            "missing-source.soar` stopped at line 3: the file it sources could not be sourced"
+        ),
+        "stderr: {}",
+        run.stderr
+    );
+    assert!(!run.stdout.contains("still here"), "the file stopped: {}", run.stdout);
 }
 
 #[test]
@@ -157,7 +164,8 @@ fn a_file_that_sources_itself_is_refused_with_the_cycle_named() {
     let file = fixture("source-self.soar");
     let message = format!("`source` would loop: `{file}` sources `{file}`; the file is not");
     assert!(run.stderr.contains(&message), "stderr: {}", run.stderr);
-    assert_eq!(run.stdout.matches("still here").count(), 1, "stdout: {}", run.stdout);
+    // Both the inner and the outer file stop at their `source`, as in Soar.
+    assert_eq!(run.stdout.matches("still here").count(), 0, "stdout: {}", run.stdout);
 }
 
 #[test]
@@ -167,7 +175,7 @@ fn two_files_that_source_each_other_are_refused_with_the_cycle_named() {
     let (a, b) = (fixture("source-a.soar"), fixture("source-b.soar"));
     let message = format!("`source` would loop: `{a}` sources `{b}` sources `{a}`");
     assert!(run.stderr.contains(&message), "stderr: {}", run.stderr);
-    assert!(run.stdout.contains("still here"), "stdout: {}", run.stdout);
+    assert!(!run.stdout.contains("still here"), "stdout: {}", run.stdout);
 }
 
 #[test]
@@ -179,8 +187,9 @@ fn a_cycle_under_ever_longer_paths_stops_at_the_nesting_limit() {
         "stderr: {}",
         run.stderr
     );
-    // Each of the hundred files goes on after the refused `source`.
-    assert_eq!(run.stdout.matches("still here").count(), 100, "stdout: {}", run.stdout);
+    // Each of the hundred files stops at its `source`, the failure going up to the top.
+    assert_eq!(run.stdout.matches("still here").count(), 0, "stdout: {}", run.stdout);
+    assert_eq!(run.stderr.matches("stopped at line 3").count(), 100, "stderr: {}", run.stderr);
 }
 
 #[test]

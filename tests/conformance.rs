@@ -82,13 +82,23 @@ fn check_case(name: &str, collect_every_decision: bool) -> Session {
         .map(|run| ExpectedRun { decisions: run.decisions, firings: run.firings })
         .collect();
     assert_eq!(runs, expected.runs, "{name}: the run replies");
-    let firing_counts: BTreeMap<String, u64> = session
-        .agent()
-        .productions()
-        .in_load_order()
-        .into_iter()
-        .map(|(_, info)| (info.name.clone(), info.firing_count))
-        .collect();
+    let driver = std::fs::read_to_string(dir.join("run.soar")).expect("the case has run.soar");
+    let listed_kinds = driver
+        .lines()
+        .any(|line| line.starts_with("production firing-counts") && line.contains(" --"));
+    let firing_counts: BTreeMap<String, u64> = if listed_kinds {
+        // The driver listed some kinds of rules (19: `--chunks`): Soar's counts are those
+        // lines, so Tern's reply to the same command is compared.
+        firing_count_lines(&printed(&buffer))
+    } else {
+        session
+            .agent()
+            .productions()
+            .in_load_order()
+            .into_iter()
+            .map(|(_, info)| (info.name.clone(), info.firing_count))
+            .collect()
+    };
     assert_eq!(firing_counts, expected.rule_firings, "{name}: production firing-counts");
     assert_eq!(session.agent().is_halted(), expected.halted, "{name}: halted");
     check_learned_rules(name, &dir, &mut session);
@@ -105,6 +115,17 @@ fn check_case(name: &str, collect_every_decision: bool) -> Session {
         );
     }
     session
+}
+
+/// The `%6d:  NAME` lines of `production firing-counts` replies, as a map.
+fn firing_count_lines(text: &str) -> BTreeMap<String, u64> {
+    text.lines()
+        .filter_map(|line| {
+            let (count, name) = line.split_once(":  ")?;
+            let count = count.trim_start().parse().ok()?;
+            (!name.is_empty() && !name.contains(' ')).then(|| (name.to_owned(), count))
+        })
+        .collect()
 }
 
 /// What the session has written to `output` (a byte buffer).
@@ -272,6 +293,7 @@ conformance! {
     io_links => "15-io-links",
     parse_corner_cases => "16-parse-corner-cases",
     lookahead => "14-lookahead",
+    commands => "19-commands",
 }
 
 /// 17-join-order: the rules join nine values of one multi-valued attribute; in Soar's

@@ -82,16 +82,17 @@ fn bad_options_get_one_line_naming_what_is_valid() {
     assert_eq!(output.status.code(), Some(1));
     let stderr = text(&output.stderr);
     let lines: Vec<&str> = stderr.lines().collect();
+    // `epmem --set phase selection` is stored, with a warning on the output.
+    assert!(text(&output.stdout).contains("phase is now selection\nWarning: phase is stored"));
     assert_eq!(
         lines,
         vec![
             "error: smem --set learning: `maybe` is not a valid value; valid: on, off",
             "error: epmem --set trigger: `sometimes` is not a valid value; valid: dc, output, none",
-            "error: epmem --set phase: `selection` is not supported; Tern records and answers episodic memory in the output phase (valid: output)",
-            "error: smem: unknown option or wrong arguments at `--frobnicate`; valid: --enable, --disable, --add {...}, --get NAME, --set NAME VALUE, --query {...} [N], --remove {...}, --init, --clear, --stats [NAME]",
+            "error: smem: unknown option `--frobnicate`; usage: smem [OPTIONS]; `help smem` lists the options",
             "error: epmem --print: there is no episode 5; episodes run from 1 to 0",
             "error: print: there is no long-term identifier @9",
-            "error: smem --set: unknown parameter `colour`; valid: learning, database, path, append, lazy-commit, activation-mode, activate-on-query, base-decay, base-update-policy, base-incremental-threshes, thresh, base-inhibition, spreading, page-size, cache-size, optimization, timers",
+            "error: smem: `colour` is not a valid NAME for --set; valid: learning, database, path, append, lazy-commit, activation-mode, activate-on-query, base-decay, base-update-policy, base-incremental-threshes, thresh, base-inhibition, spreading, spreading-baseline, spreading-continue-probability, spreading-loop-avoidance, spreading-edge-updating, spreading-wma-source, spreading-edge-update-factor, spreading-depth-limit, spreading-limit, spreading-traversal, spreading-direction, spreading-time, spreading-crawl-time, base-unused-age-offset, mirroring, merge, page-size, cache-size, optimization, timers; usage: smem [OPTIONS]; `help smem` lists the options",
         ]
     );
 }

@@ -39,7 +39,10 @@ mod session;
 mod source;
 mod trace_render;
 
-pub use commands::{COMMANDS, CommandSpec, EXPANDING_ALIASES, Resolved, resolve};
+pub use commands::{
+    Alias, Argument, Arity, COMMANDS, CommandSpec, OptionSpec, Resolved, Subcommand, command_spec,
+    complete, resolve,
+};
 pub use loader::{EmbeddedLoader, FileLoader, LoadedFile, Loader};
 pub use output::{
     MemoryOutput, Output, Reply, ReplyBody, SharedOutput, lock_output, shared_output,

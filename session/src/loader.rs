@@ -1,8 +1,10 @@
 //! Where `source` finds its files: on disk, or in a tree of files embedded in the program.
 //!
-//! A session has one [`Loader`]. `source FILE` asks it for FILE, relative to the directory
-//! of the file being sourced (as Soar resolves it); the loader answers with the text, the
-//! name diagnostics show, and the directory the file's own `source` commands start from.
+//! A session has one [`Loader`]. `source FILE` asks it for FILE, relative to the session's
+//! working directory, which is the directory of the file being sourced unless `cd` or `pushd`
+//! moved it (as Soar resolves it); the loader answers with the text, the name diagnostics
+//! show, and the directory the file's own commands start from. `cd`, `pushd` and `ls` ask
+//! it for directories.
 //! [`FileLoader`] reads the disk, the default; [`EmbeddedLoader`] reads a static list of
 //! files, such as the standard library a binary carries, and names each one as program-made
 //! source is named, `<stdlib/find-object/propose.soar>`, so diagnostics treat it like a file.
@@ -26,6 +28,25 @@ pub trait Loader: Send {
     /// The file `path` names; a relative `path` is relative to `directory`, the directory of
     /// the file that sources it (`None` for a file sourced at the top).
     fn load(&self, path: &Path, directory: Option<&Path>) -> Result<LoadedFile, SourceError>;
+
+    /// The directory `path` names, relative to `directory` (`None`: where the loader starts),
+    /// for `cd` and `pushd`; an error when it is not a directory.
+    fn directory(&self, path: &Path, directory: Option<&Path>) -> Result<PathBuf, String> {
+        let _ = (path, directory);
+        Err("this session's files are not in directories".into())
+    }
+
+    /// The names in a directory (`None`: where the loader starts), sorted, for `ls`; a
+    /// directory's name ends with `/`.
+    fn list(&self, directory: Option<&Path>) -> Result<Vec<String>, String> {
+        let _ = directory;
+        Err("this session's files are not in directories".into())
+    }
+
+    /// A directory as `pwd` shows it.
+    fn show(&self, directory: Option<&Path>) -> String {
+        directory.map_or_else(|| ".".to_owned(), |d| d.display().to_string())
+    }
 }
 
 /// Rule files on disk, relative paths resolved as Soar resolves them: against the directory
@@ -43,6 +64,67 @@ impl Loader for FileLoader {
         let directory = resolved.parent().map(Path::to_path_buf).unwrap_or_default();
         Ok(LoadedFile { source, directory })
     }
+
+    fn directory(&self, path: &Path, directory: Option<&Path>) -> Result<PathBuf, String> {
+        let resolved = match directory {
+            Some(directory) if path.is_relative() => directory.join(path),
+            _ => path.to_path_buf(),
+        };
+        match std::fs::metadata(&resolved) {
+            Ok(metadata) if metadata.is_dir() => Ok(resolved),
+            Ok(_) => Err(format!("`{}` is not a directory", resolved.display())),
+            Err(error) => Err(format!("cannot open `{}`: {error}", resolved.display())),
+        }
+    }
+
+    fn list(&self, directory: Option<&Path>) -> Result<Vec<String>, String> {
+        let directory = directory.unwrap_or(Path::new("."));
+        let directory = if directory.as_os_str().is_empty() { Path::new(".") } else { directory };
+        let entries = std::fs::read_dir(directory)
+            .map_err(|error| format!("cannot list `{}`: {error}", directory.display()))?;
+        let mut names: Vec<String> = entries
+            .filter_map(Result::ok)
+            .map(|entry| {
+                let name = entry.file_name().to_string_lossy().into_owned();
+                if entry.file_type().is_ok_and(|kind| kind.is_dir()) {
+                    format!("{name}/")
+                } else {
+                    name
+                }
+            })
+            .collect();
+        names.sort();
+        Ok(names)
+    }
+
+    fn show(&self, directory: Option<&Path>) -> String {
+        let directory = directory.unwrap_or(Path::new(""));
+        let absolute = if directory.is_absolute() {
+            directory.to_path_buf()
+        } else {
+            // Reading the process's directory changes nothing; the session never changes it.
+            std::env::current_dir()
+                .map_or_else(|_| directory.to_path_buf(), |cwd| cwd.join(directory))
+        };
+        normalize(&absolute).display().to_string()
+    }
+}
+
+/// A path with `.` and `a/..` taken out, as `pwd` shows it.
+fn normalize(path: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for component in path.components() {
+        match component {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                if !out.pop() {
+                    out.push("..");
+                }
+            }
+            other => out.push(other),
+        }
+    }
+    out
 }
 
 /// Rule files embedded in the program: a static list of (path relative to the tree's root,
@@ -93,6 +175,47 @@ impl Loader for EmbeddedLoader {
         let name = format!("<{}/{key}>", self.root);
         let directory = Path::new(&key).parent().map(Path::to_path_buf).unwrap_or_default();
         Ok(LoadedFile { source: SourceText { name, text: text.to_owned() }, directory })
+    }
+
+    fn directory(&self, path: &Path, directory: Option<&Path>) -> Result<PathBuf, String> {
+        let joined = directory.map_or_else(|| path.to_path_buf(), |d| d.join(path));
+        let missing = || format!("{} has no directory `{}`", self.root, joined.display());
+        let Some(key) = tree_path(&joined) else {
+            // The root itself (`.`, or `a/..`).
+            return if joined.is_relative() { Ok(PathBuf::new()) } else { Err(missing()) };
+        };
+        let prefix = format!("{key}/");
+        if self.files.keys().any(|name| name.starts_with(&prefix)) {
+            Ok(PathBuf::from(key))
+        } else {
+            Err(missing())
+        }
+    }
+
+    fn list(&self, directory: Option<&Path>) -> Result<Vec<String>, String> {
+        let prefix = match directory.and_then(tree_path) {
+            Some(key) => format!("{key}/"),
+            None => String::new(),
+        };
+        let mut names: Vec<String> = self
+            .files
+            .keys()
+            .filter_map(|name| name.strip_prefix(&prefix))
+            .map(|rest| match rest.split_once('/') {
+                Some((folder, _)) => format!("{folder}/"),
+                None => rest.to_owned(),
+            })
+            .collect();
+        names.sort();
+        names.dedup();
+        Ok(names)
+    }
+
+    fn show(&self, directory: Option<&Path>) -> String {
+        match directory.and_then(tree_path) {
+            Some(key) => format!("<{}/{key}>", self.root),
+            None => format!("<{}>", self.root),
+        }
     }
 }
 

@@ -31,8 +31,14 @@ use crate::{ErrorFormat, SessionOptions};
 /// Why a command failed. The message names what was wrong and what would be valid.
 #[derive(Debug, thiserror::Error)]
 pub enum CommandError {
-    #[error("unknown command `{0}`; `help` lists the commands")]
-    Unknown(String),
+    #[error(
+        "unknown command `{name}`; {}`help` lists the commands",
+        nearest.map(|near| format!("did you mean `{near}`? ")).unwrap_or_default()
+    )]
+    Unknown { name: String, nearest: Option<&'static str> },
+    /// A Soar 9.6.3 command that Tern does not have.
+    #[error("`{name}` is a Soar command that Tern does not provide ({instead})")]
+    NotProvided { name: String, instead: String },
     #[error("`{word}` is ambiguous: it could be {candidates}")]
     Ambiguous { word: String, candidates: String },
     #[error("{0}")]
@@ -46,6 +52,10 @@ pub enum CommandError {
     /// spelled differently each time (`../dir/a.soar`) reaches.
     #[error("`source` nests deeper than {MAX_SOURCE_DEPTH} files: {chain}; is there a cycle?")]
     SourceTooDeep { chain: String },
+    /// A file stopped at a `source` that failed, as Soar stops it; the failure itself was
+    /// reported first.
+    #[error("`{file}` stopped at line {line}: the file it sources could not be sourced")]
+    SourceStopped { file: String, line: usize },
 }
 
 /// How deep `source` may nest: a file sourcing one that sources another, and so on. A cycle
@@ -74,8 +84,23 @@ pub struct Session {
     pub(crate) watch: WatchFilter,
     /// Where `source` finds its files.
     loader: Box<dyn Loader>,
-    /// The directories of the files being sourced, innermost last (as the loader gave them).
-    directories: Vec<PathBuf>,
+    /// The working directory of each file being sourced, innermost last: the file's own
+    /// directory (as the loader gave it) until `cd` or `pushd` moves it.
+    pub(crate) directories: Vec<PathBuf>,
+    /// The working directory at the top, outside any file (`None`: where the loader starts).
+    pub(crate) top_directory: Option<PathBuf>,
+    /// The directories `pushd` left, most recent last.
+    pub(crate) directory_stack: Vec<PathBuf>,
+    /// The line of the `source` that failed in the text being sourced: the text stops there.
+    failed_source: Option<usize>,
+    /// The user's aliases (`alias NAME WORDS...`).
+    pub(crate) aliases: std::collections::BTreeMap<String, Vec<String>>,
+    /// Settings Soar has that Tern records without acting on them, by command and name.
+    pub(crate) recorded: std::collections::BTreeMap<(&'static str, String), String>,
+    /// The chunk `explain` is discussing (`explain chunk NAME`).
+    pub(crate) explain_focus: Option<String>,
+    /// The singleton patterns added with `chunk singleton TYPE ATTR TYPE`.
+    pub(crate) singletons: Vec<[String; 3]>,
     /// The names of the files being sourced, innermost last, to refuse a cycle.
     sourcing: Vec<String>,
     counts: SourceCounts,
@@ -164,6 +189,13 @@ impl SessionBuilder {
             watch,
             loader,
             directories: Vec::new(),
+            top_directory: None,
+            directory_stack: Vec::new(),
+            failed_source: None,
+            aliases: std::collections::BTreeMap::new(),
+            recorded: std::collections::BTreeMap::new(),
+            explain_focus: None,
+            singletons: Vec::new(),
             sourcing: Vec::new(),
             counts: SourceCounts::default(),
             lines_executed: 0,
@@ -325,7 +357,7 @@ impl Session {
     /// working directory; for an [`crate::EmbeddedLoader`], the tree's root).
     pub fn source_path(&mut self, path: &Path) -> Result<(), CommandError> {
         let LoadedFile { source, directory } =
-            self.loader.load(path, self.directories.last().map(PathBuf::as_path))?;
+            self.loader.load(path, self.working_directory().as_deref())?;
         self.check_nesting(&source.name)?;
         let top_level = self.directories.is_empty();
         let excised_before = self.agent.stats().productions_excised;
@@ -335,8 +367,12 @@ impl Session {
         self.directories.push(directory);
         self.sourcing.push(source.name.clone());
         self.source_text(&source);
+        let stopped = self.failed_source.take();
         self.sourcing.pop();
         self.directories.pop();
+        if let Some(line) = stopped {
+            return Err(CommandError::SourceStopped { file: source.name, line });
+        }
         if top_level {
             // Every production removed while the file was sourced: rules replaced by name and
             // justifications gone with their instantiations, as Soar counts them.
@@ -354,6 +390,24 @@ impl Session {
             self.reply_as("source", &format!("\n{summary}\n"));
         }
         Ok(())
+    }
+
+    /// The working directory: the current file's (or where `cd` and `pushd` moved it), or the
+    /// one at the top outside any file (`None` when nothing moved it: where the loader starts).
+    pub(crate) fn working_directory(&self) -> Option<PathBuf> {
+        self.directories.last().cloned().or_else(|| self.top_directory.clone())
+    }
+
+    /// Moves the working directory.
+    pub(crate) fn set_working_directory(&mut self, directory: Option<PathBuf>) {
+        match self.directories.last_mut() {
+            Some(current) => *current = directory.unwrap_or_default(),
+            None => self.top_directory = directory,
+        }
+    }
+
+    pub(crate) fn loader(&self) -> &dyn Loader {
+        self.loader.as_ref()
     }
 
     /// Refuses to source `name` when it is already being sourced (compared as paths, so
@@ -413,6 +467,10 @@ impl Session {
             if let Some(item) = item {
                 self.execute_item(item, source, &mut renderer);
             }
+            if self.failed_source.is_some() {
+                // A failed `source` stops the text that ran it, as in Soar.
+                break;
+            }
         }
     }
 
@@ -433,6 +491,14 @@ impl Session {
             Item::Command(command) => {
                 if let Err(error) = self.execute_command(&command) {
                     self.error(&error);
+                    let sources = self.resolve_word(&command.name.text).is_ok_and(|resolved| {
+                        resolved.spec.name == "source" || resolved.spec.name == "load"
+                    });
+                    if sources && !self.sourcing.is_empty() {
+                        let (line, _) =
+                            tern_grammar::line_and_column(&source.text, command.span.start);
+                        self.failed_source = Some(line);
+                    }
                 }
             }
         }

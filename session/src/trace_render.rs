@@ -55,6 +55,8 @@ pub struct WatchCategories {
     pub productions: bool,
     pub wmes: bool,
     pub preferences: bool,
+    /// The names of learned rules (`watch --learning print`).
+    pub learning: bool,
 }
 
 impl WatchCategories {
@@ -66,6 +68,7 @@ impl WatchCategories {
             productions: level >= 3,
             wmes: level >= 4,
             preferences: level >= 5,
+            learning: level >= 1,
         }
     }
 
@@ -87,6 +90,7 @@ impl WatchCategories {
             TraceEvent::Firing { .. } | TraceEvent::Retraction { .. } => self.productions,
             TraceEvent::WmeAdded { .. } | TraceEvent::WmeRemoved { .. } => self.wmes,
             TraceEvent::Preference { .. } => self.preferences,
+            TraceEvent::Learned { .. } => self.learning,
             _ => true,
         }
     }
@@ -102,7 +106,7 @@ impl Default for WatchCategories {
 impl WatchCategories {
     /// The categories as one bit each, decisions lowest.
     fn bits(self) -> u8 {
-        [self.decisions, self.phases, self.productions, self.wmes, self.preferences]
+        [self.decisions, self.phases, self.productions, self.wmes, self.preferences, self.learning]
             .iter()
             .enumerate()
             .fold(0, |bits, (index, &on)| bits | (u8::from(on) << index))
@@ -116,6 +120,7 @@ impl WatchCategories {
             productions: on(2),
             wmes: on(3),
             preferences: on(4),
+            learning: on(5),
         }
     }
 }

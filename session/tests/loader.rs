@@ -86,3 +86,17 @@ fn executed_lines_are_named_in_diagnostics_and_errors_do_not_stick() {
     assert!(text(&errors).contains("<line 2>:1:"), "{}", text(&errors));
     assert!(text(&output).ends_with("fine\n"));
 }
+
+/// The directory commands work inside an embedded tree: its folders are the directories.
+#[test]
+fn the_directory_stack_walks_an_embedded_tree() {
+    let (mut session, output, errors) = session();
+    assert!(session.execute_line("pushd greet\npwd\nls\nsource load.soar\npopd\ndirs\nls"));
+    let text = String::from_utf8(output.lock().unwrap().clone()).unwrap();
+    assert!(text.contains("<stdlib/greet>\napply.soar\nload.soar\npropose.soar\n"), "{text}");
+    assert!(text.contains("Total: 2 productions sourced."), "{text}");
+    assert!(text.contains("<stdlib>\nbroken.soar\ncommon/\ngreet/\n"), "{text}");
+    assert!(!session.execute_line("cd nowhere"));
+    let errors = String::from_utf8(errors.lock().unwrap().clone()).unwrap();
+    assert!(errors.contains("cd: stdlib has no directory `nowhere`"), "{errors}");
+}

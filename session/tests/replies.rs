@@ -142,7 +142,7 @@ fn a_bad_multi_attributes_command_is_refused_with_its_usage() {
     assert!(session.execute_line("multi-attributes"));
     let errors = memory.lock().unwrap().take_errors();
     assert!(errors.contains("greater than 0"), "{errors}");
-    assert!(errors.contains("usage: multi-attributes [ATTR [N]]"), "{errors}");
+    assert!(errors.contains("usage: multi-attributes [ATTR] [N]"), "{errors}");
     let texts: Vec<String> =
         memory.lock().unwrap().take_replies().iter().map(|r| r.as_text().to_owned()).collect();
     assert_eq!(texts, ["No multi-attributes found.\n"], "nothing was declared");

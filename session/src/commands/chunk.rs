@@ -1,77 +1,345 @@
-//! `chunk`: learning settings (`chunk always|never|only|except`, `chunk --set NAME VALUE`),
-//! and `chunk --save FILE` to write the learned rules as source.
+//! `chunk`: learning settings (`chunk always|never|only|except`, `chunk SETTING [VALUE]`, Soar
+//! 9.6.3's list, with `chunk --set NAME VALUE` as another spelling), the singleton patterns,
+//! `chunk stats`, `chunk ?` (every setting with its value), and `chunk --save FILE` to write
+//! the learned rules as source.
+//!
+//! The runtime's chunking acts on the learning mode, `bottom-only`, `max-chunks` and
+//! `allow-local-negations`; the other settings are Soar's switches for mechanisms Tern always
+//! (or never) uses, and are recorded and shown, with a note saying so when one is set.
 
-use tern_runtime::Agent;
+use tern_compiler::ir::RuleKind;
 use tern_runtime::agent::LearningMode;
 
-/// Runs `chunk ARGS...` and returns its reply.
-pub fn chunk_command(agent: &mut Agent, args: &[&str]) -> Result<String, String> {
-    let settings = agent.learning_mut();
-    match args {
-        [] => Ok(format!(
-            "Learns rules in states: {}\nbottom-only: {}\nmax-chunks: {}\nallow-local-negations: {}\n",
-            settings.mode.name(),
-            on_off(settings.bottom_only),
-            settings.max_chunks,
-            on_off(settings.allow_local_negations),
-        )),
-        [mode] if !mode.starts_with('-') => {
-            settings.mode = match *mode {
-                "never" | "off" | "disable" => LearningMode::Never,
-                "always" | "on" | "enable" => LearningMode::Always,
-                "only" | "flagged" => LearningMode::Only,
-                "except" | "unflagged" => LearningMode::Except,
-                other => {
-                    return Err(format!(
-                        "chunk: `{other}` is not a learning mode; valid: always never only except"
-                    ));
-                }
-            };
-            Ok(format!("Learns rules in states: {}\n", settings.mode.name()))
-        }
-        ["--set" | "-s", name, value] => {
-            match *name {
-                "bottom-only" => settings.bottom_only = parse_on_off(value, name)?,
-                "allow-local-negations" => {
-                    settings.allow_local_negations = parse_on_off(value, name)?
-                }
-                "max-chunks" => {
-                    settings.max_chunks =
-                        value.parse().ok().filter(|&n: &u32| n > 0).ok_or_else(|| {
-                            format!(
-                                "chunk --set max-chunks: `{value}` is not a positive whole number"
-                            )
-                        })?
-                }
-                other => {
-                    return Err(format!(
-                        "chunk --set: unknown setting `{other}`; valid: bottom-only max-chunks allow-local-negations"
-                    ));
-                }
-            }
-            Ok(String::new())
-        }
-        ["--save", path] => {
-            let text = agent.learned_rules_source();
-            std::fs::write(path, &text)
-                .map_err(|error| format!("chunk --save: cannot write `{path}`: {error}"))?;
-            Ok(String::new())
-        }
-        _ => Err(
-            "usage: chunk [always|never|only|except] | chunk --set NAME VALUE | chunk --save FILE"
-                .into(),
-        ),
-    }
-}
+use super::spec::Parsed;
+use crate::session::{CommandError, Session};
+
+/// The settings Tern records without its chunking acting on them, and Soar's defaults.
+const RECORDED: &[(&str, &str)] = &[
+    ("timers", "off"),
+    ("naming-style", "rule"),
+    ("max-dupes", "3"),
+    ("interrupt", "off"),
+    ("explain-interrupt", "off"),
+    ("warning-interrupt", "off"),
+    ("automatically-create-singletons", "on"),
+    ("add-ltm-links", "off"),
+    ("add-osk", "off"),
+    ("merge", "on"),
+    ("lhs-repair", "on"),
+    ("rhs-repair", "on"),
+    ("user-singletons", "on"),
+    ("allow-opaque", "on"),
+    ("allow-missing-osk", "on"),
+    ("allow-uncertain-operators", "on"),
+];
+
+/// Soar's singleton patterns for a new agent (`chunk singleton` lists them as user-defined).
+const DEFAULT_SINGLETONS: &[[&str; 3]] = &[
+    ["any", "superstate", "any"],
+    ["any", "io", "any"],
+    ["any", "type", "any"],
+    ["any", "input-link", "any"],
+    ["any", "output-link", "any"],
+    ["any", "reward-link", "any"],
+    ["any", "epmem", "any"],
+    ["any", "command", "any"],
+    ["any", "result", "any"],
+    ["any", "present-id", "any"],
+    ["any", "smem", "any"],
+];
+
+const SINGLETON_TYPES: &[&str] = &["any", "constant", "identifier", "operator", "state"];
 
 fn on_off(value: bool) -> &'static str {
     if value { "on" } else { "off" }
 }
 
-fn parse_on_off(value: &str, name: &str) -> Result<bool, String> {
-    match value {
-        "on" | "true" | "yes" => Ok(true),
-        "off" | "false" | "no" => Ok(false),
-        other => Err(format!("chunk --set {name}: `{other}` is not on or off")),
+impl Session {
+    pub(crate) fn chunk(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        if let Some(path) = parsed.value("save") {
+            let text = self.agent.learned_rules_source();
+            std::fs::write(path, &text).map_err(|error| {
+                CommandError::Usage(format!("chunk --save: cannot write `{path}`: {error}"))
+            })?;
+            return Ok(());
+        }
+        if let Some(values) = parsed.values("set") {
+            let (name, value) = (values[0], values[1]);
+            let spec = parsed.spec;
+            let Some(sub) = super::spec::find_subcommand(spec, name) else {
+                return Err(parsed.error(format!("unknown setting `{name}`")));
+            };
+            let reparsed = super::spec::parse(spec, &[sub.name, value])?;
+            return self.chunk(&reparsed);
+        }
+        let value = parsed.positional.first().copied();
+        let Some(name) = parsed.subcommand_name() else {
+            self.reply(&self.chunk_summary());
+            return Ok(());
+        };
+        let mode = match name {
+            "never" => Some(LearningMode::Never),
+            "always" => Some(LearningMode::Always),
+            "only" | "flagged" => Some(LearningMode::Only),
+            "except" | "unflagged" => Some(LearningMode::Except),
+            _ => None,
+        };
+        if let Some(mode) = mode {
+            self.agent.learning_mut().mode = mode;
+            self.reply(&format!("Learns rules in states: {}\n", mode.name()));
+            return Ok(());
+        }
+        match (name, value) {
+            ("?", _) => self.reply(&self.chunk_table()),
+            ("stats", _) => self.reply(&self.chunk_stats()),
+            ("singleton", _) => self.singleton(parsed)?,
+            ("bottom-only" | "allow-local-negations", None) => {
+                let settings = self.agent.learning();
+                let on = if name == "bottom-only" {
+                    settings.bottom_only
+                } else {
+                    settings.allow_local_negations
+                };
+                self.reply(&format!("{name} is {}\n", on_off(on)));
+            }
+            ("bottom-only" | "allow-local-negations", Some(value)) => {
+                let settings = self.agent.learning_mut();
+                let on = value == "on";
+                if name == "bottom-only" {
+                    settings.bottom_only = on;
+                } else {
+                    settings.allow_local_negations = on;
+                }
+                self.reply(&format!("{name} is now {value}\n"));
+            }
+            ("max-chunks", None) => {
+                let max = self.agent.learning().max_chunks;
+                self.reply(&format!("max-chunks is {max}\n"));
+            }
+            ("max-chunks", Some(value)) => {
+                let max = value.parse().ok().filter(|&n: &u32| n > 0).ok_or_else(|| {
+                    parsed.error(format!("`{value}` is not a whole number above 0"))
+                })?;
+                self.agent.learning_mut().max_chunks = max;
+                self.reply(&format!("max-chunks is now {max}\n"));
+            }
+            (name, value) => {
+                let default = RECORDED.iter().find(|(n, _)| *n == name).map_or("off", |(_, d)| *d);
+                if name == "max-dupes"
+                    && let Some(value) = value
+                    && value.parse::<u32>().ok().is_none_or(|n| n == 0)
+                {
+                    return Err(parsed.error(format!("`{value}` is not a whole number above 0")));
+                }
+                let key = ("chunk", name.to_owned());
+                match value {
+                    None => {
+                        let current = self.recorded.get(&key).map_or(default, String::as_str);
+                        self.reply(&format!("{name} is {current}\n"));
+                    }
+                    Some(value) => {
+                        self.recorded.insert(key, value.to_owned());
+                        self.reply(&format!(
+                            "{name} is now {value}\nNote: Tern records {name}; its chunking does not act on it (docs/LANGUAGE.md, Chunking).\n"
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn recorded_chunk(&self, name: &str) -> String {
+        let default = RECORDED.iter().find(|(n, _)| *n == name).map_or("off", |(_, d)| *d);
+        self.recorded.get(&("chunk", name.to_owned())).map_or(default, String::as_str).to_owned()
+    }
+
+    /// `chunk` alone: the mode and the main settings, and how many rules were learned.
+    fn chunk_summary(&self) -> String {
+        let settings = self.agent.learning();
+        let productions = self.agent.productions();
+        format!(
+            "Learns rules in states: {}\nbottom-only: {}\nmax-chunks: {}\nallow-local-negations: {}\nChunks learned: {}\nJustifications: {}\n",
+            settings.mode.name(),
+            on_off(settings.bottom_only),
+            settings.max_chunks,
+            on_off(settings.allow_local_negations),
+            productions.count_of(RuleKind::Chunk),
+            productions.count_of(RuleKind::Justification),
+        )
+    }
+
+    /// `chunk ?`: every setting with its current value, in Soar's groups.
+    fn chunk_table(&self) -> String {
+        let settings = self.agent.learning();
+        let bar = "=".repeat(51);
+        let mut text = format!("{bar}\n{:^51}\n{bar}\n", "Chunk Commands and Settings");
+        let row = |text: &mut String, name: &str, value: &str, help: &str| {
+            text.push_str(&format!("{name:<36}{value:>12}   {help}\n"));
+        };
+        row(&mut text, "? | help", "", "Print this help listing");
+        row(&mut text, "timers", &self.recorded_chunk("timers"), "Timing statistics (recorded)");
+        row(&mut text, "stats", "", "Print statistics on learning");
+        text.push_str(&format!("{:-^51}\n", " Settings "));
+        row(
+            &mut text,
+            "always | never | only | except",
+            settings.mode.name(),
+            "When Tern will learn new rules",
+        );
+        row(
+            &mut text,
+            "bottom-only",
+            on_off(settings.bottom_only),
+            "Learn only from bottom sub-state",
+        );
+        row(
+            &mut text,
+            "naming-style",
+            &self.recorded_chunk("naming-style"),
+            "Numeric names or rule-based names (recorded)",
+        );
+        row(
+            &mut text,
+            "max-chunks",
+            &settings.max_chunks.to_string(),
+            "Max chunks learned per phase",
+        );
+        row(
+            &mut text,
+            "max-dupes",
+            &self.recorded_chunk("max-dupes"),
+            "Max duplicate chunks (recorded)",
+        );
+        text.push_str(&format!("{:-^51}\n", " Debugging "));
+        for name in ["interrupt", "explain-interrupt", "warning-interrupt"] {
+            row(&mut text, name, &self.recorded_chunk(name), "Stop after learning (recorded)");
+        }
+        text.push_str(&format!("{:-^51}\n", " Fine Tune "));
+        row(&mut text, "singleton", "", "Print all WME singletons");
+        row(&mut text, "singleton <type> <attribute> <type>", "", "Add a WME singleton pattern");
+        row(
+            &mut text,
+            "singleton -r <type> <attribute> <type>",
+            "",
+            "Remove a WME singleton pattern",
+        );
+        row(
+            &mut text,
+            "automatically-create-singletons",
+            &self.recorded_chunk("automatically-create-singletons"),
+            "(recorded)",
+        );
+        text.push_str(&format!("{:-^51}\n", " EBC Mechanisms "));
+        for name in
+            ["add-ltm-links", "add-osk", "merge", "lhs-repair", "rhs-repair", "user-singletons"]
+        {
+            row(&mut text, name, &self.recorded_chunk(name), "(recorded)");
+        }
+        text.push_str(&format!("{:-^51}\n", " Correctness Guarantee Filters "));
+        row(
+            &mut text,
+            "allow-local-negations",
+            on_off(settings.allow_local_negations),
+            "...used local negative reasoning",
+        );
+        for name in ["allow-opaque", "allow-missing-osk", "allow-uncertain-operators"] {
+            row(&mut text, name, &self.recorded_chunk(name), "(recorded)");
+        }
+        text.push_str(&format!("{}\n", "-".repeat(51)));
+        text.push_str("To change a setting:   chunk <setting> [<value>]\n");
+        text.push_str("(recorded): Tern shows the setting; its chunking does not act on it.\n");
+        text
+    }
+
+    /// `chunk stats` (`stats --learning`): what was learned.
+    pub(crate) fn chunk_stats(&self) -> String {
+        let productions = self.agent.productions();
+        let stats = self.agent.stats();
+        let bar = "=".repeat(55);
+        let mut text = format!("{bar}\n{:^55}\n{bar}\n", "Explanation-Based Chunking Statistics");
+        let row = |text: &mut String, name: &str, value: String| {
+            let pad = 55usize.saturating_sub(name.len() + value.len()).max(1);
+            text.push_str(&format!("{name}{}{value}\n", " ".repeat(pad)));
+        };
+        row(&mut text, "Chunks learned", stats.chunks_made.to_string());
+        row(
+            &mut text,
+            "Chunks in production memory",
+            productions.count_of(RuleKind::Chunk).to_string(),
+        );
+        row(
+            &mut text,
+            "Justifications in production memory",
+            productions.count_of(RuleKind::Justification).to_string(),
+        );
+        text
+    }
+
+    /// `chunk singleton`: the patterns; with `TYPE ATTR TYPE`, add one (`-r`: remove it).
+    fn singleton(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        match parsed.positional.as_slice() {
+            [] => {
+                let mut text = String::from("==== Singleton WME Unification Patterns ====\n");
+                text.push_str("----------------- Local --------------------\n");
+                text.push_str("   (<state> ^superstate <state>)\n\n");
+                text.push_str("-------------- Super-state -----------------\n");
+                for (attr, value, note) in [
+                    ("superstate", "<any>", ""),
+                    ("operator", "<operator>", "(unless condition only tests operator proposal)"),
+                    ("type", "<constant>", ""),
+                    ("impasse", "<constant>", ""),
+                    ("smem", "<identifier>", ""),
+                    ("epmem", "<identifier>", ""),
+                ] {
+                    let pattern = format!("   (<state> ^{attr:<10} {value})");
+                    text.push_str(format!("{pattern:<54}{note}").trim_end());
+                    text.push('\n');
+                }
+                text.push_str("   ---------- user-defined ----------\n");
+                let defaults = DEFAULT_SINGLETONS.iter().map(|p| p.map(str::to_owned));
+                for [id, attr, value] in defaults.chain(self.singletons.iter().cloned()) {
+                    text.push_str(&format!("   (<{id}> ^{attr} <{value}>)\n"));
+                }
+                text.push_str(
+                    "\n\nTo add a new pattern:    chunk singleton    <type> attribute <type>\n",
+                );
+                text.push_str(
+                    "To remove a pattern:     chunk singleton -r <type> attribute <type>\n\n",
+                );
+                text.push_str(
+                    "   Valid types:          [ any | constant | identifier | operator | state ]\n",
+                );
+                text.push_str("Note: Tern unifies the conditions that test one WME whatever the attribute, as if every attribute were a singleton.\n");
+                self.reply(&text);
+                Ok(())
+            }
+            [id, attr, value] => {
+                for kind in [id, value] {
+                    if !SINGLETON_TYPES.contains(kind) {
+                        return Err(parsed.error(format!(
+                            "`{kind}` is not a type; valid: {}",
+                            SINGLETON_TYPES.join(", ")
+                        )));
+                    }
+                }
+                let pattern = [(*id).to_owned(), (*attr).to_owned(), (*value).to_owned()];
+                if parsed.has("remove") {
+                    let before = self.singletons.len();
+                    self.singletons.retain(|known| *known != pattern);
+                    if self.singletons.len() == before {
+                        return Err(parsed.error("no such user-defined pattern"));
+                    }
+                    self.reply(&format!("Removed singleton pattern (<{id}> ^{attr} <{value}>).\n"));
+                } else {
+                    if !self.singletons.contains(&pattern) {
+                        self.singletons.push(pattern);
+                    }
+                    self.reply(&format!("Added singleton pattern (<{id}> ^{attr} <{value}>).\n"));
+                }
+                Ok(())
+            }
+            _ => Err(parsed.error("give no pattern, or TYPE ATTR TYPE")),
+        }
     }
 }

@@ -8,8 +8,8 @@ use tern_runtime::agent::SelectionPolicy;
 use tern_runtime::trace::Phase;
 use tern_runtime::{RunOutcome, RunUnit, Settings, StopReason};
 
+use super::spec::Parsed;
 use super::stats::CycleSample;
-use super::{flag, parse_options, valued};
 use crate::session::{CommandError, Session};
 use crate::trace_render::WatchCategories;
 
@@ -24,27 +24,24 @@ const LEVEL_TEXTS: [&str; 6] = [
 ];
 
 impl Session {
-    pub(crate) fn run_command(&mut self, args: &[&str]) -> Result<(), CommandError> {
+    pub(crate) fn run_command(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
         let mut unit = RunUnit::Decisions;
-        let mut count: Option<u64> = None;
-        let mut forever = false;
-        for &arg in args {
-            match arg {
-                "-d" | "--decision" | "--decisions" => unit = RunUnit::Decisions,
-                "-e" | "--elaboration" | "--elaborations" => unit = RunUnit::Elaborations,
-                "-p" | "--phase" | "--phases" => unit = RunUnit::Phases,
-                "-o" | "--output" => unit = RunUnit::Outputs,
-                "-f" | "--forever" => forever = true,
-                number => {
-                    let value: u64 = number.parse().map_err(|_| {
-                        CommandError::Usage(format!(
-                            "run: `{number}` is not a count or an option; valid: N -d -e -p -o -f"
-                        ))
-                    })?;
-                    count = Some(value);
-                }
+        for (option, _) in &parsed.options {
+            match *option {
+                "decision" => unit = RunUnit::Decisions,
+                "elaboration" => unit = RunUnit::Elaborations,
+                "phase" => unit = RunUnit::Phases,
+                "output" => unit = RunUnit::Outputs,
+                _ => {}
             }
         }
+        let forever = parsed.has("forever");
+        let mut count: Option<u64> = match parsed.positional.first() {
+            Some(number) => Some(
+                number.parse().map_err(|_| parsed.error(format!("`{number}` is not a count")))?,
+            ),
+            None => None,
+        };
         if count.is_none() && !forever && unit != RunUnit::Decisions {
             count = Some(1);
         }
@@ -54,12 +51,7 @@ impl Session {
     }
 
     /// `step`: one decision cycle, as `run -d 1`.
-    pub(crate) fn step(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        if !args.is_empty() {
-            return Err(CommandError::Usage(
-                "usage: step (one decision cycle; use `run N` for more)".into(),
-            ));
-        }
+    pub(crate) fn step(&mut self) -> Result<(), CommandError> {
         let outcome = self.run_agent(RunUnit::Decisions, Some(1));
         self.reply_run(outcome);
         Ok(())
@@ -182,193 +174,236 @@ impl Session {
         self.reply_data(json, text);
     }
 
-    pub(crate) fn init(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        if !args.is_empty() {
-            return Err(CommandError::Usage("usage: init (it takes no arguments)".into()));
-        }
+    pub(crate) fn init(&mut self) -> Result<(), CommandError> {
         self.agent.init();
         self.cycles.clear();
         self.reply("Agent reinitialized.\n");
         Ok(())
     }
 
-    pub(crate) fn source_command(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        let [path] = args else {
-            return Err(CommandError::Usage("usage: source FILE".into()));
-        };
+    pub(crate) fn source_command(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        let path = parsed.positional[0];
         let previous = self.current_command;
         let result = self.source_path(Path::new(path));
         self.current_command = previous;
         result
     }
 
-    pub(crate) fn echo(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        let text = args.join(" ");
-        self.reply(&format!("{text}\n"));
+    pub(crate) fn echo(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        let text = parsed.positional.join(" ");
+        let end = if parsed.has("nonewline") { "" } else { "\n" };
+        self.reply(&format!("{text}{end}"));
         Ok(())
     }
 
-    pub(crate) fn srand(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        let seed = match args {
-            [] => std::time::SystemTime::now()
+    pub(crate) fn srand(&mut self, seed: Option<&str>) -> Result<(), CommandError> {
+        let seed = match seed {
+            None => std::time::SystemTime::now()
                 .duration_since(std::time::UNIX_EPOCH)
                 .map_or(0, |d| d.subsec_nanos()),
-            [seed] => {
+            Some(seed) => {
                 seed.parse::<u64>().map(|s| s.min(u64::from(u32::MAX)) as u32).map_err(|_| {
                     CommandError::Usage(format!(
                         "srand: `{seed}` is not a seed; give a whole number"
                     ))
                 })?
             }
-            _ => return Err(CommandError::Usage("usage: srand [SEED]".into())),
         };
         self.agent.seed(seed);
         self.reply(&format!("Random number generator seed set to {seed}\n"));
         Ok(())
     }
 
-    /// `watch LEVEL`, `watch -l LEVEL`, or category options (`watch --wmes`, `watch -p off`).
-    /// The agent traces up to the deepest level a shown category needs; the rendering sink
-    /// drops the categories that are off.
-    pub(crate) fn watch(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        if args.is_empty() {
-            let categories = self.watch.get();
-            let on_off = |on: bool| if on { "on" } else { "off" };
-            let text = format!(
-                "Trace level {}\n  decisions:   {}\n  phases:      {}\n  productions: {}\n  wmes:        {}\n  preferences: {}\n",
-                self.agent.settings().watch_level,
-                on_off(categories.decisions),
-                on_off(categories.phases),
-                on_off(categories.productions),
-                on_off(categories.wmes),
-                on_off(categories.preferences),
-            );
-            self.reply(&text);
+    /// `watch LEVEL`, `watch -l LEVEL`, or category options (`watch --wmes`, `watch -p
+    /// remove`). The agent traces up to the deepest level a shown category needs; the
+    /// rendering sink drops the categories that are off. Categories the runtime does not trace
+    /// are recorded and shown, and the reply says that they are not traced.
+    pub(crate) fn watch(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        if parsed.options.is_empty() && parsed.positional.is_empty() {
+            self.reply(&self.trace_table());
             return Ok(());
         }
-        let level = match args {
-            [level] if level.parse::<i64>().is_ok() => Some(*level),
-            ["-l" | "--level", level] => Some(*level),
-            _ => None,
-        };
-        if let Some(level) = level {
-            let level: u8 = level.parse().ok().filter(|&level| level <= 5).ok_or_else(|| {
-                CommandError::Usage(format!("watch: expected a level from 0 to 5, not `{level}`"))
-            })?;
-            self.agent.settings_mut().watch_level = level;
-            self.watch.set(WatchCategories::up_to(level));
-            let mut reply = String::new();
-            if level == 0 {
-                reply.push_str(LEVEL_TEXTS[0]);
-                reply.push('\n');
-            } else {
-                for index in (1..=usize::from(level)).rev() {
-                    reply.push_str(LEVEL_TEXTS[index]);
-                    reply.push('\n');
-                }
+        if let Some(word) = parsed.positional.first() {
+            if *word == "?" {
+                self.reply(&self.trace_table());
+                return Ok(());
             }
-            reply.push_str("\nFor a full list of trace options, use 'trace' (no arguments)\n");
-            self.reply(&reply);
-            return Ok(());
+            self.set_watch_level(parsed, word)?;
         }
         let mut categories = self.watch.get();
-        let mut index = 0;
-        while index < args.len() {
-            let option = args[index];
-            index += 1;
-            let on = match args.get(index).copied() {
-                Some("0" | "off" | "remove") => {
-                    index += 1;
-                    false
+        let mut untraced = Vec::new();
+        for (option, values) in &parsed.options {
+            let on = !matches!(values.first(), Some(&("0" | "off" | "remove")));
+            match *option {
+                "level" => self.set_watch_level(parsed, values[0])?,
+                "none" => {
+                    self.set_watch_level(parsed, "0")?;
                 }
-                Some("1" | "on") => {
-                    index += 1;
-                    true
+                "all" => self.set_watch_level(parsed, "5")?,
+                "decisions" => categories.decisions = on,
+                "phases" | "gds" => categories.phases = on,
+                "productions" | "default" | "user" | "chunks" | "justifications" | "template" => {
+                    categories.productions = on
                 }
-                _ => true,
-            };
-            match option {
-                "-d" | "--decisions" => categories.decisions = on,
-                "-p" | "--phases" => categories.phases = on,
-                "-r" | "--productions" | "-u" | "--user" | "-D" | "--default" | "-c"
-                | "--chunks" | "-j" | "--justifications" => categories.productions = on,
-                "-w" | "--wmes" => categories.wmes = on,
-                "-P" | "--preferences" => categories.preferences = on,
-                "-n" | "--none" => categories = WatchCategories::up_to(0),
-                "-a" | "--all" => categories = WatchCategories::up_to(5),
+                "wmes" => categories.wmes = on,
+                "preferences" => categories.preferences = on,
+                "learning" => {
+                    let level = values.first().copied().unwrap_or("print");
+                    categories.learning = !matches!(level, "noprint" | "0");
+                    if matches!(level, "fullprint" | "2") {
+                        untraced.push("--learning fullprint (learned rules are traced by name; `print NAME` shows one)".to_owned());
+                    }
+                    self.recorded.insert(("watch", "learning".into()), level.to_owned());
+                }
+                "nowmes" => {}
                 other => {
-                    return Err(CommandError::Usage(format!(
-                        "watch: unknown option `{other}`; valid: LEVEL (0-5), -l N, -d/--decisions -p/--phases -r/--productions -w/--wmes -P/--preferences -n/--none -a/--all, each optionally followed by on/off"
-                    )));
+                    let value = if on { "on" } else { "off" };
+                    self.recorded.insert(("watch", other.to_owned()), value.to_owned());
+                    if on {
+                        untraced.push(format!("--{other}"));
+                    }
                 }
+            }
+            if matches!(*option, "level" | "none" | "all") {
+                categories = self.watch.get();
             }
         }
         self.watch.set(categories);
         self.agent.settings_mut().watch_level = categories.deepest_level();
+        if !untraced.is_empty() {
+            self.reply(&format!(
+                "Note: Tern's runtime emits no trace for {}; the setting is recorded.\n",
+                untraced.join(", ")
+            ));
+        }
         Ok(())
     }
 
-    pub(crate) fn decide(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        match args {
-            ["indifferent-selection"] => {
-                let policy = self.agent.settings().selection.name();
-                self.reply(&format!("{policy}\n"));
+    fn set_watch_level(&mut self, parsed: &Parsed, level: &str) -> Result<(), CommandError> {
+        let level: u8 =
+            level.parse().ok().filter(|&level| level <= 5).ok_or_else(|| {
+                parsed.error(format!("expected a level from 0 to 5, not `{level}`"))
+            })?;
+        self.agent.settings_mut().watch_level = level;
+        // A level leaves learning's trace as it was, except level 0, which turns all off.
+        let learning = level > 0 && self.watch.get().learning;
+        self.watch.set(WatchCategories { learning, ..WatchCategories::up_to(level) });
+        if level == 0 {
+            self.recorded.retain(|(command, _), _| *command != "watch");
+        }
+        let mut reply = String::new();
+        if level == 0 {
+            reply.push_str(LEVEL_TEXTS[0]);
+            reply.push('\n');
+        } else {
+            for index in (1..=usize::from(level)).rev() {
+                reply.push_str(LEVEL_TEXTS[index]);
+                reply.push('\n');
+            }
+        }
+        reply.push_str("\nFor a full list of trace options, use 'trace' (no arguments)\n");
+        self.reply(&reply);
+        Ok(())
+    }
+
+    /// `trace` alone and `trace ?`: every category, whether it is on, and its option.
+    fn trace_table(&self) -> String {
+        let categories = self.watch.get();
+        let on_off = |on: bool| if on { "on" } else { "off" };
+        let recorded = |name: &str| {
+            self.recorded.get(&("watch", name.to_owned())).map_or("off", String::as_str).to_owned()
+        };
+        let row = |text: &mut String, what: &str, value: &str, option: &str| {
+            text.push_str(&format!("{what:<56}{value:>4}     {option}\n"));
+        };
+        let mut text = String::new();
+        let bar = "=".repeat(60);
+        text.push_str(&format!("{bar}\n{:^60}\n{bar}\n", "Soar Trace Messages"));
+        text.push_str(&format!("Trace level {}\n", self.agent.settings().watch_level));
+        text.push_str(&format!("{:-^60}\n", " Level 1 "));
+        row(&mut text, "Operator decisions and states", on_off(categories.decisions), "-d");
+        text.push_str(&format!("{:-^60}\n", " Level 2 "));
+        row(&mut text, "Phases", on_off(categories.phases), "-p");
+        row(&mut text, "State removals caused by GDS violation", on_off(categories.phases), "-g");
+        text.push_str(&format!("{:-^60}\n", " Level 3: Rule firings "));
+        for (what, option) in [
+            ("Default rules", "-D"),
+            ("User rules", "-u"),
+            ("Chunks", "-c"),
+            ("Justifications", "-j"),
+            ("Templates", "-T"),
+        ] {
+            row(&mut text, what, on_off(categories.productions), option);
+        }
+        row(&mut text, "Firings inhibited by higher-level firings", &recorded("waterfall"), "-W");
+        text.push_str(&format!("{:-^60}\n", " Level 4 "));
+        row(&mut text, "WME additions and removals", on_off(categories.wmes), "-w");
+        text.push_str(&format!("{:-^60}\n", " Level 5 "));
+        row(&mut text, "Preferences", on_off(categories.preferences), "-r");
+        text.push_str(&format!("{:-^60}\n", " Additional Trace Messages "));
+        row(&mut text, "Chunking dependency analysis (not traced)", &recorded("backtracing"), "-b");
+        row(&mut text, "Goal dependency set changes (not traced)", &recorded("gds-wmes"), "-G");
+        row(
+            &mut text,
+            "Episodic memory recording and queries (not traced)",
+            &recorded("epmem"),
+            "-e",
+        );
+        row(
+            &mut text,
+            "Numeric preference calculations (not traced)",
+            &recorded("indifferent-selection"),
+            "-i",
+        );
+        let learning = if categories.learning {
+            self.recorded.get(&("watch", "learning".into())).map_or("print", String::as_str)
+        } else {
+            "noprint"
+        };
+        row(&mut text, "Learning level", learning, "-L 0-2");
+        row(&mut text, "Reinforcement learning value updates (not traced)", &recorded("rl"), "-R");
+        row(&mut text, "Semantic memory additions (not traced)", &recorded("smem"), "-s");
+        row(
+            &mut text,
+            "Working memory activation and forgetting (not traced)",
+            &recorded("wma"),
+            "-a",
+        );
+        text.push('\n');
+        row(&mut text, "WME Detail Level", "none", "-n, -t, -f");
+        text
+    }
+
+    pub(crate) fn decide(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        match parsed.subcommand_name() {
+            Some("indifferent-selection") => self.indifferent_selection(parsed),
+            Some("numeric-indifferent-mode") => {
+                if parsed.has("avg") || parsed.has("sum") {
+                    self.agent.settings_mut().numeric_average = parsed.has("avg");
+                } else {
+                    let mode = if self.agent.settings().numeric_average { "avg" } else { "sum" };
+                    self.reply(&format!("{mode}\n"));
+                }
                 Ok(())
             }
-            ["indifferent-selection", options @ ..] => self.indifferent_selection(options),
-            ["numeric-indifferent-mode", mode] => {
-                let average = match *mode {
-                    "--avg" | "-a" => true,
-                    "--sum" | "-s" => false,
-                    other => {
-                        return Err(CommandError::Usage(format!(
-                            "decide numeric-indifferent-mode: `{other}` is not --sum or --avg"
-                        )));
-                    }
-                };
-                self.agent.settings_mut().numeric_average = average;
-                Ok(())
-            }
-            ["set-random-seed", seed] => self.srand(&[seed]),
-            _ => Err(CommandError::Usage(
-                "usage: decide indifferent-selection [POLICY] [--epsilon X] [--temperature X] | decide numeric-indifferent-mode --sum|--avg | decide set-random-seed N".into(),
-            )),
+            Some("set-random-seed") => self.srand(parsed.positional.first().copied()),
+            Some(other) => Err(CommandError::NotProvided {
+                name: format!("decide {other}"),
+                instead: "the decision procedure chooses from preferences; write a rule that prefers the operator".into(),
+            }),
+            None => Err(parsed.error("give a subcommand")),
         }
     }
 
-    fn indifferent_selection(&mut self, options: &[&str]) -> Result<(), CommandError> {
-        let specs = [
-            flag("first", 'f'),
-            flag("last", 'l'),
-            flag("softmax", 'x'),
-            flag("epsilon-greedy", 'g'),
-            flag("boltzmann", 'b'),
-            flag("random-uniform", 'u'),
-            valued("epsilon", 'e'),
-            valued("temperature", 't'),
-        ];
-        // `--epsilon` or `--temperature` alone asks for the current value.
-        if let [option] = options {
-            let settings = self.agent.settings();
-            let current = match *option {
-                "--epsilon" | "-e" => Some(settings.epsilon),
-                "--temperature" | "-t" => Some(settings.temperature),
-                _ => None,
-            };
-            if let Some(current) = current {
-                self.reply(&format!("{current}\n"));
-                return Ok(());
-            }
+    fn indifferent_selection(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        if parsed.options.is_empty() {
+            let policy = self.agent.settings().selection.name();
+            self.reply(&format!("{policy}\n"));
+            return Ok(());
         }
-        let parsed = parse_options("decide indifferent-selection", options, &specs)?;
-        if let Some(extra) = parsed.positional.first() {
-            return Err(CommandError::Usage(format!(
-                "decide indifferent-selection: unexpected `{extra}`; give a policy option such as --first"
-            )));
-        }
-        for (option, value) in parsed.options {
+        for (option, values) in &parsed.options {
             let settings = self.agent.settings_mut();
-            match option {
+            match *option {
                 "first" => settings.selection = SelectionPolicy::First,
                 "last" => settings.selection = SelectionPolicy::Last,
                 "softmax" => settings.selection = SelectionPolicy::Softmax,
@@ -376,22 +411,27 @@ impl Session {
                 "boltzmann" => settings.selection = SelectionPolicy::Boltzmann,
                 "random-uniform" => settings.selection = SelectionPolicy::RandomUniform,
                 _ => {
-                    let text = value.unwrap_or_default();
-                    let number: f64 = text.parse().map_err(|_| {
-                        CommandError::Usage(format!("decide: `{text}` is not a number"))
-                    })?;
-                    if option == "epsilon" {
+                    let Some(text) = values.first() else {
+                        // `--epsilon` or `--temperature` alone asks for the current value.
+                        let current = if *option == "epsilon" {
+                            settings.epsilon
+                        } else {
+                            settings.temperature
+                        };
+                        self.reply(&format!("{current}\n"));
+                        continue;
+                    };
+                    let number: f64 = text
+                        .parse()
+                        .map_err(|_| parsed.error(format!("`{text}` is not a number")))?;
+                    if *option == "epsilon" {
                         if !(0.0..=1.0).contains(&number) {
-                            return Err(CommandError::Usage(
-                                "decide: the epsilon must be between 0 and 1".into(),
-                            ));
+                            return Err(parsed.error("the epsilon must be between 0 and 1"));
                         }
                         settings.epsilon = number;
                     } else {
-                        if number <= 0.0 {
-                            return Err(CommandError::Usage(
-                                "decide: the temperature must be above 0".into(),
-                            ));
+                        if number <= 0.0 || number.is_nan() {
+                            return Err(parsed.error("the temperature must be above 0"));
                         }
                         settings.temperature = number;
                     }
@@ -401,24 +441,40 @@ impl Session {
         Ok(())
     }
 
-    pub(crate) fn soar(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        match args {
-            ["init" | "init-soar"] => self.init(&[]),
-            ["stop" | "stop-soar"] => {
+    pub(crate) fn soar(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        let value = parsed.positional.first().copied();
+        let Some(name) = parsed.subcommand_name() else {
+            self.reply(&self.soar_summary());
+            return Ok(());
+        };
+        match (name, value) {
+            ("init", _) => self.init(),
+            ("stop", _) => {
                 self.agent.request_stop();
                 Ok(())
             }
-            [name @ ("max-elaborations" | "max-goal-depth" | "max-wm-size")] => {
+            ("version", _) => {
+                self.reply(&format!(
+                    "Tern {} (Soar 9.6.3's language and commands)\n",
+                    env!("CARGO_PKG_VERSION")
+                ));
+                Ok(())
+            }
+            ("?", _) => {
+                self.reply(&self.soar_settings());
+                Ok(())
+            }
+            ("max-elaborations" | "max-goal-depth" | "max-wm-size", None) => {
                 let value = *limit(self.agent.settings_mut(), name);
                 self.reply(&format!("{value}\n"));
                 Ok(())
             }
-            [name @ ("max-elaborations" | "max-goal-depth" | "max-wm-size"), value] => {
+            ("max-elaborations" | "max-goal-depth" | "max-wm-size", Some(value)) => {
                 let value = parse_count(value, name)?;
                 *limit(self.agent.settings_mut(), name) = value;
                 Ok(())
             }
-            ["max-memory"] => {
+            ("max-memory", None) => {
                 let reply = match self.agent.settings().max_memory {
                     Some(bytes) => format!("{}M\n", bytes >> 20),
                     None => "off\n".to_owned(),
@@ -426,44 +482,131 @@ impl Session {
                 self.reply(&reply);
                 Ok(())
             }
-            ["max-memory", value] => {
+            ("max-memory", Some(value)) => {
                 let limit = parse_memory(value)?;
                 self.agent.settings_mut().max_memory = limit;
                 self.agent.set_memory_probe(limit.map(|_| crate::process::resident_bytes as _));
                 Ok(())
             }
-            ["stop-phase"] => {
+            ("stop-phase", None) => {
                 let phase = self.agent.settings().stop_phase.name();
                 self.reply(&format!("{phase}\n"));
                 Ok(())
             }
-            ["stop-phase", phase] => {
-                let phase = match *phase {
+            ("stop-phase", Some(phase)) => {
+                let phase = match phase {
                     "input" => Phase::Input,
                     "propose" | "proposal" => Phase::Propose,
                     "decide" | "decision" => Phase::Decide,
                     "apply" => Phase::Apply,
-                    "output" => Phase::Output,
-                    other => {
-                        return Err(CommandError::Usage(format!(
-                            "soar stop-phase: `{other}` is not a phase; valid: input propose decide apply output"
-                        )));
-                    }
+                    _ => Phase::Output,
                 };
                 self.agent.settings_mut().stop_phase = phase;
                 Ok(())
             }
-            _ => Err(CommandError::Usage(
-                "usage: soar init | stop | max-elaborations [N] | max-goal-depth [N] | max-wm-size [N] | max-memory [SIZE|off] | stop-phase [PHASE]".into(),
-            )),
+            ("tcl", Some("on")) => Err(CommandError::NotProvided {
+                name: "soar tcl on".into(),
+                instead: "there is no Tcl in Tern".into(),
+            }),
+            (name, value) => {
+                let default = soar_default(name);
+                self.recorded_setting(parsed, "soar", name, value, default, numeric_setting(name))
+            }
         }
     }
 
-    pub(crate) fn chunk(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        let reply =
-            super::chunk::chunk_command(&mut self.agent, args).map_err(CommandError::Usage)?;
-        self.reply(&reply);
+    /// Shows or sets a setting Tern records without acting on it (or acts on elsewhere), and
+    /// replies as Soar does (`NAME is now VALUE`).
+    pub(crate) fn recorded_setting(
+        &mut self,
+        parsed: &Parsed,
+        command: &'static str,
+        name: &str,
+        value: Option<&str>,
+        default: &str,
+        numeric: bool,
+    ) -> Result<(), CommandError> {
+        let key = (command, name.to_owned());
+        match value {
+            None => {
+                let current = self.recorded.get(&key).map_or(default, String::as_str).to_owned();
+                self.reply(&format!("{name} is {current}\n"));
+            }
+            Some(value) => {
+                if numeric && value.parse::<f64>().is_err() {
+                    return Err(parsed.error(format!("`{value}` is not a number")));
+                }
+                self.recorded.insert(key, value.to_owned());
+                self.reply(&format!("{name} is now {value}\n"));
+            }
+        }
         Ok(())
+    }
+
+    /// `soar` alone: what is on, and where the agent is.
+    fn soar_summary(&self) -> String {
+        let bar = "=".repeat(55);
+        let stats = self.agent.stats();
+        let learning = self.agent.learning().mode != tern_runtime::agent::LearningMode::Never;
+        let smem = self.agent.smem().settings.learning;
+        let epmem = self.agent.epmem().settings.learning;
+        let (mut enabled, mut disabled) = (vec!["Core"], Vec::new());
+        for (on, name) in [(learning, "EBC"), (smem, "SMem"), (epmem, "EpMem")] {
+            if on { enabled.push(name) } else { disabled.push(name) }
+        }
+        let states = self.agent.goal_ids();
+        let symbols = self.agent.symbols();
+        let names: Vec<String> = states.iter().map(|&id| symbols.display(id)).collect();
+        let mut text = format!("{bar}\n{:^55}\n{bar}\n", "Tern Summary");
+        text.push_str(&item_line("Enabled:", &enabled.join(", ")));
+        text.push_str(&item_line("Disabled:", &disabled.join(", ")));
+        text.push_str(&item_line("Not provided:", "SVS, RL, WMA"));
+        text.push_str(&format!("{}\n", "-".repeat(55)));
+        text.push_str(&item_line(
+            "Number of rules:",
+            &self.agent.productions().count().to_string(),
+        ));
+        text.push_str(&item_line("Decisions", &stats.decisions.to_string()));
+        text.push_str(&item_line("Elaborations", &stats.elaboration_cycles.to_string()));
+        text.push_str(&format!("{}\n", "-".repeat(55)));
+        text.push_str(&item_line("State stack", &names.join(", ")));
+        text.push_str(&item_line("Current number of states", &states.len().to_string()));
+        text.push_str(&format!("{}\n", "-".repeat(55)));
+        text
+    }
+
+    /// `soar ?`: each setting and its value.
+    fn soar_settings(&self) -> String {
+        let settings = self.agent.settings();
+        let recorded = |name: &str| {
+            self.recorded
+                .get(&("soar", name.to_owned()))
+                .cloned()
+                .unwrap_or_else(|| soar_default(name).to_owned())
+        };
+        let max_memory =
+            settings.max_memory.map_or_else(|| "off".to_owned(), |b| format!("{}M", b >> 20));
+        let rows = [
+            ("keep-all-top-oprefs", recorded("keep-all-top-oprefs")),
+            ("max-elaborations", settings.max_elaborations.to_string()),
+            ("max-goal-depth", settings.max_goal_depth.to_string()),
+            ("max-wm-size", settings.max_wm_size.to_string()),
+            ("max-memory", max_memory),
+            ("max-nil-output-cycles", recorded("max-nil-output-cycles")),
+            ("max-dc-time", recorded("max-dc-time")),
+            ("max-memory-usage", recorded("max-memory-usage")),
+            ("max-gp", recorded("max-gp")),
+            ("stop-phase", settings.stop_phase.name().to_owned()),
+            ("tcl", "off".to_owned()),
+            ("timers", recorded("timers")),
+            ("wait-snc", recorded("wait-snc")),
+        ];
+        let mut text = format!("{:=^50}\n", " Soar General Commands and Settings ");
+        for (name, value) in rows {
+            text.push_str(&format!("{name:<38}{value:>12}\n"));
+        }
+        text.push_str("To change a setting:   soar <setting> [<value>]\n");
+        text
     }
 }
 
@@ -500,6 +643,28 @@ fn parse_memory(value: &str) -> Result<Option<u64>, CommandError> {
                 "max-memory: `{value}` is not a size (a whole number of mebibytes, or with K, M or G after it) or `off`"
             ))
         })
+}
+
+/// `NAME<spaces>VALUE` in 55 columns, as Soar's summaries are laid out.
+fn item_line(name: &str, value: &str) -> String {
+    let pad = 55usize.saturating_sub(name.len() + value.len()).max(1);
+    format!("{name}{}{value}\n", " ".repeat(pad))
+}
+
+/// Soar 9.6.3's default of a `soar` setting Tern records.
+fn soar_default(name: &str) -> &'static str {
+    match name {
+        "max-nil-output-cycles" => "15",
+        "max-dc-time" => "0",
+        "max-memory-usage" => "100000000",
+        "max-gp" => "20000",
+        "timers" => "on",
+        _ => "off",
+    }
+}
+
+fn numeric_setting(name: &str) -> bool {
+    name.starts_with("max-")
 }
 
 fn parse_count(value: &str, what: &str) -> Result<u32, CommandError> {

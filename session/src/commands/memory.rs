@@ -16,6 +16,8 @@ use tern_runtime::memory::smem::{
 };
 use tern_runtime::memory::store::Database;
 
+use super::spec::Parsed;
+use super::table::{EPMEM_PARAMETERS, SMEM_PARAMETERS};
 use crate::session::CommandError;
 
 fn usage(message: impl Into<String>) -> CommandError {
@@ -85,15 +87,16 @@ fn header(title: &str) -> String {
 // smem
 // =============================================================================================
 
-const SMEM_PARAMETERS: &str = "learning, database, path, append, lazy-commit, activation-mode, \
-activate-on-query, base-decay, base-update-policy, base-incremental-threshes, thresh, \
-base-inhibition, spreading, page-size, cache-size, optimization, timers";
-
-/// `smem ...`.
-pub fn smem(agent: &mut Agent, args: &[&str]) -> Result<String, CommandError> {
-    match args {
-        [] => Ok(smem_settings(agent)),
-        ["--enable" | "-e" | "--on"] => {
+/// `smem ...`, parsed against its declaration.
+pub fn smem(agent: &mut Agent, parsed: &Parsed) -> Result<String, CommandError> {
+    let Some((option, values)) = parsed.options.first() else {
+        return Ok(smem_settings(agent));
+    };
+    if parsed.options.len() > 1 || !parsed.positional.is_empty() {
+        return Err(parsed.error("give one option"));
+    }
+    match (*option, values.as_slice()) {
+        ("enable" | "on", _) => {
             agent.memories_mut().smem.settings.learning = true;
             if let Err(error) = agent.smem_connect() {
                 agent.memories_mut().smem.settings.learning = false;
@@ -101,11 +104,11 @@ pub fn smem(agent: &mut Agent, args: &[&str]) -> Result<String, CommandError> {
             }
             Ok("Semantic memory enabled.\n".into())
         }
-        ["--disable" | "-d" | "--off"] => {
+        ("disable" | "off", _) => {
             agent.memories_mut().smem.settings.learning = false;
             Ok("Semantic memory disabled.\n".into())
         }
-        ["--add" | "-a", body] => {
+        ("add", [body]) => {
             let (objects, diagnostics) = tern_grammar::parse_smem_add_body(body, 0);
             if let Some(diagnostic) = diagnostics.iter().find(|d| d.is_error()) {
                 return Err(usage(format!("smem --add: {}", diagnostic.message)));
@@ -113,9 +116,9 @@ pub fn smem(agent: &mut Agent, args: &[&str]) -> Result<String, CommandError> {
             let add = ast::SmemAdd { objects, span: tern_grammar::span::Span::SYNTHETIC };
             smem_add(agent, &add)
         }
-        ["--get" | "-g", name] => smem_get(agent, name),
-        ["--set" | "-s", name, value] => smem_set(agent, name, value),
-        ["--init" | "-i"] => {
+        ("get", [name]) => smem_get(agent, name),
+        ("set", [name, value]) => smem_set(agent, name, value),
+        ("init", _) => {
             let memories = agent.memories_mut();
             memories.smem.disconnect().map_err(|e| usage(e.to_string()))?;
             if memories.smem.settings.database == DatabaseChoice::Memory {
@@ -125,7 +128,7 @@ pub fn smem(agent: &mut Agent, args: &[&str]) -> Result<String, CommandError> {
             agent.smem_connect().map_err(|e| usage(e.to_string()))?;
             Ok("Semantic memory system re-initialized.\n".into())
         }
-        ["--clear"] => {
+        ("clear", _) => {
             agent.smem_connect().map_err(|e| usage(e.to_string()))?;
             let memories = agent.memories_mut();
             let cleared = memories.smem.clear().and_then(|()| memories.smem.commit());
@@ -134,10 +137,10 @@ pub fn smem(agent: &mut Agent, args: &[&str]) -> Result<String, CommandError> {
             }
             Ok("Semantic memory system cleared.\n".into())
         }
-        ["--stats" | "-S"] => Ok(smem_stats(agent, None)),
-        ["--stats" | "-S", name] => smem_stats_item(agent, name),
-        ["--query" | "-q", cue] => smem_query(agent, cue, 1),
-        ["--query" | "-q", cue, count] => {
+        ("stats", []) => Ok(smem_stats(agent, None)),
+        ("stats", [name]) => smem_stats_item(agent, name),
+        ("query", [cue]) => smem_query(agent, cue, 1),
+        ("query", [cue, count]) => {
             let count: usize = count.parse().ok().filter(|&n| n > 0).ok_or_else(|| {
                 usage(format!(
                     "smem --query: `{count}` is not a count; give a whole number above 0"
@@ -145,14 +148,21 @@ pub fn smem(agent: &mut Agent, args: &[&str]) -> Result<String, CommandError> {
             })?;
             smem_query(agent, cue, count)
         }
-        ["--remove" | "-r", clause] | ["--remove" | "-r", clause, "force"] => {
+        ("remove", [clause, ..]) => {
             smem_remove(agent, clause).map_err(|error| smem_store_error(agent, error))
         }
-        [option, ..] => Err(usage(format!(
-            "smem: unknown option or wrong arguments at `{option}`; valid: --enable, --disable, \
-             --add {{...}}, --get NAME, --set NAME VALUE, --query {{...}} [N], --remove {{...}}, \
-             --init, --clear, --stats [NAME]"
-        ))),
+        ("backup", [path]) => {
+            agent.smem_connect().map_err(|e| usage(e.to_string()))?;
+            let memories = agent.memories_mut();
+            let printed =
+                memories.smem.print_all(memories.constants).map_err(|e| usage(e.to_string()))?;
+            let lines = backup_text(&printed);
+            std::fs::write(path, &lines)
+                .map_err(|error| usage(format!("smem --backup: cannot write `{path}`: {error}")))?;
+            Ok(format!("Semantic memory written to {path}, as `smem --add` that loads back.\n"))
+        }
+        ("timers", _) => Ok("Tern keeps no semantic memory timers.\n".into()),
+        _ => Err(parsed.error("wrong arguments")),
     }
 }
 
@@ -171,13 +181,16 @@ fn smem_value(agent: &Agent, name: &str) -> Option<String> {
         }
         .into(),
         "activate-on-query" => on_off_text(settings.activate_on_query).into(),
-        other => settings.passive.iter().find(|(n, _)| *n == other)?.1.clone(),
+        other => match settings.passive.iter().find(|(n, _)| *n == other) {
+            Some((_, value)) => value.clone(),
+            None => smem_default(other)?.to_owned(),
+        },
     })
 }
 
 fn smem_settings(agent: &Agent) -> String {
     let mut out = header("Semantic Memory Settings");
-    for name in SMEM_PARAMETERS.split(", ") {
+    for name in SMEM_PARAMETERS.iter().copied() {
         if let Some(value) = smem_value(agent, name) {
             out.push_str(&item(name, value));
         }
@@ -187,7 +200,10 @@ fn smem_settings(agent: &Agent) -> String {
 
 fn smem_get(agent: &Agent, name: &str) -> Result<String, CommandError> {
     smem_value(agent, name).map(|value| format!("{value}\n")).ok_or_else(|| {
-        usage(format!("smem --get: unknown parameter `{name}`; valid: {SMEM_PARAMETERS}"))
+        usage(format!(
+            "smem --get: unknown parameter `{name}`; valid: {}",
+            SMEM_PARAMETERS.join(", ")
+        ))
     })
 }
 
@@ -235,11 +251,14 @@ fn smem_set(agent: &mut Agent, name: &str, value: &str) -> Result<String, Comman
             }
             "activate-on-query" => settings.activate_on_query = on_off("smem", name, value)?,
             other => match settings.passive.iter_mut().find(|(n, _)| *n == other) {
-                Some(entry) => entry.1 = value.to_owned(),
+                Some(entry) => {
+                    entry.1 = value.to_owned();
+                    note = not_implemented(other);
+                }
                 None => {
-                    return Err(usage(format!(
-                        "smem --set: unknown parameter `{other}`; valid: {SMEM_PARAMETERS}"
-                    )));
+                    // Parameters of Soar 9.6.3 the runtime does not keep: stored here.
+                    settings.passive.push((unstored(other), value.to_owned()));
+                    note = not_implemented(other);
                 }
             },
         }
@@ -252,6 +271,63 @@ fn smem_set(agent: &mut Agent, name: &str, value: &str) -> Result<String, Comman
         return Err(usage(error.to_string()));
     }
     Ok(format!("{name} = {value}\n{note}"))
+}
+
+/// `print @`'s lines as an `smem --add` block that loads back: each LTI keeps its number; the
+/// activations (`[+2.000]`) are left out.
+fn backup_text(printed: &str) -> String {
+    let mut text = String::from("smem --add {\n");
+    for line in printed.lines().filter(|line| line.starts_with("(@")) {
+        let line = match line.rfind(" [") {
+            Some(start) if line.ends_with("])") => format!("{})", &line[..start]),
+            _ => line.to_owned(),
+        };
+        text.push_str(&format!("    {line}\n"));
+    }
+    text.push_str("}\n");
+    text
+}
+
+/// Soar 9.6.3's default of an smem parameter the runtime does not list.
+fn smem_default(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "spreading-baseline" => "0.0001",
+        "spreading-continue-probability" => "0.9",
+        "spreading-loop-avoidance" => "off",
+        "spreading-edge-updating" => "off",
+        "spreading-wma-source" => "off",
+        "spreading-edge-update-factor" => "0.99",
+        "spreading-depth-limit" => "10",
+        "spreading-limit" => "300",
+        "spreading-traversal" => "deterministic",
+        "spreading-direction" => "forwards",
+        "spreading-time" => "query",
+        "spreading-crawl-time" => "commit",
+        "base-unused-age-offset" => "0",
+        "mirroring" => "off",
+        "merge" => "add",
+        _ => return None,
+    })
+}
+
+/// The warning after setting a parameter whose behaviour Tern does not have.
+fn not_implemented(name: &str) -> String {
+    let what = if name.starts_with("spreading") {
+        "spreading activation is not provided"
+    } else if name.starts_with("base-") || name == "thresh" {
+        "base-level activation is taken as recency"
+    } else if ["page-size", "cache-size", "optimization", "timers"].contains(&name) {
+        "SQLite's settings are Tern's own"
+    } else {
+        "the behaviour is not implemented"
+    };
+    format!("Warning: {name} is stored; {what} (docs/LANGUAGE.md, Semantic and episodic memory).\n")
+}
+
+/// A parameter name the runtime's settings do not list yet, as the `&'static str` they keep:
+/// one of the declared names (the parser accepts no other).
+fn unstored(name: &str) -> &'static str {
+    SMEM_PARAMETERS.iter().copied().find(|known| *known == name).unwrap_or("spreading")
 }
 
 fn smem_stats_rows(agent: &Agent) -> Vec<(&'static str, String)> {
@@ -289,204 +365,57 @@ fn smem_stats_item(agent: &Agent, name: &str) -> Result<String, CommandError> {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Cues written on the command line
+// Cues written on the command line, read by the grammar's `smem --add` parser
 // ---------------------------------------------------------------------------------------------
 
-#[derive(Debug, Clone, PartialEq)]
-enum Token {
-    Open,
-    Close,
-    Attr { negated: bool, name: String },
-    Variable(String),
-    Lti(u64),
-    Constant(Written),
+/// The objects of a cue or clause, or the first error the grammar found.
+fn parse_cue(text: &str) -> Result<Vec<ast::SmemCueObject>, String> {
+    let (objects, diagnostics) = tern_grammar::parse_smem_cue(text, 0);
+    if let Some(diagnostic) = diagnostics.iter().find(|d| d.is_error()) {
+        return Err(format!("Error: {}", diagnostic.message));
+    }
+    if objects.is_empty() {
+        return Err("Error: give a clause such as {(<q> ^name bob)}".into());
+    }
+    Ok(objects)
 }
 
-#[derive(Debug, Clone, PartialEq)]
-enum Written {
-    Str(String),
-    Int(i64),
-    Float(f64),
-}
-
-fn tokenize(text: &str) -> Result<Vec<Token>, String> {
-    let mut tokens = Vec::new();
-    let mut chars = text.chars().peekable();
-    while let Some(&c) = chars.peek() {
-        match c {
-            c if c.is_whitespace() => {
-                chars.next();
-            }
-            '(' => {
-                chars.next();
-                tokens.push(Token::Open);
-            }
-            ')' => {
-                chars.next();
-                tokens.push(Token::Close);
-            }
-            _ => {
-                let mut word = String::new();
-                let mut quoted = false;
-                while let Some(&c) = chars.peek() {
-                    if c == '|' {
-                        chars.next();
-                        quoted = true;
-                        loop {
-                            match chars.next() {
-                                Some('|') => break,
-                                Some('\\') => {
-                                    if let Some(escaped) = chars.next() {
-                                        word.push(escaped);
-                                    }
-                                }
-                                Some(other) => word.push(other),
-                                None => return Err("a `|` string is not closed".into()),
-                            }
-                        }
-                        continue;
-                    }
-                    if c.is_whitespace() || c == '(' || c == ')' {
-                        break;
-                    }
-                    word.push(c);
-                    chars.next();
-                }
-                tokens.push(word_token(word, quoted)?);
-            }
-        }
-    }
-    Ok(tokens)
-}
-
-fn word_token(word: String, quoted: bool) -> Result<Token, String> {
-    if quoted {
-        return Ok(Token::Constant(Written::Str(word)));
-    }
-    if let Some(name) = word.strip_prefix("-^") {
-        return Ok(Token::Attr { negated: true, name: name.to_owned() });
-    }
-    if let Some(name) = word.strip_prefix('^') {
-        return Ok(Token::Attr { negated: false, name: name.to_owned() });
-    }
-    if word.starts_with('<') && word.ends_with('>') && word.len() > 2 {
-        return Ok(Token::Variable(word[1..word.len() - 1].to_owned()));
-    }
-    if let Some(number) = word.strip_prefix('@') {
-        return number
-            .parse()
-            .map(Token::Lti)
-            .map_err(|_| format!("`{word}` is not a long-term identifier; write @ and a number"));
-    }
-    if let Ok(value) = word.parse::<i64>() {
-        return Ok(Token::Constant(Written::Int(value)));
-    }
-    if word.contains(['.', 'e', 'E'])
-        && word
-            .chars()
-            .next()
-            .is_some_and(|c| c.is_ascii_digit() || c == '-' || c == '+' || c == '.')
-        && let Ok(value) = word.parse::<f64>()
-    {
-        return Ok(Token::Constant(Written::Float(value)));
-    }
-    Ok(Token::Constant(Written::Str(word)))
-}
-
-/// One `(id ^attr value ... -^attr ...)`.
-struct Clause {
-    id: Token,
-    /// (negated, attribute, values).
-    attributes: Vec<(bool, String, Vec<Token>)>,
-}
-
-fn parse_clauses(text: &str) -> Result<Vec<Clause>, String> {
-    let tokens = tokenize(text)?;
-    let mut clauses = Vec::new();
-    let mut position = 0;
-    while position < tokens.len() {
-        let number = clauses.len() + 1;
-        if tokens[position] != Token::Open {
-            return Err(format!("Error parsing clause #{number}: expected `(`"));
-        }
-        position += 1;
-        let Some(id) = tokens.get(position).cloned() else {
-            return Err(format!("Error parsing clause #{number}: it is empty"));
-        };
-        position += 1;
-        let mut attributes: Vec<(bool, String, Vec<Token>)> = Vec::new();
-        loop {
-            match tokens.get(position) {
-                Some(Token::Close) => {
-                    position += 1;
-                    break;
-                }
-                Some(Token::Attr { negated, name }) => {
-                    attributes.push((*negated, name.clone(), Vec::new()));
-                    position += 1;
-                }
-                Some(value @ (Token::Variable(_) | Token::Lti(_) | Token::Constant(_))) => {
-                    let Some(last) = attributes.last_mut() else {
-                        return Err(format!(
-                            "Error parsing clause #{number}: a value comes before any ^attribute"
-                        ));
-                    };
-                    last.2.push(value.clone());
-                    position += 1;
-                }
-                Some(Token::Open) | None => {
-                    return Err(format!("Error parsing clause #{number}: expected `)`"));
-                }
-            }
-        }
-        clauses.push(Clause { id, attributes });
-    }
-    if clauses.is_empty() {
-        return Err("Error parsing clause #1: give a clause such as {(<q> ^name bob)}".into());
-    }
-    Ok(clauses)
-}
-
-fn written_symbol(constants: &mut ConstantTable, written: &Written) -> Symbol {
-    match written {
-        Written::Str(text) => constants.symbol(text),
-        Written::Int(value) => constants.integer(*value),
-        Written::Float(value) => constants.float(*value),
-    }
-}
-
-fn attribute_symbol(constants: &mut ConstantTable, name: &str) -> Symbol {
-    match word_token(name.to_owned(), false) {
-        Ok(Token::Constant(written)) => written_symbol(constants, &written),
-        _ => constants.symbol(name),
+fn constant_symbol(constants: &mut ConstantTable, constant: &ast::Constant) -> Symbol {
+    match &constant.value {
+        ast::ConstantValue::Symbol(text) => constants.symbol(text),
+        ast::ConstantValue::Integer(value) => constants.integer(*value),
+        ast::ConstantValue::Float(value) => constants.float(*value),
     }
 }
 
 fn smem_query(agent: &mut Agent, text: &str, count: usize) -> Result<String, CommandError> {
     let parse_error = |detail: String| usage(format!("Error while parsing query\n{detail}"));
-    let clauses = parse_clauses(text).map_err(parse_error)?;
-    let Token::Variable(root) = &clauses[0].id else {
+    let objects = parse_cue(text).map_err(parse_error)?;
+    let ast::SmemNode::Variable(root) = &objects[0].id else {
         return Err(parse_error("Error: The cue must be a variable.".into()));
     };
-    let root = root.clone();
+    let root = root.name.clone();
     agent.smem_connect().map_err(|e| usage(e.to_string()))?;
     let memories = agent.memories_mut();
     let mut query = Query::default();
-    for clause in clauses.iter().filter(|c| c.id == Token::Variable(root.clone())) {
-        for (negated, name, values) in &clause.attributes {
-            let attr = attribute_symbol(memories.constants, name);
-            let list = if *negated { &mut query.negative } else { &mut query.positive };
-            if values.is_empty() {
+    let is_root =
+        |node: &ast::SmemNode| matches!(node, ast::SmemNode::Variable(v) if v.name == root);
+    for object in objects.iter().filter(|object| is_root(&object.id)) {
+        for attribute in &object.attributes {
+            let attr = constant_symbol(memories.constants, &attribute.attr);
+            let list = if attribute.negated { &mut query.negative } else { &mut query.positive };
+            if attribute.values.is_empty() {
                 list.push(CueElement { attr, value: CueValue::Any });
             }
-            for value in values {
+            for value in &attribute.values {
                 let value = match value {
-                    Token::Variable(_) => CueValue::Any,
-                    Token::Lti(number) => CueValue::Lti(*number),
-                    Token::Constant(written) => {
-                        CueValue::Constant(written_symbol(memories.constants, written))
+                    ast::SmemValue::Node(ast::SmemNode::Variable(_)) => CueValue::Any,
+                    ast::SmemValue::Node(ast::SmemNode::Lti { number, .. }) => {
+                        CueValue::Lti(*number)
                     }
-                    _ => CueValue::Any,
+                    ast::SmemValue::Constant(constant) => {
+                        CueValue::Constant(constant_symbol(memories.constants, constant))
+                    }
                 };
                 list.push(CueElement { attr, value });
             }
@@ -507,10 +436,10 @@ fn smem_query(agent: &mut Agent, text: &str, count: usize) -> Result<String, Com
 
 fn smem_remove(agent: &mut Agent, text: &str) -> Result<String, CommandError> {
     let failed = |detail: String| usage(format!("Error while attempting removal.\n{detail}"));
-    let clauses = parse_clauses(text).map_err(failed)?;
+    let objects = parse_cue(text).map_err(failed)?;
     agent.smem_connect().map_err(|e| usage(e.to_string()))?;
-    for clause in &clauses {
-        let Token::Lti(lti) = clause.id else {
+    for object in &objects {
+        let ast::SmemNode::Lti { number: lti, .. } = object.id else {
             return Err(failed(
                 "Error: the identifier of a removal must be an LTI such as @3".into(),
             ));
@@ -519,19 +448,27 @@ fn smem_remove(agent: &mut Agent, text: &str) -> Result<String, CommandError> {
         if !memories.smem.contains(lti) {
             return Err(failed("Error: No LTI found for that id.".into()));
         }
-        if clause.attributes.is_empty() {
+        if object.attributes.is_empty() {
             memories.smem.remove(lti, None, &[], memories.constants).map_err(failed)?;
         }
-        for (_, name, values) in &clause.attributes {
-            let attr = attribute_symbol(memories.constants, name);
-            let values: Vec<SmemValue> = values
+        for attribute in &object.attributes {
+            let attr = constant_symbol(memories.constants, &attribute.attr);
+            let values: Vec<SmemValue> = attribute
+                .values
                 .iter()
                 .filter_map(|value| match value {
-                    Token::Lti(number) => Some(SmemValue::Lti(*number)),
-                    Token::Constant(written) => {
-                        Some(SmemValue::Constant(written_symbol(memories.constants, written)))
+                    ast::SmemValue::Node(ast::SmemNode::Lti { number, .. }) => {
+                        Some(SmemValue::Lti(*number))
                     }
-                    _ => None,
+                    // `*` (or a variable) stands for every value of the attribute.
+                    ast::SmemValue::Constant(ast::Constant {
+                        value: ast::ConstantValue::Symbol(text),
+                        ..
+                    }) if text == "*" => None,
+                    ast::SmemValue::Constant(constant) => {
+                        Some(SmemValue::Constant(constant_symbol(memories.constants, constant)))
+                    }
+                    ast::SmemValue::Node(ast::SmemNode::Variable(_)) => None,
                 })
                 .collect();
             memories.smem.remove(lti, Some(attr), &values, memories.constants).map_err(failed)?;
@@ -546,30 +483,17 @@ fn smem_remove(agent: &mut Agent, text: &str) -> Result<String, CommandError> {
 // =============================================================================================
 
 /// `print @`, `print @N`, `print @N --depth D`.
-pub fn print_lti(agent: &mut Agent, args: &[&str]) -> Result<String, CommandError> {
-    let mut depth = 1u32;
-    let mut target: Option<&str> = None;
-    let mut index = 0;
-    while index < args.len() {
-        match args[index] {
-            "-d" | "--depth" => {
-                let Some(value) = args.get(index + 1) else {
-                    return Err(usage("print: --depth needs a number"));
-                };
-                depth = value.parse().map_err(|_| {
-                    usage(format!("print: `{value}` is not a valid depth; give a whole number"))
-                })?;
-                index += 1;
-            }
-            word if word.starts_with('@') && target.is_none() => target = Some(word),
-            other => {
-                return Err(usage(format!(
-                    "print: `{other}` is not valid with @; use print @, print @N [--depth D]"
-                )));
-            }
+pub fn print_lti(agent: &mut Agent, words: &[&str], depth: u32) -> Result<String, CommandError> {
+    let target = match words {
+        [word] => Some(*word),
+        [] => None,
+        _ => {
+            return Err(usage(format!(
+                "print: `{}` is more than one long-term identifier; use print @, print @N [--depth D]",
+                words.join(" ")
+            )));
         }
-        index += 1;
-    }
+    };
     agent.smem_connect().map_err(|e| usage(e.to_string()))?;
     let memories = agent.memories_mut();
     match target.unwrap_or("@") {
@@ -595,29 +519,31 @@ pub fn print_lti(agent: &mut Agent, args: &[&str]) -> Result<String, CommandErro
 // epmem
 // =============================================================================================
 
-const EPMEM_PARAMETERS: &str = "learning, trigger, phase, force, exclusions, balance, \
-graph-match, graph-match-ordering, database, path, append, lazy-commit, merge, page-size, \
-cache-size, optimization, timers";
-
-/// `epmem ...`.
-pub fn epmem(agent: &mut Agent, args: &[&str]) -> Result<String, CommandError> {
-    match args {
-        [] => Ok(epmem_settings(agent)),
-        ["--enable" | "-e" | "--on"] => {
+/// `epmem ...`, parsed against its declaration.
+pub fn epmem(agent: &mut Agent, parsed: &Parsed) -> Result<String, CommandError> {
+    let Some((option, values)) = parsed.options.first() else {
+        return Ok(epmem_settings(agent));
+    };
+    if parsed.options.len() > 1 || !parsed.positional.is_empty() {
+        return Err(parsed.error("give one option"));
+    }
+    match (*option, values.as_slice()) {
+        ("enable" | "on", _) => {
             epmem_set(agent, "learning", "on")?;
             Ok("Episodic memory enabled.\n".into())
         }
-        ["--disable" | "-d" | "--off"] => {
+        ("disable" | "off", _) => {
             epmem_set(agent, "learning", "off")?;
             Ok("Episodic memory disabled.\n".into())
         }
-        ["--get" | "-g", name] => {
-            epmem_value(agent, name).map(|v| format!("{v}\n")).ok_or_else(|| {
-                usage(format!("epmem --get: unknown parameter `{name}`; valid: {EPMEM_PARAMETERS}"))
-            })
-        }
-        ["--set" | "-s", name, value] => epmem_set(agent, name, value),
-        ["--init" | "-i"] => {
+        ("get", [name]) => epmem_value(agent, name).map(|v| format!("{v}\n")).ok_or_else(|| {
+            usage(format!(
+                "epmem --get: unknown parameter `{name}`; valid: {}",
+                EPMEM_PARAMETERS.join(", ")
+            ))
+        }),
+        ("set", [name, value]) => epmem_set(agent, name, value),
+        ("init", _) => {
             let memories = agent.memories_mut();
             if memories.epmem.settings.database == DatabaseChoice::Memory {
                 memories.epmem.reset();
@@ -627,7 +553,7 @@ pub fn epmem(agent: &mut Agent, args: &[&str]) -> Result<String, CommandError> {
             agent.epmem_connect().map_err(|e| usage(e.to_string()))?;
             Ok("EpMem| Episodic memory system re-initialized.\n".into())
         }
-        ["--print" | "-p", episode] => {
+        ("print", [episode]) => {
             let episode: u64 = episode.parse().map_err(|_| {
                 usage(format!("epmem --print: `{episode}` is not an episode number"))
             })?;
@@ -641,14 +567,14 @@ pub fn epmem(agent: &mut Agent, args: &[&str]) -> Result<String, CommandError> {
             let memories = agent.memories_mut();
             Ok(format!("{}\n", memories.epmem.print_episode(episode, memories.constants)))
         }
-        ["--stats" | "-S"] => {
+        ("stats", []) => {
             let mut out = header("Episodic Memory Statistics");
             for (name, value) in epmem_stats_rows(agent) {
                 out.push_str(&item(name, value));
             }
             Ok(out)
         }
-        ["--stats" | "-S", name] => {
+        ("stats", [name]) => {
             let rows = epmem_stats_rows(agent);
             let wanted = name.to_ascii_lowercase().replace('-', " ");
             rows.iter()
@@ -665,10 +591,12 @@ pub fn epmem(agent: &mut Agent, args: &[&str]) -> Result<String, CommandError> {
                     ))
                 })
         }
-        [option, ..] => Err(usage(format!(
-            "epmem: unknown option or wrong arguments at `{option}`; valid: --enable, --disable, \
-             --get NAME, --set NAME VALUE, --init, --print N, --stats [NAME]"
-        ))),
+        ("backup", [_]) => Err(CommandError::NotProvided {
+            name: "epmem --backup".into(),
+            instead: "set `epmem --set database file` and `--set path FILE`: the episodes are then in that file".into(),
+        }),
+        ("timers", _) => Ok("Tern keeps no episodic memory timers.\n".into()),
+        _ => Err(parsed.error("wrong arguments")),
     }
 }
 
@@ -677,7 +605,11 @@ fn epmem_value(agent: &Agent, name: &str) -> Option<String> {
     Some(match name {
         "learning" => on_off_text(settings.learning).into(),
         "trigger" => settings.trigger.name().into(),
-        "phase" => "output".into(),
+        "phase" => settings
+            .passive
+            .iter()
+            .find(|(n, _)| *n == "phase")
+            .map_or_else(|| "output".to_owned(), |(_, v)| v.clone()),
         "force" => settings.force.name().into(),
         "exclusions" => settings.exclusions.join(", "),
         "balance" => settings.balance.to_string(),
@@ -694,7 +626,7 @@ fn epmem_value(agent: &Agent, name: &str) -> Option<String> {
 
 fn epmem_settings(agent: &Agent) -> String {
     let mut out = header("Episodic Memory Settings");
-    for name in EPMEM_PARAMETERS.split(", ") {
+    for name in EPMEM_PARAMETERS.iter().copied() {
         if let Some(value) = epmem_value(agent, name) {
             out.push_str(&item(name, value));
         }
@@ -717,6 +649,7 @@ fn epmem_set(agent: &mut Agent, name: &str, value: &str) -> Result<String, Comma
         ""
     };
     let reply_value;
+    let mut warning = "";
     {
         let memories = agent.memories_mut();
         let settings = &mut memories.epmem.settings;
@@ -735,14 +668,19 @@ fn epmem_set(agent: &mut Agent, name: &str, value: &str) -> Result<String, Comma
                     }
                 }
             }
-            "phase" => {
-                if value != "output" {
+            "phase" => match value {
+                "output" => settings.passive.retain(|(n, _)| *n != "phase"),
+                "selection" => {
+                    settings.passive.retain(|(n, _)| *n != "phase");
+                    settings.passive.push(("phase", value.to_owned()));
+                    warning = "Warning: phase is stored; Tern records and answers episodic memory in the output phase (docs/LANGUAGE.md, Semantic and episodic memory).\n";
+                }
+                other => {
                     return Err(usage(format!(
-                        "epmem --set phase: `{value}` is not supported; Tern records and answers \
-                         episodic memory in the output phase (valid: output)"
+                        "epmem --set phase: `{other}` is not a valid value; valid: output, selection"
                     )));
                 }
-            }
+            },
             "force" => {
                 settings.force = match value {
                     "remember" => Force::Remember,
@@ -796,7 +734,8 @@ fn epmem_set(agent: &mut Agent, name: &str, value: &str) -> Result<String, Comma
                 Some(entry) => entry.1 = value.to_owned(),
                 None => {
                     return Err(usage(format!(
-                        "epmem --set: unknown parameter `{other}`; valid: {EPMEM_PARAMETERS}"
+                        "epmem --set: unknown parameter `{other}`; valid: {}",
+                        EPMEM_PARAMETERS.join(", ")
                     )));
                 }
             },
@@ -809,7 +748,7 @@ fn epmem_set(agent: &mut Agent, name: &str, value: &str) -> Result<String, Comma
         agent.memories_mut().epmem.settings.learning = false;
         return Err(usage(error.to_string()));
     }
-    Ok(format!("{name} is now {reply_value}\n{note}"))
+    Ok(format!("{name} is now {reply_value}\n{note}{warning}"))
 }
 
 fn epmem_stats_rows(agent: &Agent) -> Vec<(&'static str, String)> {

@@ -1,20 +1,28 @@
-//! The commands a [`Session`] understands: their names, Soar's aliases, unambiguous prefixes,
-//! help texts, and the option parsing they share.
+//! The commands a [`Session`] understands: how a word names one (its name, Soar's aliases, an
+//! unambiguous prefix), and the interpreter that parses its words and runs it.
 //!
-//! Each command is one method of [`Session`], in the module of its area (`control`: running
-//! and settings; `print`: working memory and productions; `production`: firing counts,
-//! excise, matches; `preferences`; `stats`; `visualize`). [`COMMANDS`] is the table the
-//! interpreter and `help` read; adding a command is one entry there, one arm in
-//! [`Session::dispatch`] and one method.
+//! Every command is declared once in [`table::COMMANDS`] (see [`spec`]): parsing, `help`,
+//! `COMMAND ?`, the REPL's completion ([`complete`]) and the usage line of an error all come
+//! from that declaration. Each command is one method of [`Session`], in the module of its area
+//! (`control`: running and settings; `print`: working memory and productions; `production`:
+//! firing counts, excise, matches; `preferences`; `stats`; `visualize`; `chunk`; `explain`;
+//! `memory`: smem and epmem; `places`: the working directory and its stack; `more`: `wm`,
+//! `rl`, `gp`, `output`, `load`, `save`, `debug`, `time`, `svs`, `alias`). Adding a command is
+//! one declaration, one arm in [`Session::dispatch`] and one method; the method receives the
+//! words already parsed.
 
 mod chunk;
 mod control;
 mod explain;
 pub(crate) mod memory;
+mod more;
+mod places;
 mod preferences;
 mod print;
 mod production;
+pub(crate) mod spec;
 mod stats;
+pub(crate) mod table;
 mod visualize;
 
 pub(crate) use print::rule_command;
@@ -22,232 +30,49 @@ pub use stats::{CycleMaxima, CycleSample};
 
 use crate::session::{CommandError, Session};
 
-/// One command: its name, aliases, and help.
-#[derive(Debug, Clone, Copy)]
-pub struct CommandSpec {
-    pub name: &'static str,
-    /// Other names that mean exactly this command.
-    pub aliases: &'static [&'static str],
-    pub usage: &'static str,
-    pub summary: &'static str,
-    /// Option lines for `help COMMAND`.
-    pub details: &'static str,
-}
+pub use spec::{Alias, Argument, Arity, CommandSpec, OptionSpec, Subcommand};
+pub use table::COMMANDS;
 
-/// Soar's aliases that stand for a command with arguments: `s` is `run 1`.
-pub const EXPANDING_ALIASES: &[(&str, &[&str])] = &[
-    ("s", &["run", "1"]),
-    ("d", &["run", "-d", "1"]),
-    ("e", &["run", "-e", "1"]),
-    ("pc", &["print", "--chunks"]),
-    ("ps", &["print", "--stack"]),
-    ("wmes", &["print", "--depth", "0", "--internal"]),
-    ("is", &["init"]),
-    ("init-soar", &["init"]),
-    ("stop-soar", &["soar", "stop"]),
-    ("stop", &["soar", "stop"]),
-    ("interrupt", &["soar", "stop"]),
-    ("firing-counts", &["production", "firing-counts"]),
-    ("fc", &["production", "firing-counts"]),
-    ("ex", &["excise"]),
-];
-
-/// Every command Tern accepts, in the order `help` lists them.
-pub const COMMANDS: &[CommandSpec] = &[
-    CommandSpec {
-        name: "run",
-        aliases: &["r"],
-        usage: "run [N] [-d|-e|-p|-o] [-f]",
-        summary: "run the agent: N decisions (the default), elaborations, phases or outputs",
-        details: "  N                 how many units (without a unit: decisions; without N: forever)\n  -d, --decision    count decision cycles; stops before the stop phase (soar stop-phase)\n  -e, --elaboration count elaboration waves (input, decision and output count one each)\n  -p, --phase       count phases\n  -o, --output      count output phases that changed the output link\n  -f, --forever     run until the agent halts or is interrupted (Ctrl-C in the REPL)",
-    },
-    CommandSpec {
-        name: "step",
-        aliases: &[],
-        usage: "step",
-        summary: "run one decision cycle (run -d 1)",
-        details: "",
-    },
-    CommandSpec {
-        name: "init",
-        aliases: &[],
-        usage: "init",
-        summary: "reinitialize the agent: working memory, goals and counters (init-soar)",
-        details: "",
-    },
-    CommandSpec {
-        name: "print",
-        aliases: &["p"],
-        usage: "print [options] [ID | TIMETAG | RULE | (ID ^ATTR VALUE)]",
-        summary: "print working memory, productions or the goal stack",
-        details: "  ID                an object, with --depth N levels below it (default 1)\n  TIMETAG           the object of that WME\n  (ID ^ATTR VALUE)  the objects of the WMEs that match; `*` matches anything, a final `+` only acceptable preferences\n  RULE              a production as canonical source\n  -d, --depth N     how many levels of objects to print\n  -t, --tree        one WME per line, each followed by what it leads to\n  -i, --internal    WMEs with their time tags, one per line; rules in match order\n  -e, --exact       with a pattern: only the matching WMEs\n  -a, --all         the names of every production\n  -c, --chunks      chunks      -j, --justifications  justifications\n  -D, --defaults    default rules  -u, --user  user rules  -r, --rl  RL rules  -T, --template  templates\n  -f, --full        with -a -c -j -D -u -r -T: whole productions, not names\n  -s, --stack       the goal stack     -S, --states  states only   -o, --operators  operators only",
-    },
-    CommandSpec {
-        name: "wmes",
-        aliases: &[],
-        usage: "wmes [ID | (ID ^ATTR VALUE)]",
-        summary: "WMEs with time tags (print --depth 0 --internal)",
-        details: "",
-    },
-    CommandSpec {
-        name: "matches",
-        aliases: &[],
-        usage: "matches [RULE] [--assertions|--retractions] [--names|--timetags|--wmes]",
-        summary: "the match set, or how far one rule matches, condition by condition",
-        details: "  RULE              partial matches per condition; `>>>>` marks the first condition nothing matches\n  -a, --assertions  only what will fire\n  -r, --retractions only what will retract\n  -n, --names       names only (the default)\n  -t, --timetags    with the time tags of the matched WMEs\n  -w, --wmes        with the matched WMEs",
-    },
-    CommandSpec {
-        name: "preferences",
-        aliases: &["pref"],
-        usage: "preferences [ID] [ATTR] [--names|--timetags|--wmes] [--object]",
-        summary: "the preferences for a slot (default: the bottom state's operator), with support",
-        details: "  ID ATTR           the slot (ID defaults to the bottom state, ATTR to operator)\n  -n, --names       with the rule behind each preference\n  -t, --timetags    with the rule and the time tags of what it matched\n  -w, --wmes        with the rule and the WMEs it matched\n  -o, --object      every slot of ID",
-    },
-    CommandSpec {
-        name: "production",
-        aliases: &[],
-        usage: "production firing-counts|excise|matches|optimize-attribute|find ...",
-        summary: "production subcommands, as Soar 9.6 spells them",
-        details: "  production firing-counts [N | NAME]\n  production excise NAME | --all | --chunks | --default | --user | --rl | --never-fired\n  production matches ...   (as `matches`)\n  production optimize-attribute [ATTR [N]]   (as `multi-attributes`)",
-    },
-    CommandSpec {
-        name: "excise",
-        aliases: &[],
-        usage: "excise NAME... | --all | --chunks | --default | --user | --rl | --never-fired",
-        summary: "remove productions; their instantiations retract",
-        details: "  NAME              the named productions\n  -a, --all         every production\n  -c, --chunks      chunks and justifications\n  -d, --default     default rules\n  -u, --user        user rules\n  -r, --rl          RL rules\n  -n, --never-fired productions that never fired",
-    },
-    CommandSpec {
-        name: "watch",
-        aliases: &["w", "trace"],
-        usage: "watch [LEVEL] [-d|-p|-P|-w|-r] [0|1|on|off]",
-        summary: "what the trace shows: a level from 0 to 5, or categories",
-        details: "  LEVEL, -l N       0 nothing, 1 decisions, 2 phases, 3 rule firings, 4 WME changes, 5 preferences\n  -d, --decisions   decisions         -p, --phases      phases and state removals\n  -r, --productions rule firings      -w, --wmes        WME changes\n  -P, --preferences preferences       -n, --none        nothing\n  each category option may be followed by 0/off or 1/on (default on)",
-    },
-    CommandSpec {
-        name: "stats",
-        aliases: &["st"],
-        usage: "stats [--rete] [--memory] [--max] [--cycle] [--cycle-csv] [--track|--stop-track] [--reset]",
-        summary: "counters of the run: decisions, firings, WME changes, working-memory size",
-        details: "  -r, --rete        the Rete network: nodes by kind, alpha memories, tokens\n  -m, --memory      memory in use: WMEs, preferences, instantiations, tokens\n  -M, --max         the largest single decision cycle: time, WME changes, firings\n  -c, --cycle       per-cycle statistics as a table\n  -C, --cycle-csv   per-cycle statistics as CSV\n  -T, --track       record per-cycle statistics (off until asked, as in Soar)\n  -t, --stop-track  stop recording them\n  -R, --reset       forget the per-cycle statistics",
-    },
-    CommandSpec {
-        name: "soar",
-        aliases: &[],
-        usage: "soar init | stop | stop-phase [PHASE] | max-elaborations [N] | max-goal-depth [N] | max-wm-size [N] | max-memory [SIZE|off]",
-        summary: "agent settings and control",
-        details: "  stop-phase PHASE  where run -d stops: input, propose, decide, apply (default), output",
-    },
-    CommandSpec {
-        name: "decide",
-        aliases: &[],
-        usage: "decide indifferent-selection [POLICY] | numeric-indifferent-mode --sum|--avg | set-random-seed N",
-        summary: "how indifferent operators are chosen",
-        details: "",
-    },
-    CommandSpec {
-        name: "srand",
-        aliases: &[],
-        usage: "srand [SEED]",
-        summary: "seed the random numbers",
-        details: "",
-    },
-    CommandSpec {
-        name: "source",
-        aliases: &[],
-        usage: "source FILE",
-        summary: "load a rule file and run its commands (paths relative to the sourcing file)",
-        details: "",
-    },
-    CommandSpec {
-        name: "echo",
-        aliases: &[],
-        usage: "echo TEXT...",
-        summary: "print the words",
-        details: "",
-    },
-    CommandSpec {
-        name: "chunk",
-        aliases: &[],
-        usage: "chunk never|always|...",
-        summary: "learning settings",
-        details: "",
-    },
-    CommandSpec {
-        name: "multi-attributes",
-        aliases: &[],
-        usage: "multi-attributes [ATTR [N]]",
-        summary: "declare that an attribute has many values, to order rules loaded later; list them",
-        details: "  ATTR              an attribute (a symbolic constant)\n  N                 about how many values it has at once, a whole number above 0 (default 10)\n  Applies to rules loaded after it, as in Soar; `production optimize-attribute` is the same command.",
-    },
-    CommandSpec {
-        name: "visualize",
-        aliases: &[],
-        usage: "visualize wm|rete FILE [--depth N] [--id ID]",
-        summary: "write working memory or the Rete network as a Graphviz file",
-        details: "  wm FILE           working memory from the top state (or --id ID), --depth N levels (default: all)\n  rete FILE         the network: alpha memories, beta nodes, productions",
-    },
-    CommandSpec {
-        name: "help",
-        aliases: &["?", "h", "man"],
-        usage: "help [COMMAND]",
-        summary: "the list of commands, or one command's options",
-        details: "",
-    },
-    CommandSpec {
-        name: "smem",
-        aliases: &[],
-        usage: "smem --enable | --add {...} | --set NAME VALUE | ...",
-        summary: "semantic memory (see docs/LANGUAGE.md, Semantic and episodic memory)",
-        details: "",
-    },
-    CommandSpec {
-        name: "epmem",
-        aliases: &[],
-        usage: "epmem --set NAME VALUE | --print N | ...",
-        summary: "episodic memory (see docs/LANGUAGE.md, Semantic and episodic memory)",
-        details: "",
-    },
-    CommandSpec {
-        name: "explain",
-        aliases: &[],
-        usage: "explain [NAME] | explain chunk NAME",
-        summary: "how a chunk or justification was learned: the substate's firings, and which WMEs became which conditions",
-        details: "  NAME              a chunk or justification (without it: the learned rules that can be explained)",
-    },
-];
-
-/// What a word names: a command, possibly with arguments to put before the user's.
-#[derive(Debug, Clone, Copy)]
+/// What a word names: a command, and the words put before the user's (an alias's expansion).
+#[derive(Debug, Clone)]
 pub struct Resolved {
     pub spec: &'static CommandSpec,
-    pub prefix_args: &'static [&'static str],
+    pub prefix_args: Vec<String>,
 }
 
 fn spec(name: &str) -> Option<&'static CommandSpec> {
     COMMANDS.iter().find(|spec| spec.name == name)
 }
 
-/// Finds the command a word names: a command name, an alias, or an unambiguous prefix of a
-/// command name (as Soar's command line accepts them).
+/// The declaration of a command, by its name.
+pub fn command_spec(name: &str) -> Option<&'static CommandSpec> {
+    spec(name)
+}
+
+/// Finds the command a word names: a command name, one of Soar's aliases, or an unambiguous
+/// prefix of a command name (as Soar's command line accepts them). A word that is itself a
+/// Soar command Tern does not provide is refused by name, never taken as a prefix of another.
 pub fn resolve(word: &str) -> Result<Resolved, CommandError> {
     if let Some(spec) = spec(word) {
-        return Ok(Resolved { spec, prefix_args: &[] });
+        return Ok(Resolved { spec, prefix_args: Vec::new() });
     }
-    if let Some((_, expansion)) = EXPANDING_ALIASES.iter().find(|(alias, _)| *alias == word)
-        && let Some((name, args)) = expansion.split_first()
-        && let Some(spec) = spec(name)
-    {
-        return Ok(Resolved { spec, prefix_args: args });
+    for spec in COMMANDS {
+        if let Some(alias) = spec.aliases.iter().find(|alias| alias.name == word) {
+            let prefix_args = alias.expands_to.iter().map(|word| (*word).to_owned()).collect();
+            return Ok(Resolved { spec, prefix_args });
+        }
     }
-    if let Some(spec) = COMMANDS.iter().find(|spec| spec.aliases.contains(&word)) {
-        return Ok(Resolved { spec, prefix_args: &[] });
+    if let Some((_, instead)) = table::NOT_PROVIDED.iter().find(|(name, _)| *name == word) {
+        return Err(CommandError::NotProvided {
+            name: word.to_owned(),
+            instead: (*instead).to_owned(),
+        });
     }
     let candidates: Vec<&'static CommandSpec> =
         COMMANDS.iter().filter(|spec| !word.is_empty() && spec.name.starts_with(word)).collect();
     match candidates.as_slice() {
-        [spec] => Ok(Resolved { spec, prefix_args: &[] }),
-        [] => Err(CommandError::Unknown(word.to_owned())),
+        [spec] => Ok(Resolved { spec, prefix_args: Vec::new() }),
+        [] => Err(CommandError::Unknown { name: word.to_owned(), nearest: nearest(word) }),
         several => Err(CommandError::Ambiguous {
             word: word.to_owned(),
             candidates: several.iter().map(|spec| spec.name).collect::<Vec<_>>().join(", "),
@@ -255,112 +80,38 @@ pub fn resolve(word: &str) -> Result<Resolved, CommandError> {
     }
 }
 
-/// One option a command takes.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct OptionSpec {
-    pub long: &'static str,
-    pub short: Option<char>,
-    /// Takes the next word as its value.
-    pub takes_value: bool,
+/// The known command name closest to `word` (by edit distance), when one is close.
+fn nearest(word: &str) -> Option<&'static str> {
+    let names = COMMANDS
+        .iter()
+        .flat_map(|spec| std::iter::once(spec.name).chain(spec.aliases.iter().map(|a| a.name)));
+    names
+        .filter(|name| name.len() > 1)
+        .map(|name| (edit_distance(word, name), name))
+        .filter(|(distance, name)| *distance <= (name.len().max(word.len()) / 3).max(1))
+        .min()
+        .map(|(_, name)| name)
 }
 
-pub(crate) const fn flag(long: &'static str, short: char) -> OptionSpec {
-    OptionSpec { long, short: Some(short), takes_value: false }
-}
-
-pub(crate) const fn valued(long: &'static str, short: char) -> OptionSpec {
-    OptionSpec { long, short: Some(short), takes_value: true }
-}
-
-/// A command's words after option parsing.
-#[derive(Debug, Default)]
-pub(crate) struct Parsed<'a> {
-    /// Options given, by long name, with their values, in order.
-    pub options: Vec<(&'static str, Option<&'a str>)>,
-    pub positional: Vec<&'a str>,
-}
-
-impl<'a> Parsed<'a> {
-    pub fn has(&self, long: &str) -> bool {
-        self.options.iter().any(|(name, _)| *name == long)
-    }
-
-    pub fn value(&self, long: &str) -> Option<&'a str> {
-        self.options.iter().rev().find(|(name, _)| *name == long).and_then(|(_, value)| *value)
-    }
-}
-
-/// Splits a command's words into options and positional words. Long options are `--name`
-/// (or Soar's older `-name`), short ones `-x`, and several short flags may share one dash
-/// (`-fc`). A word that is a negative number is positional.
-pub(crate) fn parse_options<'a>(
-    command: &str,
-    args: &[&'a str],
-    specs: &[OptionSpec],
-) -> Result<Parsed<'a>, CommandError> {
-    let valid = || {
-        specs
-            .iter()
-            .map(|spec| match spec.short {
-                Some(short) => format!("-{short}/--{}", spec.long),
-                None => format!("--{}", spec.long),
-            })
-            .collect::<Vec<_>>()
-            .join(" ")
-    };
-    let mut parsed = Parsed::default();
-    let mut index = 0;
-    while index < args.len() {
-        let word = args[index];
-        index += 1;
-        let is_number = word.parse::<f64>().is_ok();
-        if !word.starts_with('-') || word == "-" || is_number {
-            parsed.positional.push(word);
-            continue;
-        }
-        let long_name = word.strip_prefix("--").or_else(|| {
-            let name = &word[1..];
-            (name.len() > 1 && specs.iter().any(|spec| spec.long == name)).then_some(name)
-        });
-        let found: Vec<&OptionSpec> = match long_name {
-            Some(name) => {
-                let spec = specs.iter().find(|spec| spec.long == name).ok_or_else(|| {
-                    CommandError::Usage(format!(
-                        "{command}: unknown option `{word}`; valid: {}",
-                        valid()
-                    ))
-                })?;
-                vec![spec]
-            }
-            None => word[1..]
-                .chars()
-                .map(|short| {
-                    specs.iter().find(|spec| spec.short == Some(short)).ok_or_else(|| {
-                        CommandError::Usage(format!(
-                            "{command}: unknown option `-{short}`; valid: {}",
-                            valid()
-                        ))
-                    })
-                })
-                .collect::<Result<_, _>>()?,
-        };
-        for spec in found {
-            let value = if spec.takes_value {
-                let Some(value) = args.get(index) else {
-                    return Err(CommandError::Usage(format!(
-                        "{command}: --{} needs a value",
-                        spec.long
-                    )));
-                };
-                index += 1;
-                Some(*value)
-            } else {
-                None
-            };
-            parsed.options.push((spec.long, value));
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut previous = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let here = row[j + 1];
+            row[j + 1] = (row[j + 1] + 1).min(row[j] + 1).min(previous + usize::from(ca != *cb));
+            previous = here;
         }
     }
-    Ok(parsed)
+    row[b.len()]
+}
+
+/// What the REPL may complete the last word of `line` with (a command line typed so far):
+/// where the word starts and the candidates, read from the declarations.
+pub fn complete(line: &str) -> (usize, Vec<String>) {
+    spec::complete(line, COMMANDS)
 }
 
 /// Parses a count option's value.
@@ -377,128 +128,276 @@ pub(crate) fn parse_number<T: std::str::FromStr>(
 }
 
 impl Session {
-    /// Runs a command named by `name` (a name, alias or prefix) with its words.
+    /// Finds the command a word names, the user's aliases (`alias`) after the command names.
+    pub(crate) fn resolve_word(&self, word: &str) -> Result<Resolved, CommandError> {
+        if spec(word).is_none()
+            && let Some(words) = self.aliases.get(word)
+            && let Some((first, rest)) = words.split_first()
+        {
+            let mut resolved = resolve(first)?;
+            resolved.prefix_args.extend(rest.iter().cloned());
+            return Ok(resolved);
+        }
+        resolve(word)
+    }
+
+    /// Runs a command named by `name` (a name, alias or prefix) with its words: the words are
+    /// parsed against the command's declaration, and its method gets what was parsed.
     pub(crate) fn dispatch(&mut self, name: &str, args: &[&str]) -> Result<(), CommandError> {
-        let resolved = resolve(name)?;
-        let mut words: Vec<&str> = resolved.prefix_args.to_vec();
+        let resolved = self.resolve_word(name)?;
+        let mut words: Vec<&str> = resolved.prefix_args.iter().map(String::as_str).collect();
         words.extend_from_slice(args);
-        let args = words.as_slice();
-        self.current_command = resolved.spec.name;
-        match resolved.spec.name {
-            "run" => self.run_command(args),
-            "step" => self.step(args),
-            "init" => self.init(args),
-            "print" => self.print(args),
-            "wmes" => self.print_wmes(args),
-            "matches" => self.matches(args),
-            "preferences" => self.preferences(args),
-            "production" => self.production(args),
-            "excise" => self.excise(args),
-            "watch" => self.watch(args),
-            "stats" => self.stats(args),
-            "soar" => self.soar(args),
-            "decide" => self.decide(args),
-            "srand" => self.srand(args),
-            "source" => self.source_command(args),
-            "echo" => self.echo(args),
-            "chunk" => self.chunk(args),
-            "multi-attributes" => self.multi_attributes(args),
-            "visualize" => self.visualize(args),
-            "help" => self.help(args),
+        let spec = resolved.spec;
+        self.current_command = spec.name;
+        // `COMMAND ?` is the command's help, unless the command has a `?` of its own (a
+        // settings table with the current values: `chunk ?`, `soar ?`, `explain ?`, `trace ?`).
+        let own_question = spec::find_subcommand(spec, "?").is_some() || spec.name == "watch";
+        if words == ["?"] && !own_question {
+            self.reply(&spec::help_text(spec));
+            return Ok(());
+        }
+        let parsed = spec::parse(spec, &words)?;
+        match spec.name {
+            "run" => self.run_command(&parsed),
+            "step" => self.step(),
+            "init" => self.init(),
+            "print" => self.print(&parsed),
+            "wmes" => self.print_wmes(&parsed),
+            "matches" => self.matches(&parsed),
+            "preferences" => self.preferences(&parsed),
+            "production" => self.production(&parsed),
+            "excise" => self.excise(&parsed),
+            "watch" => self.watch(&parsed),
+            "stats" => self.stats(&parsed),
+            "soar" => self.soar(&parsed),
+            "decide" => self.decide(&parsed),
+            "srand" => self.srand(parsed.positional.first().copied()),
+            "source" => self.source_command(&parsed),
+            "echo" => self.echo(&parsed),
+            "chunk" => self.chunk(&parsed),
+            "multi-attributes" => self.multi_attributes(&parsed.positional),
+            "visualize" => self.visualize(&parsed),
+            "help" => self.help(parsed.positional.first().copied()),
             "smem" => {
-                let reply = memory::smem(&mut self.agent, args)?;
+                let reply = memory::smem(&mut self.agent, &parsed)?;
                 self.reply(&reply);
                 Ok(())
             }
             "epmem" => {
-                let reply = memory::epmem(&mut self.agent, args)?;
+                let reply = memory::epmem(&mut self.agent, &parsed)?;
                 self.reply(&reply);
                 Ok(())
             }
-            "explain" => self.explain(args),
-            other => Err(CommandError::Unknown(other.to_owned())),
+            "explain" => self.explain(&parsed),
+            "wm" => self.wm(&parsed),
+            "rl" => self.rl(&parsed),
+            "gp" => self.gp(&parsed),
+            "output" => self.output_command(&parsed),
+            "load" => self.load(&parsed),
+            "save" => self.save(&parsed),
+            "debug" => self.debug(&parsed),
+            "time" => self.time(&parsed.positional),
+            "svs" => self.svs(&parsed),
+            "alias" => self.alias(&parsed),
+            "pwd" => self.pwd(),
+            "cd" => self.cd(parsed.positional.first().copied()),
+            "pushd" => self.pushd(parsed.positional[0]),
+            "popd" => self.popd(),
+            "dirs" => self.dirs(),
+            "ls" => self.ls(),
+            other => Err(CommandError::Unknown { name: other.to_owned(), nearest: None }),
         }
     }
 
-    fn help(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        match args {
-            [] => {
-                let mut text =
-                    String::from("Commands (an unambiguous prefix of a name works too):\n");
-                for spec in COMMANDS {
-                    let mut names = spec.name.to_owned();
-                    let aliases: Vec<&str> = spec
-                        .aliases
-                        .iter()
-                        .copied()
-                        .chain(
-                            EXPANDING_ALIASES
-                                .iter()
-                                .filter(|(_, expansion)| expansion[0] == spec.name)
-                                .map(|(alias, _)| *alias),
-                        )
-                        .collect();
-                    if !aliases.is_empty() {
-                        names.push_str(&format!(" ({})", aliases.join(", ")));
-                    }
+    fn help(&mut self, name: Option<&str>) -> Result<(), CommandError> {
+        let Some(name) = name else {
+            let mut text = String::from("Commands (an unambiguous prefix of a name works too):\n");
+            for spec in COMMANDS {
+                let mut names = spec.name.to_owned();
+                let aliases: Vec<&str> = spec.aliases.iter().map(|alias| alias.name).collect();
+                if !aliases.is_empty() {
+                    names.push_str(&format!(" ({})", aliases.join(", ")));
+                }
+                if names.len() > 34 {
+                    text.push_str(&format!("  {names}\n  {:34} {}\n", "", spec.summary));
+                } else {
                     text.push_str(&format!("  {names:<34} {}\n", spec.summary));
                 }
-                text.push_str("Use `help COMMAND` for a command's options.\n");
-                self.reply(&text);
-                Ok(())
             }
-            [name] => {
-                let resolved = resolve(name)?;
-                let spec = resolved.spec;
-                let mut text = format!("{}: {}\nusage: {}\n", spec.name, spec.summary, spec.usage);
-                if !resolved.prefix_args.is_empty() {
-                    text = format!(
-                        "`{name}` stands for `{} {}`\n{text}",
-                        spec.name,
-                        resolved.prefix_args.join(" ")
-                    );
-                }
-                if !spec.details.is_empty() {
-                    text.push_str(spec.details);
-                    text.push('\n');
-                }
-                self.reply(&text);
-                Ok(())
-            }
-            _ => Err(CommandError::Usage("usage: help [COMMAND]".into())),
+            text.push_str("Use `help COMMAND` (or `COMMAND ?`) for a command's options.\n");
+            self.reply(&text);
+            return Ok(());
+        };
+        let resolved = self.resolve_word(name)?;
+        let mut text = spec::help_text(resolved.spec);
+        if !resolved.prefix_args.is_empty() {
+            text = format!(
+                "`{name}` stands for `{} {}`\n{text}",
+                resolved.spec.name,
+                resolved.prefix_args.join(" ")
+            );
         }
+        self.reply(&text);
+        Ok(())
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::spec::{Arity, help_text, parse};
     use super::*;
 
     #[test]
     fn names_aliases_and_prefixes_resolve_as_in_soar() {
-        assert_eq!(resolve("print").map(|r| r.spec.name).ok(), Some("print"));
-        assert_eq!(resolve("p").map(|r| r.spec.name).ok(), Some("print"));
-        assert_eq!(resolve("pref").map(|r| r.spec.name).ok(), Some("preferences"));
-        assert_eq!(resolve("st").map(|r| r.spec.name).ok(), Some("stats"));
+        let name = |word: &str| resolve(word).map(|r| r.spec.name).ok();
+        assert_eq!(name("print"), Some("print"));
+        assert_eq!(name("p"), Some("print"));
+        assert_eq!(name("pref"), Some("preferences"));
+        assert_eq!(name("st"), Some("stats"));
         let step = resolve("s").ok();
-        assert_eq!(step.map(|r| (r.spec.name, r.prefix_args)), Some(("run", &["1"][..])));
-        assert_eq!(resolve("pri").map(|r| r.spec.name).ok(), Some("print"));
-        assert_eq!(resolve("vis").map(|r| r.spec.name).ok(), Some("visualize"));
+        assert_eq!(step.map(|r| (r.spec.name, r.prefix_args)), Some(("run", vec!["1".to_owned()])));
+        assert_eq!(name("pri"), Some("print"));
+        assert_eq!(name("vis"), Some("visualize"));
         assert!(matches!(resolve("pr"), Err(CommandError::Ambiguous { .. })));
-        assert!(matches!(resolve("frobnicate"), Err(CommandError::Unknown(_))));
+        assert!(matches!(resolve("frobnicate"), Err(CommandError::Unknown { .. })));
+    }
+
+    /// `wm` is a Soar command, not a prefix of `wmes`; a Soar command Tern does not provide
+    /// is refused by its name.
+    #[test]
+    fn a_soar_command_is_never_a_prefix_of_another() {
+        let name = |word: &str| resolve(word).map(|r| r.spec.name).ok();
+        assert_eq!(name("wm"), Some("wm"));
+        assert_eq!(name("aw"), Some("wm"));
+        assert_eq!(name("pf"), Some("production"));
+        assert_eq!(name("gds-print"), Some("print"));
+        assert_eq!(name("select"), Some("decide"));
+        assert_eq!(name("version"), Some("soar"));
+        assert_eq!(name("time"), Some("time"));
+        assert_eq!(name("alias"), Some("alias"));
+        let refused = resolve("rete-net").unwrap_err().to_string();
+        assert!(
+            refused.contains("`rete-net` is a Soar command that Tern does not provide"),
+            "{refused}"
+        );
+        let unknown = resolve("prnt").unwrap_err().to_string();
+        assert_eq!(
+            unknown,
+            "unknown command `prnt`; did you mean `print`? `help` lists the commands"
+        );
     }
 
     #[test]
     fn options_accept_long_short_combined_and_old_style() {
-        let specs = [flag("full", 'f'), flag("chunks", 'c'), valued("depth", 'd')];
-        let parsed = parse_options("print", &["-fc", "-depth", "3", "s1"], &specs).unwrap();
+        let print = command_spec("print").expect("declared");
+        let parsed = parse(print, &["-fc", "-depth", "3", "s1"]).unwrap();
         assert!(parsed.has("full") && parsed.has("chunks"));
         assert_eq!(parsed.value("depth"), Some("3"));
         assert_eq!(parsed.positional, vec!["s1"]);
-        let error = parse_options("print", &["--bogus"], &specs).unwrap_err().to_string();
+        let error = parse(print, &["--bogus"]).unwrap_err().to_string();
         assert_eq!(
             error,
-            "print: unknown option `--bogus`; valid: -f/--full -c/--chunks -d/--depth"
+            "print: unknown option `--bogus`; usage: print [OPTIONS] [WHAT...]; `help print` lists the options"
         );
+        let chunk = command_spec("chunk").expect("declared");
+        let parsed = parse(chunk, &["max-chunks", "50"]).unwrap();
+        assert_eq!(parsed.subcommand_name(), Some("max-chunks"));
+        assert_eq!(parsed.positional, vec!["50"]);
+        let error = parse(chunk, &["bottom-only", "maybe"]).unwrap_err().to_string();
+        assert!(error.starts_with("chunk bottom-only: `maybe` is not a valid on|off"), "{error}");
+    }
+
+    /// A word for each value of an option: its first choice, or a number.
+    fn sample_values(option: &OptionSpec) -> Vec<&'static str> {
+        option
+            .values
+            .iter()
+            .filter(|value| value.arity != Arity::Optional || !value.choices.is_empty())
+            .map(|value| value.choices.first().copied().unwrap_or("1"))
+            .collect()
+    }
+
+    /// Every declared option, of every command and subcommand, parses in its long and short
+    /// forms, and appears in its command's help.
+    #[test]
+    fn every_declared_option_parses_and_is_in_its_help() {
+        for spec in COMMANDS {
+            let help = help_text(spec);
+            let forms: Vec<(Option<&Subcommand>, &[OptionSpec])> =
+                std::iter::once((None, spec.options))
+                    .chain(spec.subcommands.iter().map(|sub| (Some(sub), sub.options)))
+                    .collect();
+            for (subcommand, options) in forms {
+                for option in options {
+                    assert!(
+                        help.contains(&format!("--{}", option.long)),
+                        "`help {}` names --{}:\n{help}",
+                        spec.name,
+                        option.long
+                    );
+                    let mut spellings = vec![format!("--{}", option.long)];
+                    if let Some(short) = option.short {
+                        spellings.push(format!("-{short}"));
+                    }
+                    for spelling in spellings {
+                        let mut words: Vec<&str> =
+                            subcommand.map(|sub| sub.name).into_iter().collect();
+                        words.push(&spelling);
+                        words.extend(sample_values(option));
+                        let arguments = subcommand.map_or(spec.arguments, |sub| sub.arguments);
+                        let required = arguments.iter().filter(|a| a.arity == Arity::One);
+                        words.extend(required.map(|a| a.choices.first().copied().unwrap_or("x")));
+                        let parsed = parse(spec, &words).unwrap_or_else(|error| {
+                            panic!("`{} {}` parses: {error}", spec.name, words.join(" "))
+                        });
+                        assert!(
+                            parsed.has(option.long),
+                            "`{} {}` has --{}",
+                            spec.name,
+                            words.join(" "),
+                            option.long
+                        );
+                    }
+                }
+            }
+            for sub in spec.subcommands {
+                assert!(help.contains(sub.name), "`help {}` names {}", spec.name, sub.name);
+            }
+        }
+    }
+
+    /// No command declares two options with one short or long form.
+    #[test]
+    fn option_forms_are_unique_within_a_command() {
+        for spec in COMMANDS {
+            let forms =
+                std::iter::once(spec.options).chain(spec.subcommands.iter().map(|s| s.options));
+            for options in forms {
+                for (index, option) in options.iter().enumerate() {
+                    for other in &options[index + 1..] {
+                        assert_ne!(option.long, other.long, "{}", spec.name);
+                        if option.short.is_some() {
+                            assert_ne!(
+                                option.short, other.short,
+                                "{} --{} --{}",
+                                spec.name, option.long, other.long
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn completion_reads_the_declarations() {
+        let (start, words) = complete("pri");
+        assert_eq!((start, words), (0, vec!["print".to_owned()]));
+        let (start, words) = complete("print --ch");
+        assert_eq!((start, words), (6, vec!["--chunks".to_owned()]));
+        let (_, words) = complete("chunk max-");
+        assert_eq!(words, vec!["max-chunks".to_owned(), "max-dupes".to_owned()]);
+        let (_, words) = complete("chunk bottom-only ");
+        assert_eq!(words, vec!["off".to_owned(), "on".to_owned()]);
     }
 }

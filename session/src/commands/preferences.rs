@@ -7,7 +7,7 @@ use tern_compiler::ir::PreferenceKind;
 use tern_compiler::symbols::Symbol;
 use tern_runtime::agent::inspect::{PreferenceView, SlotView};
 
-use super::{flag, parse_options};
+use super::spec::Parsed;
 use crate::session::{CommandError, Session};
 
 /// How much of each preference's source to show.
@@ -20,10 +20,7 @@ enum Source {
 }
 
 impl Session {
-    pub(crate) fn preferences(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        let specs =
-            [flag("names", 'n'), flag("timetags", 't'), flag("wmes", 'w'), flag("object", 'o')];
-        let parsed = parse_options("preferences", args, &specs)?;
+    pub(crate) fn preferences(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
         let source = if parsed.has("wmes") {
             Source::Wmes
         } else if parsed.has("timetags") {
@@ -36,12 +33,7 @@ impl Session {
         let (id, attr) = match parsed.positional.as_slice() {
             [] => (None, None),
             [id] => (Some(*id), None),
-            [id, attr] => (Some(*id), Some(attr.trim_start_matches('^'))),
-            _ => {
-                return Err(CommandError::Usage(
-                    "usage: preferences [ID] [ATTR] [--names|--timetags|--wmes] [--object]".into(),
-                ));
-            }
+            [id, attr, ..] => (Some(*id), Some(attr.trim_start_matches('^'))),
         };
         let id = match id {
             None => self

@@ -13,31 +13,12 @@ use tern_compiler::symbols::Symbol;
 use tern_runtime::agent::inspect::PrintedObject;
 use tern_runtime::{Agent, WmeId};
 
-use super::{flag, parse_number, parse_options, valued};
+use super::parse_number;
+use super::spec::Parsed;
 use crate::session::{CommandError, Session};
 
 /// A line of a printed object is wrapped before an item that would make it this long.
 const WRAP_COLUMN: usize = 80;
-
-const PRINT_OPTIONS: [super::OptionSpec; 17] = [
-    flag("all", 'a'),
-    flag("chunks", 'c'),
-    flag("defaults", 'D'),
-    valued("depth", 'd'),
-    flag("exact", 'e'),
-    flag("full", 'f'),
-    flag("internal", 'i'),
-    flag("justifications", 'j'),
-    flag("name", 'n'),
-    flag("operators", 'o'),
-    flag("rl", 'r'),
-    flag("stack", 's'),
-    flag("states", 'S'),
-    flag("tree", 't'),
-    flag("template", 'T'),
-    flag("user", 'u'),
-    flag("varprint", 'v'),
-];
 
 /// What a `print` argument names.
 enum Target {
@@ -55,25 +36,47 @@ struct Pattern {
 }
 
 impl Session {
-    pub(crate) fn print(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        if args.iter().any(|arg| arg.starts_with('@')) {
-            let reply = super::memory::print_lti(&mut self.agent, args)?;
+    pub(crate) fn print(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        if parsed.positional.iter().any(|arg| arg.starts_with('@')) {
+            let depth = match parsed.value("depth") {
+                Some(text) => parse_number("print", "depth", text)?,
+                None => 1,
+            };
+            let reply = super::memory::print_lti(&mut self.agent, &parsed.positional, depth)?;
             self.reply(&reply);
             return Ok(());
         }
-        let Printed { json, text } = View::new(&self.agent).print(args)?;
+        if parsed.has("gds") {
+            let mut text =
+                String::from("********************* Current GDS **************************\n");
+            let mut sets = Vec::new();
+            for (goal, wmes) in self.agent.goal_dependency_sets() {
+                let name = self.agent.symbols().display(goal);
+                text.push_str(&format!("  For Goal  {name}\n"));
+                for &wme in &wmes {
+                    text.push_str(&format!("    {}\n", self.agent.format_wme_with_timetag(wme)));
+                }
+                let json_wmes: Vec<Value> = wmes.iter().map(|&wme| self.wme_json(wme)).collect();
+                sets.push(json!({ "state": name, "wmes": json_wmes }));
+            }
+            text.push_str("************************************************************\n");
+            self.reply_data(json!({ "gds": sets }), text);
+            return Ok(());
+        }
+        let Printed { json, text } = View::new(&self.agent).print(parsed)?;
         self.reply_data(json, text);
         Ok(())
     }
 
     /// `wmes [ID | PATTERN]`: Soar's alias for `print --depth 0 --internal`.
-    pub(crate) fn print_wmes(&mut self, args: &[&str]) -> Result<(), CommandError> {
+    pub(crate) fn print_wmes(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        let print = super::command_spec("print").expect("print is declared");
         let mut words = vec!["--depth", "0", "--internal"];
-        if args.is_empty() {
+        if parsed.positional.is_empty() {
             words.push("s1");
         }
-        words.extend_from_slice(args);
-        self.print(&words)
+        words.extend_from_slice(&parsed.positional);
+        self.print(&super::spec::parse(print, &words)?)
     }
 
     pub(crate) fn state_names(&self) -> String {
@@ -107,14 +110,13 @@ impl<'a> View<'a> {
     }
 
     /// `print ARGS` (without `@`, which needs semantic memory): its JSON data and its text.
-    pub(crate) fn print(&self, args: &[&str]) -> Result<Printed, CommandError> {
-        if args.iter().any(|arg| arg.starts_with('@')) {
+    pub(crate) fn print(&self, parsed: &Parsed) -> Result<Printed, CommandError> {
+        if parsed.positional.iter().any(|arg| arg.starts_with('@')) {
             return Err(CommandError::Usage(
                 "print @: long-term memory is printed by the print command itself, not from a rule"
                     .into(),
             ));
         }
-        let parsed = parse_options("print", args, &PRINT_OPTIONS)?;
         let depth: u32 = match parsed.value("depth") {
             Some(text) => parse_number("print", "depth", text)?,
             None => 1,
@@ -126,7 +128,8 @@ impl<'a> View<'a> {
             let operators = parsed.has("stack") || parsed.has("operators");
             return Ok(self.print_stack(states, operators));
         }
-        let kinds: Vec<(&str, RuleKind)> = [
+        // Rule kinds are a union: `print --chunks --rl` names every chunk and every RL rule.
+        let kinds: Vec<RuleKind> = [
             ("defaults", RuleKind::Default),
             ("user", RuleKind::User),
             ("chunks", RuleKind::Chunk),
@@ -135,18 +138,25 @@ impl<'a> View<'a> {
         ]
         .into_iter()
         .filter(|(option, _)| parsed.has("all") || parsed.has(option))
+        .map(|(_, kind)| kind)
         .collect();
         let text = parsed.positional.join(" ");
-        if parsed.has("rl") {
-            return self.print_rl_rules(parsed.has("full"));
-        }
-        if !kinds.is_empty() || text.is_empty() {
-            let kinds: Vec<RuleKind> = if kinds.is_empty() {
-                [RuleKind::Default, RuleKind::User, RuleKind::Chunk, RuleKind::Justification].into()
-            } else {
-                kinds.into_iter().map(|(_, kind)| kind).collect()
-            };
-            return Ok(self.print_productions(&kinds, parsed.has("full")));
+        let rl = parsed.has("rl");
+        if !kinds.is_empty() || rl || text.is_empty() {
+            let all = [RuleKind::Default, RuleKind::User, RuleKind::Chunk, RuleKind::Justification];
+            let kinds: &[RuleKind] = if kinds.is_empty() && !rl { &all } else { &kinds };
+            let mut printed = self.print_productions(kinds, parsed.has("full"));
+            if rl {
+                let rl_rules = self.print_rl_rules(parsed.has("full"));
+                printed.text.push_str(&rl_rules.text);
+                if let (Some(listed), Some(more)) = (
+                    printed.json.get_mut("productions").and_then(Value::as_array_mut),
+                    rl_rules.json.get("productions").and_then(Value::as_array),
+                ) {
+                    listed.extend(more.iter().cloned());
+                }
+            }
+            return Ok(printed);
         }
         if parsed.positional.len() > 1 && !text.starts_with('(') {
             return Err(CommandError::Usage(format!(
@@ -189,6 +199,9 @@ impl<'a> View<'a> {
     }
 
     fn print_target(&self, text: &str) -> Result<Target, CommandError> {
+        if let Some(id) = self.context_variable(text)? {
+            return Ok(Target::Object(id));
+        }
         if text.starts_with('(') {
             return parse_pattern(text).map(Target::Pattern);
         }
@@ -217,6 +230,28 @@ impl<'a> View<'a> {
                 "print: `{text}` is neither an identifier, a time tag, a pattern nor a production; `print --all` lists the productions"
             )
         }))
+    }
+
+    /// Soar's context variables: `<s>` the bottom state, `<o>` its operator, `<ss>` and `<so>`
+    /// the superstate and its operator, `<ts>` the top state.
+    fn context_variable(&self, text: &str) -> Result<Option<Symbol>, CommandError> {
+        let stack = self.agent.goal_stack();
+        let from_bottom = |n: usize| stack.len().checked_sub(n + 1).and_then(|i| stack.get(i));
+        let (goal, operator) = match text {
+            "<s>" => (from_bottom(0), false),
+            "<o>" => (from_bottom(0), true),
+            "<ss>" => (from_bottom(1), false),
+            "<so>" => (from_bottom(1), true),
+            "<ts>" => (stack.first(), false),
+            _ => return Ok(None),
+        };
+        let found = goal.and_then(|goal| if operator { goal.operator } else { Some(goal.id) });
+        found.map(Some).ok_or_else(|| {
+            CommandError::Usage(format!(
+                "print: `{text}` names nothing now (the states are {})",
+                self.state_names()
+            ))
+        })
     }
 
     pub(crate) fn state_names(&self) -> String {
@@ -428,7 +463,7 @@ impl<'a> View<'a> {
     }
 
     /// `print --rl`: rules whose one action is a numeric preference, with their value.
-    fn print_rl_rules(&self, full: bool) -> Result<Printed, CommandError> {
+    fn print_rl_rules(&self, full: bool) -> Printed {
         let productions = self.agent.productions();
         let mut rules: Vec<_> = productions.in_load_order();
         rules.reverse();
@@ -456,7 +491,7 @@ impl<'a> View<'a> {
             }
             entries.push(json!({ "name": info.name, "updates": 0, "value": value }));
         }
-        Ok(Printed { json: json!({ "productions": entries }), text })
+        Printed { json: json!({ "productions": entries }), text }
     }
 
     /// `print RULE`: the production as canonical source; with `--internal`, its conditions
@@ -498,18 +533,20 @@ pub(crate) fn rule_command(agent: &Agent, line: &str) -> Result<String, String> 
         return Err("(cmd) needs a command".to_owned());
     };
     let resolved = super::resolve(word).map_err(|error| format!("(cmd {line}): {error}"))?;
-    let mut all: Vec<&str> = resolved.prefix_args.to_vec();
+    let mut all: Vec<&str> = resolved.prefix_args.iter().map(String::as_str).collect();
     all.extend_from_slice(args);
     let view = View::new(agent);
+    let print = super::command_spec("print").expect("print is declared");
+    let failed = |error: CommandError| format!("(cmd {line}): {error}");
     let printed = match resolved.spec.name {
-        "print" => view.print(&all),
+        "print" => view.print(&super::spec::parse(print, &all).map_err(failed)?),
         "wmes" => {
             let mut words = vec!["--depth", "0", "--internal"];
             if all.is_empty() {
                 words.push("s1");
             }
             words.extend_from_slice(&all);
-            view.print(&words)
+            view.print(&super::spec::parse(print, &words).map_err(failed)?)
         }
         "echo" => return Ok(format!("{}\n", all.join(" "))),
         other => {
@@ -518,7 +555,7 @@ pub(crate) fn rule_command(agent: &Agent, line: &str) -> Result<String, String> 
             ));
         }
     };
-    printed.map(|printed| printed.text).map_err(|error| format!("(cmd {line}): {error}"))
+    printed.map(|printed| printed.text).map_err(failed)
 }
 
 pub(crate) fn kind_name(kind: RuleKind) -> &'static str {

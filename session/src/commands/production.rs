@@ -8,26 +8,89 @@ use tern_compiler::ir::{Condition, FieldTest, Rule, RuleKind, Triple};
 use tern_compiler::order::OrderOptions;
 use tern_runtime::agent::inspect::MatchSetEntry;
 
-use super::{flag, parse_options};
+use super::spec::Parsed;
 use crate::session::{CommandError, Session};
 use tern_runtime::Agent;
 
 impl Session {
     /// `production SUBCOMMAND ...`, Soar 9.6's spelling of `fc`, `excise` and `matches`.
-    pub(crate) fn production(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        match args.split_first() {
-            Some((&"firing-counts", rest)) => self.firing_counts(rest),
-            Some((&"excise", rest)) => self.excise(rest),
-            Some((&"matches", rest)) => self.matches(rest),
-            Some((&"optimize-attribute", rest)) => self.multi_attributes(rest),
-            Some((other, _)) => Err(CommandError::Usage(format!(
-                "production: unknown subcommand `{other}`; valid: firing-counts excise matches \
-                 optimize-attribute"
-            ))),
-            None => Err(CommandError::Usage(
-                "usage: production firing-counts|excise|matches|optimize-attribute ...".into(),
-            )),
+    pub(crate) fn production(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        match parsed.subcommand_name() {
+            Some("firing-counts") => self.firing_counts(parsed),
+            Some("excise") => self.excise(parsed),
+            Some("matches") => self.matches(parsed),
+            Some("optimize-attribute") => self.multi_attributes(&parsed.positional),
+            Some("find") => self.find_productions(parsed),
+            Some(other) => Err(CommandError::NotProvided {
+                name: format!("production {other}"),
+                instead: parsed
+                    .subcommand
+                    .map_or("", |sub| sub.help)
+                    .trim_start_matches("not provided: ")
+                    .to_owned(),
+            }),
+            None => {
+                let productions = self.agent.productions();
+                let count = |kind| productions.count_of(kind);
+                let rows = [
+                    ("User rules", count(RuleKind::User)),
+                    ("Default rules", count(RuleKind::Default)),
+                    ("Chunks", count(RuleKind::Chunk)),
+                    ("Justifications", count(RuleKind::Justification)),
+                ];
+                let bar = "=".repeat(55);
+                let mut text = format!("{bar}\n-{:^53}-\n{bar}\n", "Productions");
+                for (name, count) in rows {
+                    text.push_str(&format!("{name:<50}{count:>5}\n"));
+                }
+                text.push_str(&format!(
+                    "{}\n{:<50}{:>5}\n{}\n",
+                    "-".repeat(55),
+                    "Total",
+                    productions.count(),
+                    "-".repeat(55)
+                ));
+                text.push_str("Use 'production ?' to learn more about the command\n");
+                self.reply(&text);
+                Ok(())
+            }
         }
+    }
+
+    /// `production find PATTERN` (`pf`): the rules with a condition (with `--rhs`, an action)
+    /// for each element of the pattern, `(<x> ^attr value)` with `*` or a variable for
+    /// anything. Each element is compared on its attribute and value; the identifiers the
+    /// pattern links are not followed.
+    fn find_productions(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        let text = parsed.positional.join(" ");
+        let wanted = find_pattern(&text).map_err(|problem| parsed.error(problem))?;
+        let rhs = parsed.has("rhs");
+        let mut names = Vec::new();
+        for (_, info) in self.agent.productions().in_load_order() {
+            let chunk = matches!(info.kind, RuleKind::Chunk | RuleKind::Justification);
+            if (parsed.has("chunks") && !chunk) || (parsed.has("nochunks") && chunk) {
+                continue;
+            }
+            let source = tern_grammar::print_production(&info.source);
+            let (conditions, actions) = source.split_once("\n    -->\n").unwrap_or((&source, ""));
+            let side = if rhs { actions } else { conditions };
+            let pairs = attribute_pairs(side);
+            if wanted.iter().all(|(attr, value)| {
+                pairs.iter().any(|(a, v)| matches_word(attr, a) && matches_word(value, v))
+            }) {
+                names.push(info.name.clone());
+            }
+        }
+        let mut text = String::new();
+        for name in &names {
+            text.push_str(name);
+            text.push('\n');
+        }
+        if names.is_empty() {
+            text.push_str("No productions match.\n");
+        }
+        self.reply_data(json!({ "productions": names }), text);
+        Ok(())
     }
 
     /// `multi-attributes [ATTR [N]]` (`production optimize-attribute`): declares that ATTR
@@ -87,11 +150,26 @@ impl Session {
 
     /// `production firing-counts [N | NAME]`: how often each rule fired, most first, in the
     /// order Soar 9.6.3 gives equal counts.
-    pub(crate) fn firing_counts(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        let rows = self.firing_count_rows();
-        let rows: Vec<(u64, String)> = match args {
-            [] => rows,
-            [limit] if limit.parse::<usize>().is_ok() => {
+    pub(crate) fn firing_counts(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        let kinds = selected_kinds(parsed);
+        let rl_only = parsed.has("rl");
+        let mut rows = self.firing_count_rows();
+        if !kinds.is_empty() || rl_only {
+            let productions = self.agent.productions();
+            rows.retain(|(_, name)| {
+                productions.by_name(name).is_some_and(|id| {
+                    let kind = productions.info(id).map(|info| info.kind);
+                    kind.is_some_and(|kind| kinds.contains(&kind))
+                        || (rl_only && self.agent.rule_of(id).is_some_and(Rule::is_rl_rule))
+                })
+            });
+        }
+        if parsed.has("fired") {
+            rows.retain(|(count, _)| *count > 0);
+        }
+        let rows: Vec<(u64, String)> = match parsed.positional.first() {
+            None => rows,
+            Some(limit) if limit.parse::<usize>().is_ok() => {
                 let limit: usize = limit.parse().unwrap_or(usize::MAX);
                 if limit == 0 {
                     rows.into_iter().filter(|(count, _)| *count == 0).collect()
@@ -99,16 +177,11 @@ impl Session {
                     rows.into_iter().take(limit).collect()
                 }
             }
-            [name] => {
+            Some(name) => {
                 if self.agent.productions().by_name(name).is_none() {
                     return Err(self.unknown_rule("production firing-counts", name));
                 }
                 rows.into_iter().filter(|(_, rule)| rule == name).collect()
-            }
-            _ => {
-                return Err(CommandError::Usage(
-                    "usage: production firing-counts [N | NAME]".into(),
-                ));
             }
         };
         let json = json!({
@@ -154,23 +227,11 @@ impl Session {
         ))
     }
 
-    /// `excise NAME... | --all | --chunks | --default | --user | --rl | --never-fired`.
-    pub(crate) fn excise(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        let specs = [
-            flag("all", 'a'),
-            flag("chunks", 'c'),
-            flag("default", 'd'),
-            flag("user", 'u'),
-            flag("task", 't'),
-            flag("rl", 'r'),
-            flag("never-fired", 'n'),
-            flag("template", 'T'),
-        ];
-        let parsed = parse_options("excise", args, &specs)?;
+    /// `excise NAME... | --all | --chunks | --default | --user | --task | --rl | --never-fired
+    /// | --templates`.
+    pub(crate) fn excise(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
         if parsed.options.is_empty() && parsed.positional.is_empty() {
-            return Err(CommandError::Usage(
-                "usage: excise NAME... | --all | --chunks | --default | --user | --task | --rl | --never-fired | --template".into(),
-            ));
+            return Err(parsed.error("give rule names or an option"));
         }
         let mut chosen: Vec<ProductionId> = Vec::new();
         for name in &parsed.positional {
@@ -190,8 +251,9 @@ impl Session {
                     && matches!(kind, RuleKind::Chunk | RuleKind::Justification))
                 || (parsed.has("default") && kind == RuleKind::Default)
                 || (parsed.has("user") && kind == RuleKind::User)
-                || (parsed.has("task") && matches!(kind, RuleKind::User | RuleKind::Default))
-                || (parsed.has("template") && kind == RuleKind::Template)
+                || (parsed.has("task")
+                    && matches!(kind, RuleKind::User | RuleKind::Chunk | RuleKind::Justification))
+                || (parsed.has("templates") && kind == RuleKind::Template)
                 || (parsed.has("rl") && rl)
                 || (parsed.has("never-fired") && info.firing_count == 0);
             if wanted && !chosen.contains(&id) {
@@ -213,16 +275,7 @@ impl Session {
     }
 
     /// `matches [RULE] [--assertions|--retractions] [--names|--timetags|--wmes]`.
-    pub(crate) fn matches(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        let specs = [
-            flag("assertions", 'a'),
-            flag("retractions", 'r'),
-            flag("names", 'n'),
-            flag("timetags", 't'),
-            flag("wmes", 'w'),
-            flag("count", 'c'),
-        ];
-        let parsed = parse_options("matches", args, &specs)?;
+    pub(crate) fn matches(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
         let detail = if parsed.has("wmes") {
             Detail::Wmes
         } else if parsed.has("timetags") {
@@ -246,10 +299,7 @@ impl Session {
                 self.partial_matches(production, detail);
                 Ok(())
             }
-            _ => Err(CommandError::Usage(
-                "usage: matches [RULE] [--assertions|--retractions] [--names|--timetags|--wmes]"
-                    .into(),
-            )),
+            _ => Err(parsed.error("give at most one rule")),
         }
     }
 
@@ -627,6 +677,65 @@ fn adjust_heap(rows: &mut [(u64, String)], hole: usize, len: usize) {
             break;
         }
     }
+}
+
+/// The rule kinds `production firing-counts` options select (none: every kind).
+fn selected_kinds(parsed: &Parsed) -> Vec<RuleKind> {
+    let mut kinds = Vec::new();
+    for (option, selected) in [
+        ("chunks", &[RuleKind::Chunk][..]),
+        ("default", &[RuleKind::Default]),
+        ("justifications", &[RuleKind::Justification]),
+        ("templates", &[RuleKind::Template]),
+        ("user", &[RuleKind::User]),
+        ("task", &[RuleKind::User, RuleKind::Chunk, RuleKind::Justification]),
+        (
+            "all",
+            &[
+                RuleKind::User,
+                RuleKind::Default,
+                RuleKind::Chunk,
+                RuleKind::Justification,
+                RuleKind::Template,
+            ],
+        ),
+    ] {
+        if parsed.has(option) {
+            kinds.extend_from_slice(selected);
+        }
+    }
+    kinds
+}
+
+/// The (attribute, value) pairs of a `production find` pattern: `(<x> ^a b ^c *)`.
+fn find_pattern(text: &str) -> Result<Vec<(String, String)>, String> {
+    let pairs = attribute_pairs(text);
+    if pairs.is_empty() {
+        return Err("give a pattern such as (<s> ^name *)".into());
+    }
+    Ok(pairs)
+}
+
+/// The `^attr value` pairs of conditions or actions as printed: the word after each `^`, and
+/// the word after it (empty when none).
+fn attribute_pairs(text: &str) -> Vec<(String, String)> {
+    let words: Vec<&str> = text
+        .split(|c: char| c.is_whitespace() || c == '(' || c == ')' || c == '{' || c == '}')
+        .filter(|word| !word.is_empty())
+        .collect();
+    let mut pairs = Vec::new();
+    for (index, word) in words.iter().enumerate() {
+        if let Some(attr) = word.strip_prefix('^').or_else(|| word.strip_prefix("-^")) {
+            let value = words.get(index + 1).filter(|next| !next.starts_with('^')).copied();
+            pairs.push((attr.to_owned(), value.unwrap_or("").to_owned()));
+        }
+    }
+    pairs
+}
+
+/// A pattern word matches anything when it is `*` or a variable.
+fn matches_word(pattern: &str, word: &str) -> bool {
+    pattern == "*" || (pattern.starts_with('<') && pattern.ends_with('>')) || pattern == word
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@ use serde_json::json;
 use tern_compiler::ir::RuleKind;
 use tern_compiler::network::NodeKind;
 
-use super::{flag, parse_options};
+use super::spec::Parsed;
 use crate::session::{CommandError, Session};
 
 /// What one decision cycle did, measured by the session for every decision it runs.
@@ -44,43 +44,58 @@ impl CycleMaxima {
 }
 
 impl Session {
-    pub(crate) fn stats(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        let specs = [
-            flag("rete", 'r'),
-            flag("memory", 'm'),
-            flag("max", 'M'),
-            flag("cycle", 'c'),
-            flag("cycle-csv", 'C'),
-            flag("track", 'T'),
-            flag("stop-track", 't'),
-            flag("reset", 'R'),
-            flag("system", 's'),
-        ];
-        let parsed = parse_options("stats", args, &specs)?;
-        if let Some(extra) = parsed.positional.first() {
-            return Err(CommandError::Usage(format!(
-                "stats: unexpected `{extra}`; valid: --rete --memory --max --cycle --cycle-csv --track --stop-track --reset"
-            )));
-        }
+    pub(crate) fn stats(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        let sort = match parsed.value("sort") {
+            Some(text) => {
+                Some(text.parse::<i32>().ok().filter(|n| n.abs() <= 4).ok_or_else(|| {
+                    parsed.error(format!(
+                        "`{text}` is not a column; give 0 to 4, negative for descending"
+                    ))
+                })?)
+            }
+            None => None,
+        };
         let mut shown = false;
         for (option, _) in &parsed.options {
-            shown = true;
             match *option {
                 "rete" => self.stats_rete(),
                 "memory" => self.stats_memory(),
                 "max" => self.stats_max(),
-                "cycle" => self.stats_cycles(false),
-                "cycle-csv" => self.stats_cycles(true),
-                "track" => self.tracking_cycles = true,
-                "stop-track" => self.tracking_cycles = false,
+                "cycle" => self.stats_cycles(false, sort.unwrap_or(0)),
+                "cycle-csv" => self.stats_cycles(true, sort.unwrap_or(0)),
+                "learning" => {
+                    let text = self.chunk_stats();
+                    self.reply(&text);
+                }
+                "decision" => {
+                    let decisions = self.agent.stats().decisions;
+                    self.reply_data(json!({ "decisions": decisions }), format!("{decisions}\n"));
+                }
+                "track" => {
+                    self.tracking_cycles = true;
+                    continue;
+                }
+                "stop-track" => {
+                    self.tracking_cycles = false;
+                    self.cycles.clear();
+                    continue;
+                }
                 "reset" => {
                     self.cycles.clear();
                     self.maxima = CycleMaxima::default();
+                    continue;
                 }
+                "sort" => continue,
                 _ => self.stats_system(),
             }
+            shown = true;
         }
-        if !shown {
+        if !shown
+            && !parsed
+                .options
+                .iter()
+                .any(|(option, _)| matches!(*option, "track" | "stop-track" | "reset"))
+        {
             self.stats_system();
         }
         Ok(())
@@ -246,15 +261,26 @@ impl Session {
         self.reply_data(json, text);
     }
 
-    fn stats_cycles(&mut self, csv: bool) {
+    fn stats_cycles(&mut self, csv: bool, sort: i32) {
         if !self.tracking_cycles && self.cycles.is_empty() {
             self.reply("Per-cycle statistics are not being tracked; `stats --track` starts recording them.\n");
             return;
         }
+        let mut cycles = self.cycles.clone();
+        let key = |sample: &CycleSample| match sort.abs() {
+            2 => sample.seconds,
+            3 => sample.wme_changes as f64,
+            4 => sample.firings as f64,
+            _ => sample.cycle as f64,
+        };
+        cycles.sort_by(|a, b| key(a).total_cmp(&key(b)));
+        if sort < 0 {
+            cycles.reverse();
+        }
         let mut text = String::new();
         if csv {
             text.push_str("dc,time,wm_changes,firing_count,wm_size\n");
-            for sample in &self.cycles {
+            for sample in &cycles {
                 text.push_str(&format!(
                     "{},{:.6},{},{},{}\n",
                     sample.cycle,
@@ -266,7 +292,7 @@ impl Session {
             }
         } else {
             text.push_str("    dc       time  wm changes    firings    wm size\n");
-            for sample in &self.cycles {
+            for sample in &cycles {
                 text.push_str(&format!(
                     "{:>6} {:>10.6} {:>11} {:>10} {:>10}\n",
                     sample.cycle,

@@ -3,21 +3,13 @@
 
 use std::fmt::Write as _;
 
-use super::{parse_number, parse_options, valued};
+use super::parse_number;
+use super::spec::Parsed;
 use crate::session::{CommandError, Session};
 
 impl Session {
-    pub(crate) fn visualize(&mut self, args: &[&str]) -> Result<(), CommandError> {
-        let specs = [valued("depth", 'd'), valued("id", 'i')];
-        let parsed = parse_options("visualize", args, &specs)?;
-        let (what, path) = match parsed.positional.as_slice() {
-            [what, path] => (*what, *path),
-            _ => {
-                return Err(CommandError::Usage(
-                    "usage: visualize wm|rete FILE [--depth N] [--id ID]".into(),
-                ));
-            }
-        };
+    pub(crate) fn visualize(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
+        let (what, path) = (parsed.positional[0], parsed.positional[1]);
         let dot = match what {
             "wm" | "wmes" | "working-memory" => {
                 let depth: u32 = match parsed.value("depth") {

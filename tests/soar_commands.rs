@@ -1,0 +1,349 @@
+//! Soar 9.6.3's command set as Tern accepts it (issue 19, parts 3 and 6): each command's reply
+//! carries what Soar's does, settings Tern only records say so, the commands Tern does not
+//! provide are refused by name, and an agent laid out by VisualSoar loads through `pushd`,
+//! `popd` and relative `source`.
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+use tern_session::{MemoryOutput, Session};
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures")
+}
+
+/// A session whose replies and errors are kept.
+fn new_session() -> (Session, Arc<Mutex<MemoryOutput>>) {
+    let memory = MemoryOutput::shared();
+    (Session::builder(memory.clone()).build(), memory)
+}
+
+/// Runs one line; returns its replies' text and its errors.
+fn run(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>, line: &str) -> (String, String) {
+    session.execute_line(line);
+    let mut memory = memory.lock().unwrap();
+    let replies: String =
+        memory.take_replies().iter().map(|reply| reply.as_text().to_owned()).collect();
+    (replies, memory.take_errors())
+}
+
+/// A reply with no error.
+fn ok(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>, line: &str) -> String {
+    let (replies, errors) = run(session, memory, line);
+    assert!(errors.is_empty(), "`{line}` failed: {errors}");
+    replies
+}
+
+/// An error, and no reply.
+fn refused(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>, line: &str) -> String {
+    let (_, errors) = run(session, memory, line);
+    assert!(!errors.is_empty(), "`{line}` was refused");
+    errors
+}
+
+const AGENT: &str = "
+sp {propose*wait
+    (state <s> ^superstate nil)
+-->
+    (<s> ^operator <o> +)
+    (<o> ^name wait)
+}
+";
+
+#[test]
+fn an_agent_laid_out_by_visualsoar_loads_and_runs() {
+    let (mut session, memory) = new_session();
+    let top = fixtures().join("visualsoar/counter.soar");
+    let replies = ok(&mut session, &memory, &format!("source {}\nrun 10", top.display()));
+    assert!(replies.contains("Total: 6 productions sourced."), "{replies}");
+    assert!(session.agent().is_halted(), "the counter counts to 3 and halts:\n{replies}");
+    // The working directory came back where it was.
+    let shown = ok(&mut session, &memory, "pwd");
+    let here = std::env::current_dir().unwrap();
+    assert_eq!(shown.trim_end(), here.display().to_string());
+}
+
+#[test]
+fn a_failed_source_stops_the_file_that_ran_it() {
+    let (mut session, memory) = new_session();
+    let outer = fixtures().join("source_failure/outer.soar");
+    let (replies, errors) = run(&mut session, &memory, &format!("source {}", outer.display()));
+    assert!(errors.contains("cannot read"), "{errors}");
+    assert!(errors.contains("main.soar` stopped at line 8"), "{errors}");
+    assert!(errors.contains("outer.soar` stopped at line 2"), "{errors}");
+    assert!(!replies.contains("not reached"), "{replies}");
+    let productions = session.agent().productions();
+    assert!(productions.by_name("loaded*before").is_some());
+    assert!(productions.by_name("not*loaded*after").is_none(), "the file stopped at the failure");
+}
+
+#[test]
+fn the_directory_stack_works_as_in_soar() {
+    let (mut session, memory) = new_session();
+    let base = fixtures().join("visualsoar");
+    ok(&mut session, &memory, &format!("cd {}", base.display()));
+    let listed = ok(&mut session, &memory, "ls");
+    assert!(listed.contains("counter/\n") && listed.contains("counter.soar\n"), "{listed}");
+    ok(&mut session, &memory, "pushd counter");
+    let dirs = ok(&mut session, &memory, "dirs");
+    assert!(dirs.starts_with(&format!("{}", base.join("counter").display())), "{dirs}");
+    assert!(ok(&mut session, &memory, "ls").contains("counter_source.soar"));
+    ok(&mut session, &memory, "popd");
+    assert_eq!(ok(&mut session, &memory, "pwd").trim_end(), base.display().to_string());
+    assert!(refused(&mut session, &memory, "popd").contains("the directory stack is empty"));
+    assert!(refused(&mut session, &memory, "pushd no-such-folder").contains("pushd: cannot open"));
+    // A relative source reads from the working directory.
+    let replies = ok(&mut session, &memory, "source counter.soar");
+    assert!(replies.contains("Total: 6 productions sourced."), "{replies}");
+}
+
+/// The replies of 19-commands' driver carry what Soar's do (tests/conformance/19-commands).
+#[test]
+fn the_conformance_commands_reply_as_soar_does() {
+    let (mut session, memory) = new_session();
+    let agent =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/conformance/19-commands/agent.soar");
+    ok(&mut session, &memory, "watch 0\nchunk always");
+    assert_eq!(ok(&mut session, &memory, "chunk max-chunks 50"), "max-chunks is now 50\n");
+    assert!(ok(&mut session, &memory, "chunk max-dupes 3").starts_with("max-dupes is now 3\n"));
+    assert_eq!(ok(&mut session, &memory, "chunk bottom-only off"), "bottom-only is now off\n");
+    assert!(ok(&mut session, &memory, "chunk add-osk on").starts_with("add-osk is now on\n"));
+    let singletons = ok(&mut session, &memory, "chunk singleton");
+    assert!(
+        singletons.contains("(<any> ^superstate <any>)") && singletons.contains("Valid types:")
+    );
+    assert_eq!(ok(&mut session, &memory, "explain all on"), "Will monitor all chunks created.\n");
+    assert_eq!(
+        ok(&mut session, &memory, "explain justifications on"),
+        "Will record justifications created.\n"
+    );
+    ok(&mut session, &memory, &format!("source {}\nrun 40", agent.display()));
+    assert_eq!(ok(&mut session, &memory, "stats --decision"), "8\n");
+    assert_eq!(ok(&mut session, &memory, "stats -d"), "8\n");
+    assert_eq!(ok(&mut session, &memory, "print --chunks --rl"), "chunk*snack*tie*compare*t4-1\n");
+    let full = ok(&mut session, &memory, "print -cf");
+    assert!(full.starts_with("sp {chunk*snack*tie*compare*t4-1\n"), "{full}");
+    assert_eq!(ok(&mut session, &memory, "print -fcr"), full);
+    assert_eq!(ok(&mut session, &memory, "print -fcri"), full);
+    assert_eq!(
+        ok(&mut session, &memory, "explain list-chunks"),
+        "Chunks available for explanation:\n   chunk*snack*tie*compare*t4-1 (c 1)\n"
+    );
+    assert_eq!(
+        ok(&mut session, &memory, "production firing-counts --chunks"),
+        "     8:  chunk*snack*tie*compare*t4-1\n"
+    );
+    assert_eq!(
+        ok(&mut session, &memory, "production excise --never-fired"),
+        "0 productions excised.\n"
+    );
+    // Explaining the chunk Soar's way, one subcommand at a time.
+    let started = ok(&mut session, &memory, "explain chunk 1");
+    assert!(started.starts_with("Now explaining chunk*snack*tie*compare*t4-1."), "{started}");
+    assert!(ok(&mut session, &memory, "explain formation").contains("rule firings:\n   i 1 ("));
+    assert!(ok(&mut session, &memory, "explain wm-trace").contains("^calories"));
+    assert!(
+        ok(&mut session, &memory, "explain instantiation 1")
+            .contains("Working memory trace of instantiation # 1")
+    );
+    assert!(ok(&mut session, &memory, "explain identity").contains("records no identity sets"));
+    assert!(ok(&mut session, &memory, "explain stats").contains("Conditions"));
+}
+
+#[test]
+fn chunk_settings_are_a_table_with_their_values() {
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, "chunk --set max-chunks 7\nchunk naming-style numbered");
+    let table = ok(&mut session, &memory, "chunk ?");
+    assert!(table.contains("max-chunks") && table.contains(" 7 "), "{table}");
+    assert!(table.contains("numbered"), "{table}");
+    assert_eq!(ok(&mut session, &memory, "chunk max-chunks"), "max-chunks is 7\n");
+    assert!(ok(&mut session, &memory, "chunk singleton any foo constant").contains("Added"));
+    assert!(ok(&mut session, &memory, "chunk singleton").contains("(<any> ^foo <constant>)"));
+    ok(&mut session, &memory, "chunk singleton -r any foo constant");
+    let error = refused(&mut session, &memory, "chunk singleton thing foo any");
+    assert!(error.contains("`thing` is not a type"), "{error}");
+    let error = refused(&mut session, &memory, "chunk bottom-only maybe");
+    assert!(error.contains("usage: chunk bottom-only [on|off]"), "{error}");
+    assert!(ok(&mut session, &memory, "chunk stats").contains("Chunks learned"));
+}
+
+#[test]
+fn trace_categories_are_accepted_and_listed() {
+    let (mut session, memory) = new_session();
+    let note = ok(
+        &mut session,
+        &memory,
+        "trace --epmem --smem --wma --rl --waterfall --indifferent-selection",
+    );
+    assert!(note.contains("emits no trace for --epmem"), "{note}");
+    ok(&mut session, &memory, "trace --gds remove\ntrace --learning noprint");
+    let table = ok(&mut session, &memory, "trace ?");
+    assert!(table.contains("Episodic memory recording and queries (not traced)"), "{table}");
+    assert!(table.contains("noprint"), "{table}");
+    assert_eq!(ok(&mut session, &memory, "trace"), table);
+    let error = refused(&mut session, &memory, "trace --bogus");
+    assert!(
+        error.contains("watch: unknown option `--bogus`; usage: watch [OPTIONS] [LEVEL]"),
+        "{error}"
+    );
+}
+
+#[test]
+fn stats_options_give_what_soar_gives() {
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\n{AGENT}\nstats --track\nrun 3"));
+    assert!(ok(&mut session, &memory, "stats -l").contains("Chunks learned"));
+    let cycles = ok(&mut session, &memory, "stats -c --sort -1");
+    let numbers: Vec<u64> = cycles
+        .lines()
+        .skip(1)
+        .filter_map(|line| line.split_whitespace().next()?.parse().ok())
+        .collect();
+    assert!(
+        numbers.len() == 3 && numbers.windows(2).all(|w| w[0] >= w[1]),
+        "descending:\n{cycles}"
+    );
+    ok(&mut session, &memory, "stats -T");
+    assert!(ok(&mut session, &memory, "stats -c").contains("not being tracked"));
+}
+
+#[test]
+fn working_memory_can_be_changed_by_command() {
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, "watch 0\nrun 1");
+    let reply = ok(&mut session, &memory, "wm add s1 foo bar");
+    let timetag: u64 = reply.trim().strip_prefix("Timetag: ").unwrap().parse().unwrap();
+    assert!(ok(&mut session, &memory, "print s1").contains("^foo bar"));
+    ok(&mut session, &memory, &format!("wm remove {timetag}"));
+    assert!(!ok(&mut session, &memory, "print s1").contains("^foo bar"));
+    assert!(refused(&mut session, &memory, "wm add s99 foo bar").contains("no identifier `s99`"));
+    assert!(
+        refused(&mut session, &memory, "wm remove 1")
+            .contains("made by a rule or the architecture")
+    );
+    assert!(ok(&mut session, &memory, "aw s1 ^baz 3").starts_with("Timetag: "));
+    assert!(ok(&mut session, &memory, "wma").contains("not provided"));
+}
+
+#[test]
+fn prefixes_never_hide_a_soar_command() {
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\n{AGENT}\nrun 1"));
+    // `p <s>` and `p <o>` read Soar's context variables.
+    assert!(ok(&mut session, &memory, "p <s>").starts_with("(S1 "));
+    assert!(ok(&mut session, &memory, "p <o>").starts_with("(O1 ^name wait)"));
+    assert!(ok(&mut session, &memory, "pf (<s> ^superstate nil)").contains("propose*wait"));
+    assert!(ok(&mut session, &memory, "pf --rhs (<o> ^name *)").contains("propose*wait"));
+    assert!(ok(&mut session, &memory, "version").starts_with("Tern "));
+    assert!(ok(&mut session, &memory, "time print s1").contains("s) real"));
+    assert!(
+        refused(&mut session, &memory, "rete-net --save x")
+            .contains("Soar command that Tern does not provide")
+    );
+    assert!(
+        ok(&mut session, &memory, "gds-print").starts_with("********************* Current GDS")
+    );
+    assert!(refused(&mut session, &memory, "select O1").contains("decide select"));
+    ok(&mut session, &memory, "alias zz print --depth 2");
+    assert!(ok(&mut session, &memory, "zz s1").contains("(O1 ^name wait)"));
+    assert!(ok(&mut session, &memory, "alias").contains("zz = print --depth 2"));
+    ok(&mut session, &memory, "alias -r zz");
+    assert!(refused(&mut session, &memory, "alias print run").contains("is a command"));
+    let unknown = refused(&mut session, &memory, "prnt s1");
+    assert!(unknown.contains("unknown command `prnt`; did you mean `print`?"), "{unknown}");
+}
+
+#[test]
+fn memory_settings_of_soar_are_stored_with_a_warning() {
+    let (mut session, memory) = new_session();
+    let reply = ok(&mut session, &memory, "smem --set spreading-baseline 0.5");
+    assert!(
+        reply.starts_with("spreading-baseline = 0.5\nWarning: spreading-baseline is stored"),
+        "{reply}"
+    );
+    assert_eq!(ok(&mut session, &memory, "smem --get spreading-baseline"), "0.5\n");
+    assert_eq!(ok(&mut session, &memory, "smem --get base-unused-age-offset"), "0\n");
+    let reply = ok(&mut session, &memory, "epmem --set phase selection");
+    assert!(reply.contains("phase is now selection") && reply.contains("Warning"), "{reply}");
+    assert_eq!(ok(&mut session, &memory, "epmem --get phase"), "selection\n");
+    ok(
+        &mut session,
+        &memory,
+        "smem --enable\nsmem --add {(<a> ^name alice ^friend <b>) (<b> ^name bob)}",
+    );
+    let query = ok(&mut session, &memory, "smem --query {(<q> ^name alice -^enemy)}");
+    assert!(query.contains("^name alice"), "{query}");
+    let backup = std::env::temp_dir().join(format!("tern-smem-backup-{}.soar", std::process::id()));
+    ok(&mut session, &memory, &format!("smem --backup {}", backup.display()));
+    let text = std::fs::read_to_string(&backup).unwrap();
+    let _ = std::fs::remove_file(&backup);
+    assert!(text.starts_with("smem --add {\n    (@1 ^name bob)\n"), "{text}");
+    let (mut fresh, fresh_memory) = new_session();
+    ok(&mut fresh, &fresh_memory, &format!("smem --enable\n{text}"));
+    let reloaded = ok(&mut fresh, &fresh_memory, "print @");
+    assert!(reloaded.contains("(@1 ^name bob") && reloaded.contains("^name alice"), "{reloaded}");
+}
+
+#[test]
+fn settings_of_what_tern_does_not_provide_say_so() {
+    let (mut session, memory) = new_session();
+    assert!(ok(&mut session, &memory, "rl --set learning on").contains("not provided"));
+    assert_eq!(ok(&mut session, &memory, "rl --get learning"), "on\n");
+    assert!(ok(&mut session, &memory, "rl --stats").contains("RL rules: 0"));
+    assert!(ok(&mut session, &memory, "svs --enable").contains("not provided"));
+    assert!(ok(&mut session, &memory, "soar ?").contains("max-goal-depth"));
+    assert!(ok(&mut session, &memory, "soar max-gp 10").contains("max-gp is now 10"));
+    assert!(
+        refused(&mut session, &memory, "load library x")
+            .contains("`load library` is a Soar command")
+    );
+    assert!(refused(&mut session, &memory, "debug port").contains("not provide"));
+    ok(&mut session, &memory, "output agent-writes off");
+    assert_eq!(ok(&mut session, &memory, "output agent-writes"), "agent-writes is off\n");
+}
+
+#[test]
+fn gp_load_and_save_make_and_keep_rules() {
+    let (mut session, memory) = new_session();
+    ok(
+        &mut session,
+        &memory,
+        "gp {pick (state <s> ^superstate nil) --> (<s> ^colour [red green] ^size [1 2 3])}",
+    );
+    let names = ok(&mut session, &memory, "print --user");
+    assert_eq!(names.lines().count(), 6, "{names}");
+    assert!(names.contains("pick*1") && names.contains("pick*6"), "{names}");
+    let saved = std::env::temp_dir().join(format!("tern-save-agent-{}.soar", std::process::id()));
+    assert!(
+        ok(&mut session, &memory, &format!("save agent {}", saved.display()))
+            .contains("6 productions saved")
+    );
+    let (mut fresh, fresh_memory) = new_session();
+    let loaded = ok(&mut fresh, &fresh_memory, &format!("load file {}", saved.display()));
+    let _ = std::fs::remove_file(&saved);
+    assert!(loaded.contains("Total: 6 productions sourced."), "{loaded}");
+    ok(&mut session, &memory, "soar max-gp 4");
+    assert!(
+        refused(&mut session, &memory, "gp {big (state <s>) --> (<s> ^a [1 2 3] ^b [1 2])}")
+            .contains("more than 4")
+    );
+}
+
+#[test]
+fn help_and_question_mark_come_from_the_declarations() {
+    let (mut session, memory) = new_session();
+    let help = ok(&mut session, &memory, "help print");
+    assert!(
+        help.contains("-c, --chunks") && help.contains("-r, --rl") && help.contains("-g, --gds"),
+        "{help}"
+    );
+    assert_eq!(ok(&mut session, &memory, "print ?"), help);
+    let error = refused(&mut session, &memory, "print --bogus");
+    assert_eq!(
+        error,
+        "error: print: unknown option `--bogus`; usage: print [OPTIONS] [WHAT...]; `help print` lists the options\n"
+    );
+    let error = refused(&mut session, &memory, "production firing-counts --bogus");
+    assert!(error.contains("usage: production firing-counts [OPTIONS] [N|NAME]"), "{error}");
+}
