@@ -241,7 +241,12 @@ impl Session {
                 }
                 "all" => self.set_watch_level(parsed, "5")?,
                 "decisions" => categories.decisions = on,
-                "phases" | "gds" => categories.phases = on,
+                "phases" => categories.phases = on,
+                // Tern traces a state removed by its dependency set with the phases.
+                "gds" => {
+                    let value = if on { "on" } else { "off" };
+                    self.recorded.insert(("watch", "gds".into()), value.to_owned());
+                }
                 "productions" | "default" | "user" | "chunks" | "justifications" | "template" => {
                     categories.productions = on
                 }
@@ -324,7 +329,12 @@ impl Session {
         row(&mut text, "Operator decisions and states", on_off(categories.decisions), "-d");
         text.push_str(&format!("{:-^60}\n", " Level 2 "));
         row(&mut text, "Phases", on_off(categories.phases), "-p");
-        row(&mut text, "State removals caused by GDS violation", on_off(categories.phases), "-g");
+        row(
+            &mut text,
+            "State removals caused by GDS violation (with phases)",
+            on_off(categories.phases),
+            "-g",
+        );
         text.push_str(&format!("{:-^60}\n", " Level 3: Rule firings "));
         for (what, option) in [
             ("Default rules", "-D"),

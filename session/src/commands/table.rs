@@ -385,7 +385,7 @@ pub static COMMANDS: &[CommandSpec] = &[
             trace_category(
                 "gds",
                 'g',
-                "state removals caused by the goal dependency set (level 2)",
+                "state removals caused by the goal dependency set (traced with --phases)",
             ),
             trace_category("productions", 'P', "rule firings and retractions (level 3)"),
             trace_category("default", 'D', "firings of default rules (as --productions)"),
