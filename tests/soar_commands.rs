@@ -299,6 +299,10 @@ fn settings_of_what_tern_does_not_provide_say_so() {
             .contains("`load library` is a Soar command")
     );
     assert!(refused(&mut session, &memory, "debug port").contains("not provide"));
+    assert!(!ok(&mut session, &memory, "print s1").contains("(I1 ^input-link"));
+    ok(&mut session, &memory, "output print-depth 2");
+    let deeper = ok(&mut session, &memory, "print s1");
+    assert!(deeper.contains("(I1 ^input-link"), "depth 2 by default now:\n{deeper}");
     ok(&mut session, &memory, "output agent-writes off");
     assert_eq!(ok(&mut session, &memory, "output agent-writes"), "agent-writes is off\n");
 }

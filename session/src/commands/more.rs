@@ -312,7 +312,7 @@ impl Session {
                     default,
                     name == "print-depth",
                 )?;
-                if value.is_some() {
+                if value.is_some() && name != "print-depth" {
                     self.reply(&format!(
                         "Note: Tern records output {name}; it does not act on it.\n"
                     ));

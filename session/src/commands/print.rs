@@ -63,7 +63,15 @@ impl Session {
             self.reply_data(json!({ "gds": sets }), text);
             return Ok(());
         }
-        let Printed { json, text } = View::new(&self.agent).print(parsed)?;
+        // `output print-depth N` is the depth when none is given.
+        let default_depth = self.recorded.get(&("output", "print-depth".to_owned())).cloned();
+        let mut parsed = parsed.clone();
+        if let Some(depth) = &default_depth
+            && !parsed.has("depth")
+        {
+            parsed.options.push(("depth", vec![depth.as_str()]));
+        }
+        let Printed { json, text } = View::new(&self.agent).print(&parsed)?;
         self.reply_data(json, text);
         Ok(())
     }

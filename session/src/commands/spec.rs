@@ -149,7 +149,7 @@ pub const fn expands(name: &'static str, expands_to: &'static [&'static str]) ->
 }
 
 /// The words of a command after parsing against its declaration.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct Parsed<'a> {
     pub spec: &'static CommandSpec,
     pub subcommand: Option<&'static Subcommand>,

@@ -878,7 +878,7 @@ pub static COMMANDS: &[CommandSpec] = &[
             setting("warnings", SWITCH, "whether warnings print (on)"),
             setting("enabled", SWITCH, "whether the trace prints (on)"),
             setting("echo-commands", SWITCH, "recorded"),
-            setting("print-depth", COUNT, "the default depth of print (1)"),
+            setting("print-depth", COUNT, "the depth print uses when none is given (1)"),
             setting("console", SWITCH, "recorded"),
             setting("callbacks", SWITCH, "recorded"),
             sub("log", &[rest("ARGS", "")], "not provided: redirect the output instead"),
