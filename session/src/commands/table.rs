@@ -603,7 +603,12 @@ pub static COMMANDS: &[CommandSpec] = &[
         arguments: &[],
         options: &[
             valued("set", 's', &[arg("NAME", ""), arg("VALUE", "")], "as `chunk NAME VALUE`"),
-            valued("save", 'S', &[arg("FILE", "")], "write every chunk learned so far as source"),
+            OptionSpec {
+                long: "save",
+                short: None,
+                values: &[arg("FILE", "")],
+                help: "write every chunk learned so far as source (Tern only)",
+            },
         ],
         subcommands: &[
             sub("always", &[], "learn rules in every state"),
@@ -711,9 +716,9 @@ pub static COMMANDS: &[CommandSpec] = &[
         arguments: &[],
         options: &[
             flag("enable", 'e', "turn semantic memory on"),
-            flag("on", 'E', "the same as --enable"),
+            long_flag("on", "the same as --enable"),
             flag("disable", 'd', "turn it off"),
-            flag("off", 'D', "the same as --disable"),
+            long_flag("off", "the same as --disable"),
             valued("add", 'a', &[arg("{...}", "")], "add knowledge"),
             valued("get", 'g', &[one_of("NAME", SMEM_PARAMETERS, "")], "one parameter's value"),
             valued(
@@ -750,9 +755,9 @@ pub static COMMANDS: &[CommandSpec] = &[
         arguments: &[],
         options: &[
             flag("enable", 'e', "turn episodic memory on"),
-            flag("on", 'E', "the same as --enable"),
+            long_flag("on", "the same as --enable"),
             flag("disable", 'd', "turn it off"),
-            flag("off", 'D', "the same as --disable"),
+            long_flag("off", "the same as --disable"),
             valued("get", 'g', &[one_of("NAME", EPMEM_PARAMETERS, "")], "one parameter's value"),
             valued(
                 "set",
