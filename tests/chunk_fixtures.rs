@@ -4,14 +4,18 @@
 //! trace, the agent's writes, the `Learned` lines and the replies) and the learned chunks as
 //! `print --full --chunks` prints them. Each fixture's header says what its chunks must show;
 //! tests/chunk_round_trip.rs reloads the same chunks. See tests/README.md for how to add a case.
+//!
+//! The unit agents of explanation-based chunking, one a component of Soar's manual (chapter 4:
+//! literalization, constraints, rule formation, ...), live in `tests/fixtures/ebc/` and are
+//! snapshotted the same way as `tests/snapshots/ebc-NAME.snap`.
 
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 use tern_session::{OutputFormat, Session, SessionOptions, SharedOutput, SourceText};
 
-fn fixtures() -> Vec<PathBuf> {
-    let directory = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/chunks");
+fn fixtures(folder: &str) -> Vec<PathBuf> {
+    let directory = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(folder);
     let mut paths: Vec<PathBuf> = std::fs::read_dir(&directory)
         .expect("the fixture directory exists")
         .map(|entry| entry.expect("a readable directory entry").path())
@@ -29,8 +33,20 @@ fn take(buffer: &Arc<Mutex<Vec<u8>>>) -> String {
 
 #[test]
 fn learned_chunks_match_their_snapshots() {
-    let paths = fixtures();
+    let paths = fixtures("chunks");
     assert!(paths.len() >= 10, "there are at least ten chunking fixtures");
+    check_snapshots(paths, "chunks");
+}
+
+#[test]
+fn the_unit_agents_of_explanation_based_chunking_learn_soars_chunks() {
+    let paths = fixtures("ebc");
+    assert!(paths.len() >= 5, "there is a unit agent a component");
+    check_snapshots(paths, "ebc");
+}
+
+/// Runs each fixture and checks its snapshot, `PREFIX-NAME`.
+fn check_snapshots(paths: Vec<PathBuf>, prefix: &str) {
     for path in paths {
         let name = path.file_stem().and_then(|stem| stem.to_str()).expect("a UTF-8 name");
         let source = std::fs::read_to_string(&path).expect("the fixture is readable");
@@ -61,7 +77,7 @@ fn learned_chunks_match_their_snapshots() {
         settings.set_prepend_module_to_snapshot(false);
         settings.set_omit_expression(true);
         settings.set_input_file(&path);
-        settings.bind(|| insta::assert_snapshot!(format!("chunks-{name}"), text));
+        settings.bind(|| insta::assert_snapshot!(format!("{prefix}-{name}"), text));
     }
 }
 

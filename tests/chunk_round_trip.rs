@@ -1,5 +1,5 @@
 //! Learned chunks are reloadable source. For every chunk learned by the agents of
-//! tests/fixtures/chunks/ and by conformance cases 07, 08 and 14:
+//! tests/fixtures/chunks/ and tests/fixtures/ebc/ and by conformance cases 07, 08 and 14:
 //!
 //! * printed, parsed again and compiled, it is the same rule: a network holding only the
 //!   reloaded rule dumps exactly as one holding only the live chunk, the two are equivalent,
@@ -93,12 +93,16 @@ fn is_task_command(line: &str) -> bool {
 fn cases() -> Vec<Case> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut cases = Vec::new();
-    let mut fixtures: Vec<PathBuf> = std::fs::read_dir(root.join("tests/fixtures/chunks"))
-        .expect("the fixture directory exists")
-        .map(|entry| entry.expect("a readable entry").path())
-        .filter(|path| path.extension().is_some_and(|extension| extension == "soar"))
-        .collect();
-    fixtures.sort();
+    let mut fixtures: Vec<PathBuf> = Vec::new();
+    for folder in ["tests/fixtures/chunks", "tests/fixtures/ebc"] {
+        let mut found: Vec<PathBuf> = std::fs::read_dir(root.join(folder))
+            .expect("the fixture directory exists")
+            .map(|entry| entry.expect("a readable entry").path())
+            .filter(|path| path.extension().is_some_and(|extension| extension == "soar"))
+            .collect();
+        found.sort();
+        fixtures.extend(found);
+    }
     for path in fixtures {
         let text = std::fs::read_to_string(&path).expect("the fixture is readable");
         let (task, rules): (Vec<&str>, Vec<&str>) =

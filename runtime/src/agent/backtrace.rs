@@ -12,8 +12,9 @@
 //! chunking, as Soar 9.6 does it): every field of every condition and action on the way has
 //! an *identity*; tracing a condition through the action that made its WME joins their
 //! identities, and an identity that met a literal constant on the other side (or the output
-//! of an RHS function) is *literal*. Relational tests on local conditions are kept as
-//! constraints on their identities, to be attached to the grounds that carry them.
+//! of an RHS function) is *literal*. The relational, disjunctive and LTI tests of every
+//! condition on the way are kept as constraints on their identities, to be attached to the
+//! chunk's variables of those identities (see `chunking`).
 
 use rustc_hash::{FxHashMap, FxHashSet};
 use smallvec::smallvec;
@@ -133,6 +134,8 @@ pub(crate) enum ConstraintTest {
     },
     RelationToConstant(Relation, Symbol),
     Disjunction(Box<[Symbol]>),
+    /// `@+` (true) or `@-` (false).
+    Lti(bool),
 }
 
 /// What backtracing found.
@@ -237,7 +240,7 @@ impl Agent {
         for &(instantiation, index) in walk.negated.iter().rev() {
             match self.connected_negation(instantiation, index, &reach) {
                 Some(condition) => {
-                    negations.push(condition);
+                    negations.push(super::chunking::single_negation(condition));
                     connected_negations.push((instantiation, index));
                 }
                 None => local_negation = true,
@@ -461,8 +464,10 @@ impl Agent {
                         trace: inst.traces.get(position).copied().unwrap_or(Trace::None),
                         identities,
                     };
-                    let local = self.symbols.identifiers.level(matched.data.id) > grounds_level;
-                    if local && let Some(triple) = &triple {
+                    // Every condition's tests are constraints on its identities, a ground's as
+                    // well as a local one's: a second condition on a ground's WME may carry
+                    // tests the first did not, and each belongs on the chunk's variable.
+                    if let Some(triple) = &triple {
                         self.record_constraints(
                             instantiation,
                             level,
@@ -525,7 +530,8 @@ impl Agent {
         }
     }
 
-    /// Keeps the relational tests of a local condition as constraints on its identities.
+    /// Keeps the relational, disjunctive and LTI tests of a condition as constraints on its
+    /// identities (Soar's manual, "Constraint Tracking").
     fn record_constraints(
         &self,
         instantiation: InstId,
@@ -547,6 +553,8 @@ impl Agent {
                         ConstraintTest::RelationToConstant(*relation, *symbol)
                     }
                     FieldTest::Disjunction(choices) => ConstraintTest::Disjunction(choices.clone()),
+                    FieldTest::IsLti => ConstraintTest::Lti(true),
+                    FieldTest::IsNotLti => ConstraintTest::Lti(false),
                     _ => continue,
                 };
                 let identity = walk.identities.node(field_key(instantiation, level, triple, field));

@@ -21,7 +21,7 @@ use tern_compiler::symbols::{Constant, Symbol};
 use tern_grammar::Span;
 use tern_grammar::ast;
 
-use super::backtrace::{Backtrace, ConstraintTest, IdentityKey, Term};
+use super::backtrace::{Backtrace, Constraint, ConstraintTest, IdentityKey, Term};
 use super::state::{InstId, Instantiation, MatchedWme, NO_ACTION, PrefId, Preference};
 use super::{Agent, Loaded};
 use crate::trace::TraceEvent;
@@ -297,133 +297,15 @@ impl Agent {
             }
             rows.push(row);
         }
-        // Tests that travel with the grounds: their own conditions' relational tests, and the
-        // constraints of local conditions on the same identities.
-        let mut extra: Vec<[Vec<ast::Test>; 3]> = vec![Default::default(); rows.len()];
-        for (index, source) in backtrace.sources.iter().enumerate() {
-            let Some(source) = source else { continue };
-            let Some(inst) = self.instantiations.get(source.instantiation.0) else { continue };
-            let Some(production) = self.network.get_production(inst.production) else { continue };
-            let Some(placed) = production.order.get(usize::from(source.level) - 1) else {
-                continue;
-            };
-            let tern_compiler::ir::Condition::Positive(triple) =
-                &production.rule.conditions[placed.index]
-            else {
-                continue;
-            };
-            for field in Field::ALL {
-                for test in triple.field(field) {
-                    let converted = match test {
-                        tern_compiler::ir::FieldTest::RelationToVariable(relation, var) => {
-                            let value = inst.bindings.get(var.index()).copied().flatten();
-                            let node = identities
-                                .root_of(IdentityKey::Variable(source.instantiation, *var));
-                            self.referent_term(node, value, &namer, identities).map(|term| {
-                                ast::Test::Relation {
-                                    relation: *relation,
-                                    operand: self.term_operand(term),
-                                    span: Span::SYNTHETIC,
-                                }
-                            })
-                        }
-                        tern_compiler::ir::FieldTest::RelationToConstant(relation, symbol) => {
-                            Some(ast::Test::Relation {
-                                relation: *relation,
-                                operand: self.term_operand(Term::Symbol(*symbol)),
-                                span: Span::SYNTHETIC,
-                            })
-                        }
-                        tern_compiler::ir::FieldTest::Disjunction(choices) => {
-                            Some(ast::Test::Disjunction {
-                                constants: choices
-                                    .iter()
-                                    .map(|&choice| self.ast_constant(choice))
-                                    .collect(),
-                                span: Span::SYNTHETIC,
-                            })
-                        }
-                        tern_compiler::ir::FieldTest::IsLti => Some(ast::Test::Unary {
-                            test: ast::UnaryTest::IsLti,
-                            span: Span::SYNTHETIC,
-                        }),
-                        tern_compiler::ir::FieldTest::IsNotLti => Some(ast::Test::Unary {
-                            test: ast::UnaryTest::IsNotLti,
-                            span: Span::SYNTHETIC,
-                        }),
-                        _ => None,
-                    };
-                    if let Some(test) = converted
-                        && !extra[index][field as usize].contains(&test)
-                    {
-                        extra[index][field as usize].push(test);
-                    }
-                }
-            }
-        }
-        let constraints = backtrace.constraints.clone();
-        for constraint in constraints {
-            let Some((index, field)) = constraint_target(
-                &backtrace.grounds,
-                &backtrace.ground_identities,
-                identities,
-                constraint.identity,
-                constraint.value,
-            ) else {
-                // The tested value has no condition in the chunk (a constant the substate
-                // made): the test is turned around and goes on its referent's condition, so
-                // `3 < <limit>` becomes `^limit { <l1> > 3 }` (Soar's manual, "Enforcement of
-                // constraints").
-                if let ConstraintTest::Relation { relation, identity, value: Some(value) } =
-                    constraint.test
-                    && !constraint.value.is_identifier()
-                    && !identities.is_literal(identity)
-                    && let Some((index, field)) = constraint_target(
-                        &backtrace.grounds,
-                        &backtrace.ground_identities,
-                        identities,
-                        identity,
-                        value,
-                    )
-                {
-                    let test = ast::Test::Relation {
-                        relation: tern_compiler::network::converse(relation),
-                        operand: self.term_operand(Term::Symbol(constraint.value)),
-                        span: Span::SYNTHETIC,
-                    };
-                    if !extra[index][field as usize].contains(&test) {
-                        extra[index][field as usize].push(test);
-                    }
-                }
-                continue;
-            };
-            let converted = match constraint.test {
-                ConstraintTest::Relation { relation, identity, value } => {
-                    let node = Some(identities.find(identity));
-                    self.referent_term(node, value, &namer, identities).map(|term| {
-                        ast::Test::Relation {
-                            relation,
-                            operand: self.term_operand(term),
-                            span: Span::SYNTHETIC,
-                        }
-                    })
-                }
-                ConstraintTest::RelationToConstant(relation, symbol) => Some(ast::Test::Relation {
-                    relation,
-                    operand: self.term_operand(Term::Symbol(symbol)),
-                    span: Span::SYNTHETIC,
-                }),
-                ConstraintTest::Disjunction(choices) => Some(ast::Test::Disjunction {
-                    constants: choices.iter().map(|&choice| self.ast_constant(choice)).collect(),
-                    span: Span::SYNTHETIC,
-                }),
-            };
-            if let Some(test) = converted
-                && !extra[index][field as usize].contains(&test)
-            {
-                extra[index][field as usize].push(test);
-            }
-        }
+        // The constraints of the explanation, each on the chunk's variable of its identity.
+        let extra = self.enforce_constraints(
+            &backtrace.grounds,
+            &backtrace.ground_identities,
+            &backtrace.constraints,
+            &rows,
+            &namer,
+            identities,
+        );
 
         // Conditions, grouped per identifier. The deepest state tested is the chunk's root and
         // tests `state`; so does any other state it does not reach through the conditions.
@@ -485,8 +367,7 @@ impl Agent {
             let block = blocks.remove(position);
             blocks.insert(0, block);
         }
-        let mut conditions: Vec<ast::Condition> =
-            blocks.into_iter().map(|(_, block)| ast::Condition::Positive(block)).collect();
+        let mut negations: Vec<ast::Condition> = Vec::new();
         let mut negation_conditions: Vec<String> = Vec::new();
         for (negation_index, &(instantiation, index)) in
             backtrace.connected_negations.iter().enumerate()
@@ -530,12 +411,31 @@ impl Agent {
                 };
                 terms.insert(var, term);
             }
-            let negation = self.condition_syntax(condition, &|var| {
+            let negation = single_negation(self.condition_syntax(condition, &|var| {
                 terms.get(&var).cloned().unwrap_or(Term::Variable("v*".into()))
-            });
+            }));
             negation_conditions.push(condition_text(&negation));
-            conditions.push(negation);
+            // A negated condition on an identifier a block tests goes in that block
+            // (`(<s1> ^operator <o1> -^test-item 20)`), as Soar writes a learned rule.
+            if let ast::Condition::Negative { block: negated, .. } = &negation
+                && negated.goal_kind.is_none()
+                && let ast::Test::Variable(variable) = &negated.id
+                && let Some((_, block)) = blocks
+                    .iter_mut()
+                    .find(|(term, _)| *term == Term::Variable(variable.name.to_string()))
+            {
+                for attribute in &negated.attributes {
+                    block
+                        .attributes
+                        .push(ast::AttributeTest { negated: true, ..attribute.clone() });
+                }
+                continue;
+            }
+            negations.push(negation);
         }
+        let mut conditions: Vec<ast::Condition> =
+            blocks.into_iter().map(|(_, block)| ast::Condition::Positive(block)).collect();
+        conditions.extend(negations);
 
         // Actions: the results, variablized the same way; new objects get new variables.
         let mut new_names: FxHashMap<Symbol, String> = FxHashMap::default();
@@ -562,6 +462,99 @@ impl Agent {
             ground_conditions,
             negation_conditions,
         })
+    }
+
+    /// Soar's "Enforcement of constraints" and "Polishing conditions": each constraint the
+    /// explanation placed on an identity becomes a test on the field of the chunk's
+    /// conditions that carries the identity, whichever rule and condition it came from.
+    ///
+    /// * A constraint on a literal identity is met by the constant the chunk tests and is
+    ///   dropped (`^word { object <> ungrounded }` is `^word object`), unless it relates the
+    ///   identity to a variable of the chunk: then it is turned around and goes on that
+    ///   variable (`3 < <limit>` becomes `^limit { <l1> > 3 }`).
+    /// * A constraint on an identity no condition carries, or one that refers to such an
+    ///   identity (ungrounded: it has no variable and no constant in the chunk), is left out.
+    /// * Disjunctions on one field become one disjunction of the values they share.
+    fn enforce_constraints(
+        &self,
+        grounds: &[MatchedWme],
+        ground_identities: &[[Option<u32>; 3]],
+        constraints: &[Constraint],
+        rows: &[[Term; 3]],
+        namer: &Namer,
+        identities: &mut super::backtrace::Identities,
+    ) -> Vec<[Vec<ast::Test>; 3]> {
+        let mut extra: Vec<[Vec<ast::Test>; 3]> = vec![Default::default(); rows.len()];
+        let push = |extra: &mut Vec<[Vec<ast::Test>; 3]>, (index, field): (usize, Field), test| {
+            let tests = &mut extra[index][field as usize];
+            if !tests.contains(&test) {
+                tests.push(test);
+            }
+        };
+        for constraint in constraints {
+            let target = constraint_target(
+                grounds,
+                ground_identities,
+                identities,
+                constraint.identity,
+                constraint.value,
+            );
+            let literal = match target {
+                Some((index, field)) => matches!(rows[index][field as usize], Term::Symbol(_)),
+                None => {
+                    !constraint.value.is_identifier() && identities.is_literal(constraint.identity)
+                }
+            };
+            if literal {
+                // Met by the constant, unless it relates the constant to a variable.
+                if let ConstraintTest::Relation { relation, identity, value: Some(value) } =
+                    constraint.test
+                    && let Some((index, field)) =
+                        constraint_target(grounds, ground_identities, identities, identity, value)
+                    && matches!(rows[index][field as usize], Term::Variable(_))
+                {
+                    let test = ast::Test::Relation {
+                        relation: tern_compiler::network::converse(relation),
+                        operand: self.term_operand(Term::Symbol(constraint.value)),
+                        span: Span::SYNTHETIC,
+                    };
+                    push(&mut extra, (index, field), test);
+                }
+                continue;
+            }
+            let Some(target) = target else { continue };
+            let test = match &constraint.test {
+                ConstraintTest::Relation { relation, identity, value } => {
+                    let node = Some(identities.find(*identity));
+                    let Some(term) = self.referent_term(node, *value, namer, identities) else {
+                        continue;
+                    };
+                    ast::Test::Relation {
+                        relation: *relation,
+                        operand: self.term_operand(term),
+                        span: Span::SYNTHETIC,
+                    }
+                }
+                ConstraintTest::RelationToConstant(relation, symbol) => ast::Test::Relation {
+                    relation: *relation,
+                    operand: self.term_operand(Term::Symbol(*symbol)),
+                    span: Span::SYNTHETIC,
+                },
+                ConstraintTest::Disjunction(choices) => ast::Test::Disjunction {
+                    constants: choices.iter().map(|&choice| self.ast_constant(choice)).collect(),
+                    span: Span::SYNTHETIC,
+                },
+                ConstraintTest::Lti(linked) => ast::Test::Unary {
+                    test: if *linked { ast::UnaryTest::IsLti } else { ast::UnaryTest::IsNotLti },
+                    span: Span::SYNTHETIC,
+                },
+            };
+            push(&mut extra, target, test);
+        }
+        for tests in extra.iter_mut().flatten() {
+            merge_disjunctions(tests);
+        }
+        extra
     }
 
     /// The states a chunk's conditions start from: the deepest state among the grounds, and
@@ -608,8 +601,10 @@ impl Agent {
         }
     }
 
-    /// The referent of a relational test in a chunk: the variable of its identity when the
-    /// chunk has one, else its value (an identifier the chunk does not test drops the test).
+    /// The referent of a relational test (or an argument of a function call) in a chunk: the
+    /// variable of its identity when the chunk has one, its value when the identity is
+    /// literal or unknown, and none when the identity is ungrounded (an identifier the chunk
+    /// does not test, or a value whose identity no condition of the chunk carries).
     fn referent_term(
         &self,
         node: Option<u32>,
@@ -626,6 +621,9 @@ impl Agent {
             let root = identities.find(node);
             if let Some(name) = namer.by_identity.get(&root) {
                 return Some(Term::Variable(name.clone()));
+            }
+            if !identities.is_literal(root) {
+                return None;
             }
         }
         value.map(Term::Symbol)
@@ -967,6 +965,49 @@ fn constraint_target(
         }
     }
     None
+}
+
+/// A negated conjunction of one positive condition is that condition negated:
+/// `-{ (<s1> ^test-item 20) }` is `-(<s1> ^test-item 20)`, as Soar forms a learned rule.
+pub(crate) fn single_negation(condition: ast::Condition) -> ast::Condition {
+    match condition {
+        ast::Condition::Group { negated: true, mut conditions, span }
+            if conditions.len() == 1 && matches!(conditions[0], ast::Condition::Positive(_)) =>
+        {
+            match conditions.pop() {
+                Some(ast::Condition::Positive(block)) => ast::Condition::Negative { block, span },
+                Some(other) => {
+                    ast::Condition::Group { negated: true, conditions: vec![other], span }
+                }
+                None => ast::Condition::Group { negated: true, conditions, span },
+            }
+        }
+        other => other,
+    }
+}
+
+/// Soar's polishing of disjunctions: several disjunctions on one field become the first,
+/// holding only the values every one of them allows (`{ << a b c >> << b c d >> }` is
+/// `<< b c >>`).
+fn merge_disjunctions(tests: &mut Vec<ast::Test>) {
+    let mut first: Option<usize> = None;
+    let mut index = 0;
+    while index < tests.len() {
+        let ast::Test::Disjunction { constants, .. } = &tests[index] else {
+            index += 1;
+            continue;
+        };
+        let Some(kept) = first else {
+            first = Some(index);
+            index += 1;
+            continue;
+        };
+        let other = constants.clone();
+        tests.remove(index);
+        if let ast::Test::Disjunction { constants, .. } = &mut tests[kept] {
+            constants.retain(|constant| other.contains(constant));
+        }
+    }
 }
 
 /// A condition of a learned rule on one line, as `explain` shows it: `(<s1> ^operator <o1> +)`,
