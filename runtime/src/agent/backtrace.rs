@@ -183,6 +183,8 @@ struct Walk {
     quiescence: bool,
     identities: Identities,
     constraints: Vec<Constraint>,
+    /// Instantiations of a selected operator's selection knowledge, still to backtrace.
+    selection_knowledge: Vec<InstId>,
 }
 
 impl Agent {
@@ -195,7 +197,17 @@ impl Agent {
             let instantiation = self.pref(result).instantiation;
             self.backtrace_through(instantiation, mark, grounds_level, &mut walk);
         }
-        while let Some(local) = walk.locals.pop() {
+        loop {
+            let Some(local) = walk.locals.pop() else {
+                // The selection knowledge of the substate's operators that were tested.
+                match walk.selection_knowledge.pop() {
+                    Some(instantiation) => {
+                        self.backtrace_through(instantiation, mark, grounds_level, &mut walk);
+                        continue;
+                    }
+                    None => break,
+                }
+            };
             match local.trace {
                 Trace::Item(acceptable) => {
                     // The architecture's item instantiation: its condition is the
@@ -477,6 +489,7 @@ impl Agent {
                             walk,
                         );
                     }
+                    self.note_selection_knowledge(matched, grounds_level, walk);
                     self.place(found, grounds_level, walk);
                 }
                 None => {
@@ -484,6 +497,31 @@ impl Agent {
                         walk.negated.push((instantiation, placed.index));
                     }
                 }
+            }
+        }
+    }
+
+    /// A condition that tested the selected operator of a substate: the instantiations of the
+    /// operator's selection knowledge are backtraced too (see `osk`).
+    fn note_selection_knowledge(&self, matched: &MatchedWme, grounds_level: u32, walk: &mut Walk) {
+        let data = matched.data;
+        if data.acceptable
+            || self.symbols.identifiers.level(data.id) <= grounds_level
+            || Some(data.attr) != self.operator_symbol()
+        {
+            return;
+        }
+        let Some(goal) = self.goals.iter().find(|goal| goal.id == data.id) else { return };
+        if goal.selected != Some((data.value, matched.wme)) {
+            return;
+        }
+        for knowledge in &goal.selected_knowledge {
+            let live = self
+                .instantiations
+                .get(knowledge.instantiation.0)
+                .is_some_and(|inst| inst.serial == knowledge.serial);
+            if live && !walk.selection_knowledge.contains(&knowledge.instantiation) {
+                walk.selection_knowledge.push(knowledge.instantiation);
             }
         }
     }

@@ -59,6 +59,9 @@ pub struct LearningSettings {
     pub max_chunks: u32,
     /// Keep chunks whose explanation saw a negation of the substate alone.
     pub allow_local_negations: bool,
+    /// `chunk add-osk`: backtrace through every preference that selected a substate's
+    /// operator, not only its require and prohibit preferences (see `osk`).
+    pub add_osk: bool,
 }
 
 impl Default for LearningSettings {
@@ -68,6 +71,7 @@ impl Default for LearningSettings {
             bottom_only: false,
             max_chunks: 50,
             allow_local_negations: true,
+            add_osk: true,
         }
     }
 }

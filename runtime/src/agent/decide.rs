@@ -580,6 +580,7 @@ impl Agent {
     fn deselect_operator(&mut self, level: u32) {
         let goal = &mut self.goals[level as usize - 1];
         goal.selected_support = None;
+        goal.selected_knowledge.clear();
         if let Some((_, wme)) = goal.selected.take() {
             self.remove_wme(wme);
         }
@@ -654,6 +655,10 @@ impl Agent {
             let support = self.candidate_preference(slot, winner);
             self.goals[index].selected = Some((winner, wme));
             self.goals[index].selected_support = support;
+            if level > 1 {
+                let knowledge = self.selection_knowledge(slot, winner);
+                self.goals[index].selected_knowledge = knowledge;
+            }
             return true;
         };
         if let Some(substate) = self.goals.get(index + 1)
@@ -737,6 +742,7 @@ impl Agent {
             operator_slot,
             selected: None,
             selected_support: None,
+            selected_knowledge: Vec::new(),
             impasse: None,
             links: StateLinks {
                 reward_link,

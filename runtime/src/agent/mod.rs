@@ -22,6 +22,7 @@ mod fire;
 pub mod inspect;
 pub mod long_term;
 mod memory;
+mod osk;
 mod preferences;
 mod productions;
 mod results;

@@ -352,6 +352,8 @@ pub struct Goal {
     pub selected: Option<(Symbol, WmeId)>,
     /// The preference that won the selected operator its decision (backtracing follows it).
     pub selected_support: Option<PrefId>,
+    /// The selected operator's relevant selection knowledge (substates only; see `osk`).
+    pub selected_knowledge: Vec<super::osk::SelectionKnowledge>,
     /// `None` for the top state.
     pub impasse: Option<Impasse>,
     pub links: StateLinks,
