@@ -7,8 +7,9 @@
 //! text functions, `halt`, `interrupt`, and semantic and episodic memory commands. The agent
 //! runs with learning on or off, then is reinitialized and run again. Whatever the rules do
 //! (tie, conflict, constraint failure, endless substates, endless elaboration), the run must
-//! end at its bound with no panic, and every learned rule must print as source that parses
-//! back without an error.
+//! end at its bound with no panic, every learned rule must print as source that parses
+//! back without an error, and every chunk loaded again from its printed source must be
+//! refused as a duplicate of itself.
 //!
 //! `TERN_AGENT_CASES` sets the number of cases (default 200).
 
@@ -17,9 +18,10 @@ use proptest::prelude::*;
 #[path = "../../tests/support/panics.rs"]
 mod panics;
 use panics::with_input_on_panic;
+use tern_compiler::ir::RuleKind;
 use tern_grammar::ast::Item;
 use tern_runtime::agent::LearningMode;
-use tern_runtime::{Agent, RunUnit};
+use tern_runtime::{Agent, Loaded, RunUnit};
 
 const ATTRS: [&str; 4] = ["a", "b", "c", "d"];
 const VALUES: [&str; 4] = ["x", "y", "1", "2.5"];
@@ -161,6 +163,28 @@ fn run_agent(source: &str, setup: u8) {
         diagnostics.iter().all(|d| !d.is_error()),
         "learned rules print as source that parses:\n{learned}\n{diagnostics:?}"
     );
+    // Every chunk, printed and loaded again under another name, is a duplicate of itself
+    // (Soar's chunking tests check their chunks the same way).
+    let chunks: Vec<(String, String)> = agent
+        .productions()
+        .in_load_order()
+        .into_iter()
+        .filter(|(_, info)| info.kind == RuleKind::Chunk)
+        .map(|(_, info)| (info.name.clone(), tern_grammar::print_production(&info.source)))
+        .collect();
+    for (name, printed) in chunks {
+        let (parsed, diagnostics) = tern_grammar::parse_production(&printed);
+        let Some(mut parsed) = parsed else {
+            panic!("{name} parses again: {diagnostics:?}\n{printed}");
+        };
+        parsed.name.text = format!("reloaded*{name}").into();
+        let (loaded, _) = agent.add_production(parsed);
+        assert_eq!(
+            loaded,
+            Loaded::Duplicate { of: name.clone() },
+            "{name} reloaded is a duplicate of itself:\n{printed}"
+        );
+    }
     agent.init();
     agent.run(RunUnit::Decisions, Some(10));
 }
