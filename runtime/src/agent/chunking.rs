@@ -1064,3 +1064,75 @@ struct ChunkSource {
     /// For each connected negation, the condition the chunk tests.
     negation_conditions: Vec<String>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn symbol(text: &str) -> ast::Constant {
+        ast::Constant { value: ast::ConstantValue::Symbol(text.into()), span: Span::SYNTHETIC }
+    }
+
+    fn disjunction(values: &[&str]) -> ast::Test {
+        ast::Test::Disjunction {
+            constants: values.iter().map(|value| symbol(value)).collect(),
+            span: Span::SYNTHETIC,
+        }
+    }
+
+    fn variable(name: &str) -> ast::Test {
+        ast::Test::Variable(ast::Variable { name: name.into(), span: Span::SYNTHETIC })
+    }
+
+    #[test]
+    fn disjunctions_on_one_field_become_one_of_the_values_they_share() {
+        let mut tests =
+            vec![disjunction(&["a", "b", "c"]), variable("x"), disjunction(&["b", "c", "d"])];
+        merge_disjunctions(&mut tests);
+        assert_eq!(tests, vec![disjunction(&["b", "c"]), variable("x")]);
+        let mut one = vec![disjunction(&["a"])];
+        merge_disjunctions(&mut one);
+        assert_eq!(one, vec![disjunction(&["a"])]);
+    }
+
+    fn block(id: &str, attribute: &str, value: &str) -> ast::ConditionBlock {
+        ast::ConditionBlock {
+            goal_kind: None,
+            id: variable(id),
+            attributes: vec![ast::AttributeTest {
+                negated: false,
+                path: smallvec![ast::Test::Constant(symbol(attribute))],
+                values: smallvec![ast::ValueTest {
+                    value: ast::Value::Test(ast::Test::Constant(symbol(value))),
+                    acceptable: false,
+                    span: Span::SYNTHETIC,
+                }],
+                span: Span::SYNTHETIC,
+            }],
+            span: Span::SYNTHETIC,
+        }
+    }
+
+    #[test]
+    fn a_negated_conjunction_of_one_condition_is_a_negated_condition() {
+        let group =
+            |conditions| ast::Condition::Group { negated: true, conditions, span: Span::SYNTHETIC };
+        let one = group(vec![ast::Condition::Positive(block("s1", "test-item", "twenty"))]);
+        assert_eq!(
+            condition_text(&single_negation(one)),
+            "-(<s1> ^test-item twenty)",
+            "one positive condition"
+        );
+        let two = group(vec![
+            ast::Condition::Positive(block("s1", "a", "b")),
+            ast::Condition::Positive(block("s1", "c", "d")),
+        ]);
+        assert_eq!(condition_text(&single_negation(two)), "-{ (<s1> ^a b) (<s1> ^c d) }");
+        // A negated negation inside is a positive test, not a negated condition.
+        let inner = group(vec![ast::Condition::Negative {
+            block: block("s1", "a", "b"),
+            span: Span::SYNTHETIC,
+        }]);
+        assert_eq!(condition_text(&single_negation(inner)), "-{ -(<s1> ^a b) }");
+    }
+}
