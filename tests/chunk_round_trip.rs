@@ -295,6 +295,7 @@ fn a_chunk_learned_twice_in_one_wave_is_added_once() {
         .map(|(_, info)| info.name.as_str())
         .collect();
     assert_eq!(chunks, ["chunk*examine*mark*clear*t3-1", "chunk*examine*apply*done*t4-1"]);
+    assert_eq!(agent.stats().chunk_duplicates, 1, "the second is counted as a duplicate");
     let mark = agent.productions().by_name("examine*mark*clear").expect("the rule is loaded");
     let firings = agent.productions().info(mark).expect("loaded").firing_count;
     assert_eq!(firings, 2, "the rule that made the marks fired twice");

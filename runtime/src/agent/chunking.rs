@@ -141,7 +141,10 @@ impl Agent {
         let (loaded, diagnostics) = self.add_production_as(production, Some(RuleKind::Chunk));
         let production = match loaded {
             Loaded::Added { production, .. } => production,
-            Loaded::Duplicate { .. } => return ChunkOutcome::Duplicate,
+            Loaded::Duplicate { .. } => {
+                self.stats.chunk_duplicates += 1;
+                return ChunkOutcome::Duplicate;
+            }
             Loaded::Rejected => {
                 if let Some(kept) = kept {
                     let reasons: Vec<String> = diagnostics

@@ -136,6 +136,9 @@ pub struct Stats {
     pub wm_size_max: u64,
     pub justifications_made: u64,
     pub chunks_made: u64,
+    /// Learned rules not added because they were duplicates of loaded ones (Soar's `chunk
+    /// stats`: "Ignored duplicate of existing rule").
+    pub chunk_duplicates: u64,
     /// Productions removed: excised, replaced by a rule of the same name, or (justifications)
     /// gone with their instantiations.
     pub productions_excised: u64,
