@@ -166,6 +166,12 @@ fn chunk_settings_are_a_table_with_their_values() {
     let error = refused(&mut session, &memory, "chunk bottom-only maybe");
     assert!(error.contains("usage: chunk bottom-only [on|off]"), "{error}");
     assert!(ok(&mut session, &memory, "chunk stats").contains("Chunks learned"));
+    assert!(ok(&mut session, &memory, "chunk stats").contains("Duplicates ignored"));
+    // add-osk is a setting the chunking acts on: on by default, as in Soar 9.6.3.
+    assert_eq!(ok(&mut session, &memory, "chunk add-osk"), "add-osk is on\n");
+    assert_eq!(ok(&mut session, &memory, "chunk add-osk off"), "add-osk is now off\n");
+    assert!(!session.agent().learning().add_osk);
+    assert!(ok(&mut session, &memory, "chunk ?").contains("add-osk"));
 }
 
 #[test]

@@ -3,8 +3,8 @@
 //! `chunk stats`, `chunk ?` (every setting with its value), and `chunk --save FILE` to write
 //! the learned rules as source.
 //!
-//! The runtime's chunking acts on the learning mode, `bottom-only`, `max-chunks` and
-//! `allow-local-negations`; the other settings are Soar's switches for mechanisms Tern always
+//! The runtime's chunking acts on the learning mode, `bottom-only`, `max-chunks`,
+//! `allow-local-negations` and `add-osk`; the other settings are Soar's switches for mechanisms Tern always
 //! (or never) uses, and are recorded and shown, with a note saying so when one is set.
 
 use tern_compiler::ir::RuleKind;
@@ -23,7 +23,6 @@ const RECORDED: &[(&str, &str)] = &[
     ("warning-interrupt", "off"),
     ("automatically-create-singletons", "on"),
     ("add-ltm-links", "off"),
-    ("add-osk", "off"),
     ("merge", "on"),
     ("lhs-repair", "on"),
     ("rhs-repair", "on"),
@@ -93,22 +92,22 @@ impl Session {
             ("?", _) => self.reply(&self.chunk_table()),
             ("stats", _) => self.reply(&self.chunk_stats()),
             ("singleton", _) => self.singleton(parsed)?,
-            ("bottom-only" | "allow-local-negations", None) => {
+            ("bottom-only" | "allow-local-negations" | "add-osk", None) => {
                 let settings = self.agent.learning();
-                let on = if name == "bottom-only" {
-                    settings.bottom_only
-                } else {
-                    settings.allow_local_negations
+                let on = match name {
+                    "bottom-only" => settings.bottom_only,
+                    "add-osk" => settings.add_osk,
+                    _ => settings.allow_local_negations,
                 };
                 self.reply(&format!("{name} is {}\n", on_off(on)));
             }
-            ("bottom-only" | "allow-local-negations", Some(value)) => {
+            ("bottom-only" | "allow-local-negations" | "add-osk", Some(value)) => {
                 let settings = self.agent.learning_mut();
                 let on = value == "on";
-                if name == "bottom-only" {
-                    settings.bottom_only = on;
-                } else {
-                    settings.allow_local_negations = on;
+                match name {
+                    "bottom-only" => settings.bottom_only = on,
+                    "add-osk" => settings.add_osk = on,
+                    _ => settings.allow_local_negations = on,
                 }
                 self.reply(&format!("{name} is now {value}\n"));
             }
@@ -231,9 +230,9 @@ impl Session {
             "(recorded)",
         );
         text.push_str(&format!("{:-^51}\n", " EBC Mechanisms "));
-        for name in
-            ["add-ltm-links", "add-osk", "merge", "lhs-repair", "rhs-repair", "user-singletons"]
-        {
+        row(&mut text, "add-ltm-links", &self.recorded_chunk("add-ltm-links"), "(recorded)");
+        row(&mut text, "add-osk", on_off(settings.add_osk), "Include operator selection knowledge");
+        for name in ["merge", "lhs-repair", "rhs-repair", "user-singletons"] {
             row(&mut text, name, &self.recorded_chunk(name), "(recorded)");
         }
         text.push_str(&format!("{:-^51}\n", " Correctness Guarantee Filters "));
@@ -263,6 +262,7 @@ impl Session {
             text.push_str(&format!("{name}{}{value}\n", " ".repeat(pad)));
         };
         row(&mut text, "Chunks learned", stats.chunks_made.to_string());
+        row(&mut text, "Duplicates ignored", stats.chunk_duplicates.to_string());
         row(
             &mut text,
             "Chunks in production memory",

@@ -652,7 +652,7 @@ pub static COMMANDS: &[CommandSpec] = &[
             },
             setting("automatically-create-singletons", SWITCH, "recorded"),
             setting("add-ltm-links", SWITCH, "recreate LTM links in results (recorded)"),
-            setting("add-osk", SWITCH, "backtrace through operator selection knowledge (recorded)"),
+            setting("add-osk", SWITCH, "backtrace through operator selection knowledge (on)"),
             setting("merge", SWITCH, "merge redundant conditions (on; Tern always merges)"),
             setting(
                 "lhs-repair",
