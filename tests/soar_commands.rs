@@ -250,7 +250,6 @@ fn prefixes_never_hide_a_soar_command() {
     assert!(
         ok(&mut session, &memory, "gds-print").starts_with("********************* Current GDS")
     );
-    assert!(refused(&mut session, &memory, "select O1").contains("decide select"));
     ok(&mut session, &memory, "alias zz print --depth 2");
     assert!(ok(&mut session, &memory, "zz s1").contains("(O1 ^name wait)"));
     assert!(ok(&mut session, &memory, "alias").contains("zz = print --depth 2"));
@@ -356,4 +355,46 @@ fn help_and_question_mark_come_from_the_declarations() {
     );
     let error = refused(&mut session, &memory, "production firing-counts --bogus");
     assert!(error.contains("usage: production firing-counts [OPTIONS] [N|NAME]"), "{error}");
+}
+
+/// Two operators, `first` better than `second`, proposed in every decision.
+const TWO_OPERATORS: &str = "
+sp {propose*first (state <s> ^superstate nil) --> (<s> ^operator <o> + >) (<o> ^name first)}
+sp {propose*second (state <s> ^superstate nil) --> (<s> ^operator <o> +) (<o> ^name second)}
+sp {prefer*first (state <s> ^operator <f> + ^operator <g> +) (<f> ^name first) (<g> ^name second)
+--> (<s> ^operator <f> > <g>)}
+";
+
+#[test]
+fn decide_select_forces_a_proposed_operator_once() {
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\n{TWO_OPERATORS}"));
+    // The first elaboration proposes both; find the one named second.
+    ok(&mut session, &memory, "run 1 -p");
+    ok(&mut session, &memory, "run 1 -p");
+    let agent = session.agent();
+    let second = agent
+        .memory()
+        .iter()
+        .find(|(_, wme)| agent.symbols().display(wme.value).to_string() == "second")
+        .map(|(_, wme)| agent.symbols().display(wme.id).to_string())
+        .expect("the operator named second is proposed");
+    assert_eq!(ok(&mut session, &memory, "select"), "No operator selected.\n");
+    ok(&mut session, &memory, &format!("decide select {second}"));
+    assert_eq!(ok(&mut session, &memory, "select"), format!("{second}\n"));
+    ok(&mut session, &memory, "run 1 -p\nrun 1 -p");
+    let selected = ok(&mut session, &memory, "p <o>");
+    assert!(selected.contains("^name second"), "the forced operator won: {selected}");
+    assert_eq!(ok(&mut session, &memory, "select"), "No operator selected.\n");
+    // An identifier that no slot proposes: the error, and the preferences decide.
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\n{TWO_OPERATORS}"));
+    ok(&mut session, &memory, "select S1");
+    ok(&mut session, &memory, "run 1");
+    // The run's error is part of the trace.
+    let trace = memory.lock().unwrap().take_text();
+    assert!(trace.contains("decide select: S1 is not a proposed operator"), "{trace}");
+    assert!(ok(&mut session, &memory, "p <o>").contains("^name first"));
+    let error = refused(&mut session, &memory, "select Q99");
+    assert!(error.contains("there is no identifier `Q99`"), "{error}");
 }

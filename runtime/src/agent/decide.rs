@@ -639,6 +639,14 @@ impl Agent {
         for goal in &mut self.goals {
             goal.context_changed = false;
         }
+        // A forced operator that no decided slot proposed: selection went by the preferences.
+        if let Some(forced) = self.forced_selection.take() {
+            let message = format!(
+                "decide select: {} is not a proposed operator; the operator was chosen by its preferences",
+                self.symbols.display(forced)
+            );
+            self.emit(TraceEvent::Error { rule: None, message });
+        }
     }
 
     fn decidable(&self, level: usize) -> bool {
@@ -658,7 +666,16 @@ impl Agent {
                 None if semantics.candidates.is_empty() => Some(ImpasseKind::NoChange),
                 other => other,
             };
-            (impasse, semantics.candidates)
+            match self.forced_selection {
+                // `decide select`: a proposed operator wins whatever the preferences say.
+                Some(forced) if self.candidate_preference(slot, forced).is_some() => {
+                    self.forced_selection = None;
+                    let mut candidates = Candidates::new();
+                    candidates.push(forced);
+                    (None, candidates)
+                }
+                _ => (impasse, semantics.candidates),
+            }
         } else {
             (Some(ImpasseKind::NoChange), Candidates::new())
         };

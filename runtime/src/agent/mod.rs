@@ -244,6 +244,8 @@ pub struct Agent {
     pub(crate) operator: Symbol,
     /// The RHS function `cmd`, whose calls run before a firing (`run_rhs_commands`).
     pub(crate) cmd_function: Option<tern_compiler::FunctionId>,
+    /// The operator `decide select` forces in the next decision phase.
+    pub(crate) forced_selection: Option<Symbol>,
 }
 
 /// The top state's input/output link identifiers.
@@ -330,6 +332,7 @@ impl Agent {
             memory_probe: None,
             operator,
             cmd_function,
+            forced_selection: None,
         };
         agent.create_top_state();
         agent
@@ -342,6 +345,20 @@ impl Agent {
     /// What runs the command lines of `(cmd ...)`.
     pub fn set_command_interpreter(&mut self, interpreter: Option<CommandInterpreter>) {
         self.command_interpreter = interpreter;
+    }
+
+    /// `decide select ID`: in the next decision phase, the operator `id` is selected in the
+    /// first operator slot that proposes it (has an acceptable or require preference for
+    /// it), whatever the other preferences say. If no slot decided then proposes it, an
+    /// error says so and the operators are chosen as if nothing had been forced. `None`
+    /// withdraws a forced operator.
+    pub fn force_selection(&mut self, id: Option<Symbol>) {
+        self.forced_selection = id;
+    }
+
+    /// The operator `decide select` forces in the next decision phase.
+    pub fn forced_selection(&self) -> Option<Symbol> {
+        self.forced_selection
     }
 
     /// A flag that, once set, stops a run at the end of the current phase (and is cleared).

@@ -397,12 +397,33 @@ impl Session {
                 Ok(())
             }
             Some("set-random-seed") => self.srand(parsed.positional.first().copied()),
+            Some("select") => self.select(parsed.positional.first().copied()),
             Some(other) => Err(CommandError::NotProvided {
                 name: format!("decide {other}"),
                 instead: "the decision procedure chooses from preferences; write a rule that prefers the operator".into(),
             }),
             None => Err(parsed.error("give a subcommand")),
         }
+    }
+
+    /// `decide select [ID]` (`select`): forces operator ID in the next decision phase; alone,
+    /// the operator forced now, as Soar replies.
+    fn select(&mut self, id: Option<&str>) -> Result<(), CommandError> {
+        let Some(text) = id else {
+            let reply = match self.agent.forced_selection() {
+                Some(forced) => format!("{}\n", self.agent.symbols().display(forced)),
+                None => "No operator selected.\n".to_owned(),
+            };
+            self.reply(&reply);
+            return Ok(());
+        };
+        let Some(operator) = self.agent.symbols().identifiers.find(text) else {
+            return Err(CommandError::Usage(format!(
+                "decide select: there is no identifier `{text}`; give the identifier of a proposed operator"
+            )));
+        };
+        self.agent.force_selection(Some(operator));
+        Ok(())
     }
 
     fn indifferent_selection(&mut self, parsed: &Parsed) -> Result<(), CommandError> {

@@ -560,7 +560,11 @@ pub static COMMANDS: &[CommandSpec] = &[
                 help: "how numeric preferences combine",
             },
             sub("set-random-seed", &[arg("N", "")], "as `srand N`"),
-            sub("select", &[optional("ID", "")], "not provided: choose with preferences"),
+            sub(
+                "select",
+                &[optional("ID", "")],
+                "force operator ID in the next decision phase; alone, the one forced",
+            ),
             sub("predict", &[], "not provided"),
         ],
         notes: "",
