@@ -739,24 +739,15 @@ impl Matcher {
         level: u16,
     ) -> SmallVec<[u32; 8]> {
         let mut list = SmallVec::new();
-        match hash_test {
-            Some(test) => {
-                let value = self.token_value(context, parent_token, test.other, level);
-                let key = (memory, test.field as u8, value);
-                let mut item = self.item_buckets.get(&key).copied().unwrap_or(NONE);
-                let field = test.field as usize;
-                while item != NONE {
-                    list.push(self.items[item as usize].wme);
-                    item = self.items[item as usize].next_in_bucket[field];
-                }
-            }
-            None => {
-                let mut item = self.alpha[memory as usize].first_item;
-                while item != NONE {
-                    list.push(self.items[item as usize].wme);
-                    item = self.items[item as usize].next_in_memory;
-                }
-            }
+        let (mut item, field) =
+            self.first_item_to_join(context, memory, hash_test, parent_token, level);
+        while item != NONE {
+            let record = &self.items[item as usize];
+            list.push(record.wme);
+            item = match field {
+                Some(field) => record.next_in_bucket[field],
+                None => record.next_in_memory,
+            };
         }
         list
     }

@@ -371,14 +371,7 @@ impl Session {
     pub(crate) fn debug(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
         match parsed.subcommand_name() {
             Some("time") => self.time(&parsed.positional),
-            Some(other) => Err(CommandError::NotProvided {
-                name: format!("debug {other}"),
-                instead: parsed
-                    .subcommand
-                    .map_or("", |sub| sub.help)
-                    .trim_start_matches("not provided: ")
-                    .to_owned(),
-            }),
+            Some(other) => Err(parsed.not_provided(other)),
             None => {
                 self.reply(&super::spec::help_text(parsed.spec));
                 Ok(())

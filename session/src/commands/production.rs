@@ -21,14 +21,7 @@ impl Session {
             Some("matches") => self.matches(parsed),
             Some("optimize-attribute") => self.multi_attributes(&parsed.positional),
             Some("find") => self.find_productions(parsed),
-            Some(other) => Err(CommandError::NotProvided {
-                name: format!("production {other}"),
-                instead: parsed
-                    .subcommand
-                    .map_or("", |sub| sub.help)
-                    .trim_start_matches("not provided: ")
-                    .to_owned(),
-            }),
+            Some(other) => Err(parsed.not_provided(other)),
             None => {
                 let productions = self.agent.productions();
                 let count = |kind| productions.count_of(kind);

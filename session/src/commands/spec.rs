@@ -178,6 +178,19 @@ impl<'a> Parsed<'a> {
         self.subcommand.map(|sub| sub.name)
     }
 
+    /// The refusal of a subcommand Tern does not provide (`debug port`): its declaration's
+    /// help, past `not provided: `, says what to do instead.
+    pub fn not_provided(&self, subcommand: &str) -> CommandError {
+        CommandError::NotProvided {
+            name: format!("{} {subcommand}", self.spec.name),
+            instead: self
+                .subcommand
+                .map_or("", |sub| sub.help)
+                .trim_start_matches("not provided: ")
+                .to_owned(),
+        }
+    }
+
     /// An error naming what was wrong, with the usage line of this command (or subcommand).
     pub fn error(&self, problem: impl std::fmt::Display) -> CommandError {
         usage_error(self.spec, self.subcommand, problem)
