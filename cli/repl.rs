@@ -222,6 +222,12 @@ pub fn run(
 
 /// The line editor in front of the core: prompts, editing, history in `~/.tern_history`,
 /// Ctrl-C and Ctrl-D. The editor is handed back for the caller to drop last.
+///
+/// Input is queued, not dropped: the editor reads what the terminal has (a paste of several
+/// lines, or lines typed while a run was busy, which waited in the terminal) and keeps what
+/// lies past the line it returns for the next `readline` (rustyline's `buffer-redux`
+/// feature, see the workspace manifest), so each line is executed in turn, and the lines of a
+/// production pasted without bracketed paste are gathered by the core until its braces close.
 fn run_interactive(repl: &mut Repl) -> anyhow::Result<rustyline::DefaultEditor> {
     use rustyline::error::ReadlineError;
     let mut editor = rustyline::DefaultEditor::new()?;

@@ -18,6 +18,12 @@
 //! the files after it, and `tern` exits 130 (128 + SIGINT, as a shell reports a command
 //! ended by Ctrl-C), after closing the memories as at any other end.
 //!
+//! A file of rules that runs nothing (no `run`, `step` or other command that runs decisions)
+//! only loads them: `tern` then says on stderr that no decision ran and how to ask for a run.
+//! `--decisions N` runs N decisions after the files are sourced, and `--forever` runs until
+//! the agent halts or is interrupted, as `run N` and `run --forever` at the end of the last
+//! file would.
+//!
 //! At the end the long-term memories are closed, committing what they wrote, and the session
 //! is handed back to the caller, which may leave it unfreed when the process exits.
 
@@ -41,6 +47,23 @@ pub struct RunArgs {
     /// another agent to load.
     #[arg(long, value_name = "FILE")]
     pub save_chunks: Option<PathBuf>,
+    /// After sourcing the files, run N decisions (as `run N` at the end of the last file).
+    #[arg(long, value_name = "N", conflicts_with = "forever")]
+    pub decisions: Option<u64>,
+    /// After sourcing the files, run until the agent halts or Ctrl-C (as `run --forever`).
+    #[arg(long)]
+    pub forever: bool,
+}
+
+impl RunArgs {
+    /// The `run` command the options ask for after the files, if any.
+    fn run_after_sourcing(&self) -> Option<String> {
+        match (self.decisions, self.forever) {
+            (_, true) => Some("run --forever".to_owned()),
+            (Some(decisions), false) => Some(format!("run {decisions}")),
+            (None, false) => None,
+        }
+    }
 }
 
 /// Runs the files; the global `--format` decides how the trace and the replies are written.
@@ -70,6 +93,24 @@ pub fn run(
         if let Err(error) = session.source_path(path) {
             session.error(&error);
         }
+    }
+    let run_after = args.run_after_sourcing();
+    if let Some(command) = &run_after
+        && !stdout.failed()
+        && !session.cancelled()
+    {
+        session.execute_line(command);
+    }
+    // Rules that were loaded and never run are what a newcomer meets; a file of commands
+    // alone (`print`, `smem --add`) said what it did.
+    let loaded_rules = session.agent().productions().count() > 0;
+    if run_after.is_none()
+        && loaded_rules
+        && session.runs().is_empty()
+        && !session.cancelled()
+        && !stdout.failed()
+    {
+        eprintln!("{}", no_decision_note(&args.files));
     }
     let written = stdout.result();
     if let Some(path) = &args.save_chunks
@@ -103,6 +144,18 @@ pub fn run(
         ExitCode::SUCCESS
     };
     Ok((code, session))
+}
+
+/// What `tern run` says on stderr when the files ran no decision: they only loaded.
+fn no_decision_note(files: &[PathBuf]) -> String {
+    let named = match files {
+        [file] => format!("`{}` has", file.display()),
+        _ => "the files have".to_owned(),
+    };
+    format!(
+        "note: no decision ran: {named} no `run` command; add `--decisions N` or `--forever` \
+         to run the agent after sourcing"
+    )
 }
 
 /// The exit code of a run stopped at `max-goal-depth` or `max-wm-size`.

@@ -4,21 +4,16 @@
 //! stops the run, prints its summary, closes the memories (committing what they wrote) and
 //! exits 130 (cli/interrupt.rs). Every child is killed when its test ends, even by a panic.
 
-use std::fs::File;
-use std::io::{Read, Write};
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitStatus, Stdio};
-use std::sync::{Arc, Mutex, PoisonError};
-use std::time::{Duration, Instant};
+#[path = "support/pty.rs"]
+mod pty;
 
-use nix::sys::signal::{Signal, kill};
-use nix::unistd::Pid;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use pty::{Collected, Running, repl_on_terminal};
 use tern_runtime::Agent;
 use tern_runtime::memory::smem::DatabaseChoice;
-
-/// How long any one thing may take before the test fails (a hang is a failure, not a stuck
-/// test suite).
-const PATIENCE: Duration = Duration::from_secs(60);
 
 /// An agent that counts for ever: one `count-up` operator a decision, which writes `tick N`.
 const COUNT_FOR_EVER: &str = "
@@ -58,106 +53,12 @@ fn scratch(name: &str) -> PathBuf {
     directory
 }
 
-/// A child process that is killed when the test lets go of it.
-struct Running(Child);
-
-impl Running {
-    fn pid(&self) -> Pid {
-        Pid::from_raw(i32::try_from(self.0.id()).expect("a pid fits in an i32"))
-    }
-
-    fn interrupt(&self) {
-        kill(self.pid(), Signal::SIGINT).expect("SIGINT is sent to the child");
-    }
-
-    fn still_running(&mut self) -> bool {
-        self.0.try_wait().expect("the child can be waited for").is_none()
-    }
-
-    /// Waits for the child to end, for at most [`PATIENCE`].
-    fn wait(&mut self) -> ExitStatus {
-        let started = Instant::now();
-        loop {
-            if let Some(status) = self.0.try_wait().expect("the child can be waited for") {
-                return status;
-            }
-            assert!(started.elapsed() < PATIENCE, "tern did not end in time");
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    }
-}
-
-impl Drop for Running {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-/// Everything read so far from a child's output, by a thread of its own, so that the test
-/// can wait for a text with a deadline.
-#[derive(Clone, Default)]
-struct Collected(Arc<Mutex<String>>);
-
-impl Collected {
-    fn read_from(mut source: impl Read + Send + 'static) -> Collected {
-        let collected = Collected::default();
-        let text = collected.0.clone();
-        std::thread::spawn(move || {
-            let mut buffer = [0u8; 4096];
-            // A pseudo-terminal's master reads EIO once the child has closed its side.
-            while let Ok(n @ 1..) = source.read(&mut buffer) {
-                let chunk = String::from_utf8_lossy(&buffer[..n]);
-                text.lock().unwrap_or_else(PoisonError::into_inner).push_str(&chunk);
-            }
-        });
-        collected
-    }
-
-    fn text(&self) -> String {
-        self.0.lock().unwrap_or_else(PoisonError::into_inner).clone()
-    }
-
-    /// Waits until `needle` appears at or after byte `from` of the output, and gives the
-    /// position just after it.
-    fn wait_for(&self, needle: &str, from: usize) -> usize {
-        let started = Instant::now();
-        loop {
-            let text = self.text();
-            if let Some(at) = text.get(from..).and_then(|rest| rest.find(needle)) {
-                return from + at + needle.len();
-            }
-            assert!(started.elapsed() < PATIENCE, "no {needle:?} in time; the output:\n{text}");
-            std::thread::sleep(Duration::from_millis(20));
-        }
-    }
-}
-
 #[test]
 fn ctrl_c_stops_a_run_in_the_repl_on_a_terminal_and_gives_the_prompt_back() {
     let dir = scratch("repl");
     let rules = dir.join("forever.soar");
     std::fs::write(&rules, COUNT_FOR_EVER).unwrap();
-    let size = nix::pty::Winsize { ws_row: 24, ws_col: 80, ws_xpixel: 0, ws_ypixel: 0 };
-    let pty = nix::pty::openpty(&size, None).expect("a pseudo-terminal");
-    let terminal = |fd: &std::os::fd::OwnedFd| Stdio::from(fd.try_clone().expect("a dup"));
-    let mut child = Running(
-        Command::new(env!("CARGO_BIN_EXE_tern"))
-            .args(["--color", "never", "repl"])
-            .arg(&rules)
-            .env("TERM", "xterm")
-            // The history file goes to the scratch directory.
-            .env("HOME", &dir)
-            .stdin(terminal(&pty.slave))
-            .stdout(terminal(&pty.slave))
-            .stderr(terminal(&pty.slave))
-            .spawn()
-            .expect("the tern binary starts"),
-    );
-    // Only the child holds the terminal's side now, so the master reads EIO when it ends.
-    drop(pty.slave);
-    let mut keyboard = File::from(pty.master);
-    let screen = Collected::read_from(keyboard.try_clone().expect("a dup"));
+    let (mut child, mut keyboard, screen) = repl_on_terminal(&[&rules], &dir);
 
     // The editor asks the terminal where the cursor is before it shows the prompt, and
     // would take keys typed meanwhile for the answer: type only once the prompt is there.

@@ -3,6 +3,9 @@
 //! the order they happened) is the snapshot `tests/snapshots/repl-NAME.snap`. A fixture whose
 //! first line is `# format: json` runs with `--format json`.
 
+#[path = "support/pty.rs"]
+mod pty;
+
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
@@ -152,4 +155,93 @@ fn per_cycle_statistics_are_recorded_after_track_and_maxima_always() {
         after_reset.lines().any(|l| l.starts_with("Firing count") && l.trim_end().ends_with('0')),
         "{after_reset}"
     );
+}
+
+/// The REPL on a pseudo-terminal (the real line editor, tests/support/pty.rs): lines pasted at
+/// once, or typed while a run is busy, are each executed in turn, none dropped.
+mod on_a_terminal {
+    use std::io::Write;
+    use std::path::{Path, PathBuf};
+
+    use super::pty::repl_on_terminal;
+
+    /// A scratch directory of this test, emptied first (the history file goes there).
+    fn scratch(name: &str) -> PathBuf {
+        let directory = Path::new(env!("CARGO_TARGET_TMPDIR")).join("repl-pty").join(name);
+        let _ = std::fs::remove_dir_all(&directory);
+        std::fs::create_dir_all(&directory).expect("a scratch directory");
+        directory
+    }
+
+    /// Whether the screen shows `line` as a whole line (a reply; the lines typed follow a
+    /// prompt).
+    fn has_line(screen: &str, line: &str) -> bool {
+        screen.split('\n').any(|shown| shown.trim_end_matches('\r') == line)
+    }
+
+    #[test]
+    fn lines_pasted_at_once_each_run() {
+        let dir = scratch("paste");
+        let (mut child, mut keyboard, screen) = repl_on_terminal(&[], &dir);
+        // The editor asks the terminal where the cursor is before its first prompt, and would
+        // take keys typed meanwhile for the answer: paste once the prompt is there.
+        let prompt = screen.wait_for("tern % ", 0);
+        // A paste without bracketed paste: the terminal sends every line at once.
+        keyboard.write_all(b"echo pasted-1\recho pasted-2\recho pasted-3\r").unwrap();
+        screen.wait_for("pasted-3\r\n", prompt);
+        let shown = screen.wait_for("tern % ", screen.wait_for("echo pasted-3", prompt));
+        let text = screen.text();
+        for reply in ["pasted-1", "pasted-2", "pasted-3"] {
+            assert!(has_line(&text[..shown], reply), "no reply {reply:?}:\n{text}");
+        }
+        keyboard.write_all(b"exit\r").unwrap();
+        let status = child.wait();
+        assert!(status.success(), "{status}; the output:\n{}", screen.text());
+    }
+
+    #[test]
+    fn a_production_pasted_over_several_lines_is_read_until_its_braces_close() {
+        let dir = scratch("production");
+        let (mut child, mut keyboard, screen) = repl_on_terminal(&[], &dir);
+        let prompt = screen.wait_for("tern % ", 0);
+        keyboard
+            .write_all(
+                b"sp {pasted*elaborate\r   (state <s> ^superstate nil)\r-->\r   (<s> ^pasted yes)\r}\rrun 1\rprint s1\r",
+            )
+            .unwrap();
+        // The rule was read whole and fired: the top state shows what it made.
+        let printed = screen.wait_for("^pasted yes", screen.wait_for("(S1 ", prompt));
+        screen.wait_for("tern % ", printed);
+        let text = screen.text();
+        assert!(!text.contains("error"), "the production loaded:\n{text}");
+        keyboard.write_all(b"exit\r").unwrap();
+        let status = child.wait();
+        assert!(status.success(), "{status}; the output:\n{}", screen.text());
+    }
+
+    #[test]
+    fn lines_typed_while_a_run_is_busy_run_after_it() {
+        let dir = scratch("typed-ahead");
+        let count = Path::new(env!("CARGO_MANIFEST_DIR")).join("rules/bench/count.soar");
+        let (mut child, mut keyboard, screen) = repl_on_terminal(&[&count], &dir);
+        let prompt = screen.wait_for("tern % ", 0);
+        keyboard.write_all(b"watch 0\r").unwrap();
+        let prompt = screen.wait_for("tern % ", prompt);
+        keyboard.write_all(b"run 2000\r").unwrap();
+        let started = screen.wait_for("run 2000", prompt);
+        // Typed ahead: the run is busy (or just ended), and the editor is not reading.
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        keyboard.write_all(b"echo typed-1\r").unwrap();
+        keyboard.write_all(b"echo typed-2\r").unwrap();
+        let summary = screen.wait_for("decision cycles executed", started);
+        screen.wait_for("typed-2\r\n", summary);
+        let shown = screen.wait_for("tern % ", screen.wait_for("echo typed-2", summary));
+        let text = screen.text();
+        for reply in ["typed-1", "typed-2"] {
+            assert!(has_line(&text[..shown], reply), "no reply {reply:?}:\n{text}");
+        }
+        keyboard.write_all(b"exit\r").unwrap();
+        let status = child.wait();
+        assert!(status.success(), "{status}; the output:\n{}", screen.text());
+    }
 }

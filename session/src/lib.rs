@@ -46,7 +46,9 @@ pub use output::{
 };
 pub use session::{CommandError, MAX_SOURCE_DEPTH, Session, SessionBuilder};
 pub use source::{MAX_SOURCE_BYTES, SourceError, SourceText, diagnostic_json, read_source};
-pub use trace_render::{OutputFormat, RenderingSink, WatchCategories, WatchFilter, render_text};
+pub use trace_render::{
+    OpenLine, OutputFormat, RenderingSink, WatchCategories, WatchFilter, render_text,
+};
 
 /// How diagnostics are written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

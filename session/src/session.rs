@@ -25,7 +25,7 @@ use crate::commands::{CycleMaxima, CycleSample};
 use crate::loader::{FileLoader, LoadedFile, Loader};
 use crate::output::{Reply, SharedOutput, lock_output};
 use crate::source::SourceText;
-use crate::trace_render::{RenderingSink, WatchFilter};
+use crate::trace_render::{OpenLine, OutputFormat, RenderingSink, WatchFilter};
 use crate::{ErrorFormat, SessionOptions};
 
 /// Why a command failed. The message names what was wrong and what would be valid.
@@ -72,6 +72,8 @@ pub struct Session {
     options: SessionOptions,
     /// Which trace categories are shown, shared with the rendering sink.
     pub(crate) watch: WatchFilter,
+    /// Whether the rendered trace left the output's last line open, shared with the sink.
+    open_line: OpenLine,
     /// Where `source` finds its files.
     loader: Box<dyn Loader>,
     /// The directories of the files being sourced, innermost last (as the loader gave them).
@@ -150,8 +152,12 @@ impl SessionBuilder {
     pub fn build(self) -> Session {
         let SessionBuilder { output, errors, options, sink, loader } = self;
         let watch = WatchFilter::default();
+        let open_line = OpenLine::default();
         let sink = sink.unwrap_or_else(|| {
-            Box::new(RenderingSink::new(output.clone(), options.format, watch.clone()))
+            Box::new(
+                RenderingSink::new(output.clone(), options.format, watch.clone())
+                    .with_open_line(open_line.clone()),
+            )
         });
         let mut agent = Agent::new();
         agent.set_trace_sink(sink);
@@ -162,6 +168,7 @@ impl SessionBuilder {
             errors,
             options,
             watch,
+            open_line,
             loader,
             directories: Vec::new(),
             sourcing: Vec::new(),
@@ -260,8 +267,18 @@ impl Session {
         self.deliver(Reply::data(self.current_command, json, text));
     }
 
+    /// Hands a reply to the output. In Soar's text, a reply written after trace text that left
+    /// its line open (`<=WM: ...` from `init-soar` at `watch 5`) starts on a line of its own.
     fn deliver(&mut self, reply: Reply) {
-        lock_output(&self.output).reply(reply, self.options.format);
+        let mut output = lock_output(&self.output);
+        if self.options.format == OutputFormat::Text {
+            let text = reply.as_text();
+            if self.open_line.is_open() && !text.is_empty() && !text.starts_with('\n') {
+                output.write_text("\n");
+            }
+            self.open_line.wrote(text);
+        }
+        output.reply(reply, self.options.format);
     }
 
     /// Writes to the error output.

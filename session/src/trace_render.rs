@@ -9,7 +9,7 @@
 //! drops the categories that are off.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 
 use tern_runtime::trace::{TraceEvent, TraceSink, format_decision};
 
@@ -142,13 +142,34 @@ impl Default for WatchFilter {
     }
 }
 
+/// Whether the text last written to an output left its line open: trace text such as
+/// `Firing ...` or `<=WM: ...` ends without a newline, as Soar's does. The rendering sink,
+/// which writes the trace, and the session, which writes replies, share it, so that a wave
+/// banner or a reply written after an open line (`init-soar` at `watch 5`) starts a new one.
+#[derive(Debug, Clone, Default)]
+pub struct OpenLine(Arc<AtomicBool>);
+
+impl OpenLine {
+    pub fn is_open(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+
+    /// Notes that `text` was written: the line is open unless it ended with a newline (an
+    /// empty text changes nothing).
+    pub fn wrote(&self, text: &str) {
+        if !text.is_empty() {
+            self.0.store(!text.ends_with('\n'), Ordering::Relaxed);
+        }
+    }
+}
+
 /// A sink that renders events to a shared output.
 pub struct RenderingSink {
     output: SharedOutput,
     format: OutputFormat,
     watch: WatchFilter,
-    /// Whether the last trace text ended a line, so that a wave banner starts a fresh one.
-    at_line_start: bool,
+    /// Whether the output's last line is open, so that a wave banner starts a fresh one.
+    open_line: OpenLine,
 }
 
 impl std::fmt::Debug for RenderingSink {
@@ -159,7 +180,13 @@ impl std::fmt::Debug for RenderingSink {
 
 impl RenderingSink {
     pub fn new(output: SharedOutput, format: OutputFormat, watch: WatchFilter) -> RenderingSink {
-        RenderingSink { output, format, watch, at_line_start: true }
+        RenderingSink { output, format, watch, open_line: OpenLine::default() }
+    }
+
+    /// Shares the state of the output's last line with whatever else writes to the output.
+    pub fn with_open_line(mut self, open_line: OpenLine) -> RenderingSink {
+        self.open_line = open_line;
+        self
     }
 }
 
@@ -177,12 +204,10 @@ impl TraceSink for RenderingSink {
                 let mut text = render_text(&event);
                 // The wave banners are the trace lines that start without a newline of their
                 // own; like Soar's, they begin on a fresh line after `Firing ...`.
-                if text.starts_with('\t') && !self.at_line_start {
+                if text.starts_with('\t') && self.open_line.is_open() {
                     text.insert(0, '\n');
                 }
-                if !text.is_empty() {
-                    self.at_line_start = text.ends_with('\n');
-                }
+                self.open_line.wrote(&text);
                 text
             }
         };
