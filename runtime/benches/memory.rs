@@ -12,6 +12,10 @@
 //!   number; 340,000 make a file of about 66 MB), made once, then per iteration: opening it,
 //!   one query (a person by name and type), retrieving the winner and closing it. Opening
 //!   reads nothing but two counters, so this stays in milliseconds however large the file.
+//! * `epmem/open`: a file database of 100,000 episodes (`TERN_BENCH_EPMEM_EPISODES` sets
+//!   another number), made once, then per iteration: opening it, one cue query, rebuilding
+//!   the episode found and closing it. Opening reads three counters, so this stays in
+//!   milliseconds however many episodes the file holds.
 //!
 //! The other benchmarks use in-memory SQLite databases, as by default.
 
@@ -155,7 +159,7 @@ fn epmem_agent(c: &mut Criterion) {
 fn episodes() -> (EpisodicMemory, ConstantTable, Vec<Cue>) {
     let mut constants = ConstantTable::new();
     let mut epmem = EpisodicMemory::new();
-    epmem.connect(&mut constants).expect("an in-memory database opens");
+    epmem.connect().expect("an in-memory database opens");
     let root = Symbol::identifier(0);
     let object = Symbol::identifier(1);
     let (count, clock, thing, colour, name) = (
@@ -225,16 +229,16 @@ fn episodes() -> (EpisodicMemory, ConstantTable, Vec<Cue>) {
 }
 
 fn epmem_query(c: &mut Criterion) {
-    let (epmem, _constants, cues) = episodes();
+    let (epmem, mut constants, cues) = episodes();
     let mut group = c.benchmark_group("epmem");
     group.bench_function("query a counter value over 100,000 episodes", |b| {
-        b.iter(|| black_box(epmem.query(&cues[0], &Bounds::default())))
+        b.iter(|| black_box(epmem.query(&cues[0], &Bounds::default(), &constants).unwrap()))
     });
     group.bench_function("query an object and the clock over 100,000 episodes", |b| {
-        b.iter(|| black_box(epmem.query(&cues[1], &Bounds::default())))
+        b.iter(|| black_box(epmem.query(&cues[1], &Bounds::default(), &constants).unwrap()))
     });
     group.bench_function("rebuild one episode of 100,000", |b| {
-        b.iter(|| black_box(epmem.episode(54_321)))
+        b.iter(|| black_box(epmem.episode(54_321, &mut constants).unwrap()))
     });
     group.finish();
 }
@@ -244,7 +248,7 @@ fn epmem_query(c: &mut Criterion) {
 fn epmem_record(c: &mut Criterion) {
     let mut constants = ConstantTable::new();
     let mut epmem = EpisodicMemory::new();
-    epmem.connect(&mut constants).expect("an in-memory database opens");
+    epmem.connect().expect("an in-memory database opens");
     let root = Symbol::identifier(0);
     let (count, clock, object, name, at, operator) = (
         constants.symbol("count"),
@@ -393,5 +397,99 @@ fn smem_open(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, smem_query, smem_open, epmem_agent, epmem_record, epmem_query);
+/// An episodic memory on the file `path`, as `epmem --set database file` and `--set path`
+/// make.
+fn epmem_on_file(path: &std::path::Path) -> EpisodicMemory {
+    let mut epmem = EpisodicMemory::new();
+    epmem.settings.database = DatabaseChoice::File;
+    epmem.settings.path = path.display().to_string();
+    epmem
+}
+
+/// Makes the file database of `count` episodes once (its size names it): a counter, a clock
+/// that goes round every 60 episodes, and a note replaced every episode.
+#[allow(clippy::disallowed_methods, reason = "the benchmark makes its own scratch file")]
+fn episodes_file(count: u64) -> std::path::PathBuf {
+    let directory = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("epmem-bench");
+    let path = directory.join(format!("episodes-{count}.db"));
+    if path.exists() {
+        return path;
+    }
+    std::fs::create_dir_all(&directory).expect("a scratch directory");
+    let partial = directory.join(format!("episodes-{count}.db.partial"));
+    for suffix in ["", "-wal", "-shm"] {
+        let _ = std::fs::remove_file(format!("{}{suffix}", partial.display()));
+    }
+    let mut constants = ConstantTable::new();
+    let mut epmem = epmem_on_file(&partial);
+    epmem.settings.lazy_commit = true;
+    epmem.connect().expect("the file database opens");
+    let root = Symbol::identifier(0);
+    let [count_attr, clock, note, n, text] =
+        ["count", "clock", "note", "n", "text"].map(|name| constants.symbol(name));
+    let line = constants.symbol("a line of text about this episode");
+    let mut wmes = Vec::new();
+    for episode in 0..count {
+        wmes.clear();
+        let value = constants.integer(episode as i64);
+        let tick = constants.integer((episode % 60) as i64);
+        // A new identifier for the note every episode, which takes over the old one's node.
+        let id = Symbol::identifier(1 + (episode % 2) as u32);
+        wmes.push(EpisodeWme { parent: root, attr: count_attr, value: WmValue::Constant(value) });
+        wmes.push(EpisodeWme { parent: root, attr: clock, value: WmValue::Constant(tick) });
+        wmes.push(EpisodeWme {
+            parent: root,
+            attr: note,
+            value: WmValue::Identifier { id, lti: None },
+        });
+        wmes.push(EpisodeWme { parent: id, attr: n, value: WmValue::Constant(value) });
+        wmes.push(EpisodeWme { parent: id, attr: text, value: WmValue::Constant(line) });
+        epmem.record(root, &wmes, &constants).unwrap();
+    }
+    epmem.disconnect().expect("the episodes are committed");
+    std::fs::rename(&partial, &path).expect("the finished file takes its name");
+    path
+}
+
+fn epmem_open(c: &mut Criterion) {
+    let count = std::env::var("TERN_BENCH_EPMEM_EPISODES")
+        .ok()
+        .and_then(|text| text.parse().ok())
+        .unwrap_or(100_000u64);
+    let path = episodes_file(count);
+    let mut constants = ConstantTable::new();
+    let [note, n] = ["note", "n"].map(|name| constants.symbol(name));
+    let wanted = constants.integer((count / 2) as i64);
+    // The note numbered half the count: one episode has it.
+    let cue = Cue {
+        id_count: 2,
+        roots: vec![0],
+        literals: vec![
+            CueLiteral { parent: 0, attr: note, target: CueTarget::Id(1), negative: false },
+            CueLiteral { parent: 1, attr: n, target: CueTarget::Constant(wanted), negative: false },
+        ],
+    };
+    let mut group = c.benchmark_group("epmem");
+    group.bench_function(format!("open, query and rebuild over {count} episodes"), |b| {
+        b.iter(|| {
+            let mut epmem = epmem_on_file(&path);
+            epmem.connect().expect("the file database opens");
+            let found = epmem.query(&cue, &Bounds::default(), &constants).expect("the query runs");
+            let episode = found.expect("the note is there").episode;
+            black_box(epmem.episode(episode, &mut constants).expect("the episode reads"));
+            epmem.disconnect().expect("the database closes");
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    smem_query,
+    smem_open,
+    epmem_agent,
+    epmem_record,
+    epmem_query,
+    epmem_open
+);
 criterion_main!(benches);

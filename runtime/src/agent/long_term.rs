@@ -22,7 +22,8 @@ use tern_grammar::ast;
 use super::Agent;
 use super::state::{ARCHITECTURAL, InstId, Instantiation, MatchedWme, WmeOrigin};
 use crate::memory::epmem::{
-    Bounds, Cue, CueLiteral, CueTarget, EpisodeWme, EpisodicMemory, Force, Trigger, WmValue,
+    Bounds, Cue, CueLiteral, CueTarget, EpisodeContents, EpisodeWme, EpisodicMemory, Force,
+    Trigger, WmValue,
 };
 use crate::memory::smem::{CueElement, CueValue, MathTest, Query, SemanticMemory, SmemValue};
 use crate::memory::store::{MemoryKind, StoreError, same_file};
@@ -328,7 +329,7 @@ impl Agent {
         {
             return Err(shared_file_error(&long_term.epmem.wanted_location()));
         }
-        long_term.epmem.connect(&mut self.symbols.constants)
+        long_term.epmem.connect()
     }
 
     /// `smem --add {...}`.
@@ -1009,7 +1010,13 @@ impl Agent {
             roots.push((neg, true));
         }
         let (cue, ids) = self.read_epmem_cue(&roots);
-        let found = self.long_term.epmem.query(&cue, bounds);
+        let found = match self.long_term.epmem.query(&cue, bounds, &self.symbols.constants) {
+            Ok(found) => found,
+            Err(error) => {
+                self.store_failed(error, false);
+                None
+            }
+        };
         let epmem = &mut self.long_term.epmem;
         epmem.stats.queries += 1;
         epmem.stats.last_query_literals = cue.literals.len() as u64;
@@ -1091,7 +1098,13 @@ impl Agent {
         let time = self.long_term.epmem.time();
         let present = self.symbols.constants.transient().integer(time as i64);
         self.add_memory_result(state, false, result, names.present_id, present);
-        let contents = self.long_term.epmem.episode(episode);
+        let contents = match self.long_term.epmem.episode(episode, &mut self.symbols.constants) {
+            Ok(contents) => contents,
+            Err(error) => {
+                self.store_failed(error, false);
+                EpisodeContents::default()
+            }
+        };
         let mut count = 0u64;
         let mut pending = contents.edges.clone();
         loop {

@@ -7,6 +7,17 @@
 //! in working memory costs nothing per episode: recording touches only what changed (and walks
 //! the top state to find out what did).
 //!
+//! The episodes live in the memory's [`Database`] and are read where they lie: opening a
+//! database reads three counters, a query reads the elements on the cue's paths and their
+//! intervals, and a retrieval reads the elements of one episode (through the intervals'
+//! indexes, see [`Database::epmem_present`]). SQLite's page cache is the only cache. What
+//! the memory keeps in itself is bounded by working memory: the elements of the last
+//! episode recorded (their intervals are still open) and which identifier is which node.
+//! A database whose write or commit fails undoes the decision's writes while the agent still
+//! holds them, as the failure's message says: the memory keeps its writes since the last
+//! commit in a journal and, on a failure, copies the database into an in-memory one with the
+//! undone writes replayed, which it reads from then on (as semantic memory does).
+//!
 //! Node numbers are Soar's, because `epmem --print` shows them: a new identifier gets the next
 //! number in breadth-first order, unless an identifier that held the same place (same parent
 //! node and attribute) has left working memory, in which case the new one takes over its node
@@ -20,15 +31,18 @@
 //! search at once. Scores change only where an element of the cue's paths begins or ends, so
 //! the search looks at one episode per such stretch, newest first.
 
-use std::collections::{BTreeMap, BTreeSet};
-use std::fmt::Write;
+use std::collections::{BTreeMap, VecDeque};
+use std::fmt::Write as _;
 
 use rustc_hash::{FxHashMap, FxHashSet};
 use tern_compiler::symbols::{ConstantTable, Symbol};
 
-use super::smem::DatabaseChoice;
-use super::store::{Database, Location, MemoryKind, StoreError, StoredTarget};
-use super::{from_stored, to_stored};
+use super::smem::{DatabaseChoice, same_stored, stored_text};
+use super::store::{
+    Database, EPMEM_INTERVAL_PAGE, Location, MemoryKind, PresentElement, StoreError, Stored,
+    StoredTarget,
+};
+use super::to_stored;
 
 /// An interval's end while it is still open.
 const OPEN: u64 = u64::MAX;
@@ -38,61 +52,6 @@ const OPEN: u64 = u64::MAX;
 pub enum Target {
     Node(u64),
     Constant(Symbol),
-}
-
-#[derive(Debug, Clone)]
-struct Element {
-    parent: u64,
-    attr: Symbol,
-    target: Target,
-    /// (start, end) in time order; `end` is [`OPEN`] for the current interval.
-    intervals: Vec<(u64, u64)>,
-    /// The last episode it was seen in while recording.
-    stamp: u64,
-}
-
-impl Element {
-    fn is_open(&self) -> bool {
-        self.intervals.last().is_some_and(|&(_, end)| end == OPEN)
-    }
-
-    fn contains(&self, time: u64) -> bool {
-        let position = self.intervals.partition_point(|&(start, _)| start <= time);
-        position > 0 && self.intervals[position - 1].1 >= time
-    }
-}
-
-/// The elements with one parent and attribute, with what a lookup by episode needs.
-#[derive(Debug, Clone, Default)]
-struct Group {
-    elements: Vec<u32>,
-    /// Closed intervals in the order they closed, which is the order of their ends.
-    closed: Vec<(u64, u64, u32)>,
-    /// The longest closed interval, minus one.
-    max_length: u64,
-    open: Vec<u32>,
-}
-
-impl Group {
-    /// The elements of this group in episode `time`.
-    fn at(&self, time: u64, elements: &[Element], out: &mut Vec<u32>) {
-        let first = self.closed.partition_point(|&(_, end, _)| end < time);
-        let limit = time.saturating_add(self.max_length);
-        for &(start, end, element) in &self.closed[first..] {
-            if end > limit {
-                break;
-            }
-            if start <= time {
-                out.push(element);
-            }
-        }
-        for &element in &self.open {
-            if elements[element as usize].intervals.last().is_some_and(|&(start, _)| start <= time)
-            {
-                out.push(element);
-            }
-        }
-    }
 }
 
 /// When episodes are recorded.
@@ -276,6 +235,63 @@ pub struct EpisodeContents {
 /// bushy memory would otherwise grow without bound).
 const MAX_PATHS: usize = 4096;
 
+/// An element of the last episode recorded: its interval is open.
+#[derive(Debug, Clone, Copy)]
+struct OpenElement {
+    /// Its number in the database.
+    element: u64,
+    /// The episode its open interval began with.
+    start: u64,
+    /// The last episode it was seen in while recording.
+    stamp: u64,
+}
+
+/// An element as the recording knows it: (parent node, attribute, target).
+type ElementKey = (u64, Symbol, Target);
+
+/// One write to the database, as the journal keeps it.
+#[derive(Debug, Clone)]
+enum Change {
+    Node { node: u64, lti: Option<u64> },
+    Element { element: u64, parent: u64, attr: Stored, target: StoredTarget },
+    Close { element: u64, start: u64, end: u64 },
+    Episode { episode: u64, opened: Vec<u64>, closed: Vec<(u64, u64)>, time: u64, next_node: u64 },
+}
+
+impl Change {
+    fn apply(&self, database: &mut Database) -> Result<(), StoreError> {
+        match self {
+            Change::Node { node, lti } => database.epmem_add_node(*node, *lti),
+            Change::Element { element, parent, attr, target } => {
+                database.epmem_add_element(*element, *parent, attr, target)
+            }
+            Change::Close { element, start, end } => {
+                database.epmem_close_interval(*element, *start, *end)
+            }
+            Change::Episode { episode, opened, closed, time, next_node } => {
+                database.epmem_episode(*episode, opened, closed, *time, *next_node)
+            }
+        }
+    }
+}
+
+/// What a cue literal asks for, in stored values.
+#[derive(Debug, Clone)]
+enum StoredCueTarget {
+    Constant(Stored),
+    Lti(u64),
+    Id(usize),
+}
+
+/// A cue literal in stored values, as the database is asked.
+#[derive(Debug, Clone)]
+struct StoredLiteral {
+    parent: usize,
+    attr: Stored,
+    target: StoredCueTarget,
+    negative: bool,
+}
+
 /// Episodic memory.
 #[derive(Debug)]
 pub struct EpisodicMemory {
@@ -284,19 +300,23 @@ pub struct EpisodicMemory {
     /// The next episode's number ("time"); episodes are 1 to `time - 1`.
     time: u64,
     next_node: u64,
-    elements: Vec<Element>,
-    by_key: FxHashMap<(u64, Symbol, Target), u32>,
-    groups: FxHashMap<(u64, Symbol), Group>,
-    /// The attributes under each node, in the order first met.
-    attrs_of: FxHashMap<u64, Vec<Symbol>>,
-    node_lti: FxHashMap<u64, u64>,
-    open: Vec<u32>,
+    /// The number the next new element gets.
+    next_element: u64,
+    /// The elements of the last episode recorded.
+    open: FxHashMap<ElementKey, OpenElement>,
     /// Working-memory identifiers and their nodes, with the episode they were last seen in.
     bindings: FxHashMap<Symbol, (u64, u64)>,
     bound_nodes: FxHashMap<u64, Symbol>,
-    /// Nodes that once hung at (parent, attribute) and may be taken over.
-    pools: FxHashMap<(u64, Symbol), BTreeSet<u64>>,
     database: Option<Database>,
+    /// After the database failed: the memory as the agent holds it, in an in-memory database
+    /// of its own (what the file had, and the writes the failure undid), which reads go to
+    /// until the memory connects anew.
+    held: Option<Database>,
+    /// The writes since the database's last commit, oldest first.
+    journal: Vec<Change>,
+    /// How many of `journal`'s writes belong to decisions already released into the open
+    /// transaction; a failure that undoes only the current decision undoes the ones after.
+    released: usize,
     /// The newest output-link time tag seen by the `output` trigger.
     pub last_output_timetag: u64,
 }
@@ -314,16 +334,14 @@ impl EpisodicMemory {
             stats: EpmemStats::default(),
             time: 1,
             next_node: 1,
-            elements: Vec::new(),
-            by_key: FxHashMap::default(),
-            groups: FxHashMap::default(),
-            attrs_of: FxHashMap::default(),
-            node_lti: FxHashMap::default(),
-            open: Vec::new(),
+            next_element: 1,
+            open: FxHashMap::default(),
             bindings: FxHashMap::default(),
             bound_nodes: FxHashMap::default(),
-            pools: FxHashMap::default(),
             database: None,
+            held: None,
+            journal: Vec::new(),
+            released: 0,
             last_output_timetag: 0,
         }
     }
@@ -340,10 +358,6 @@ impl EpisodicMemory {
 
     pub fn is_valid_episode(&self, episode: u64) -> bool {
         episode >= 1 && episode < self.time
-    }
-
-    pub fn element_count(&self) -> usize {
-        self.elements.len()
     }
 
     // -----------------------------------------------------------------------------------------
@@ -370,9 +384,10 @@ impl EpisodicMemory {
         *self = EpisodicMemory { settings, ..EpisodicMemory::new() };
     }
 
-    /// Opens the database the settings name, if none is open, and loads its episodes. Intervals
-    /// left open by an earlier run end with its last episode.
-    pub fn connect(&mut self, constants: &mut ConstantTable) -> Result<(), StoreError> {
+    /// Opens the database the settings name, if none is open. Nothing is read into memory but
+    /// the counters: queries and retrievals read the database where it lies. Intervals left
+    /// open by an earlier run end with its last episode.
+    pub fn connect(&mut self) -> Result<(), StoreError> {
         if self.database.is_some() {
             return Ok(());
         }
@@ -382,64 +397,30 @@ impl EpisodicMemory {
             database.epmem_clear()?;
             database.commit(true)?;
         }
-        let snapshot = database.load_epmem()?;
+        let (time, next_node) = database.epmem_counters()?;
+        // The counter of the next node is written with every episode; a file without it
+        // (no episode) is asked for the nodes it holds.
+        let next_node = match next_node {
+            Some(next_node) => next_node,
+            None => database.epmem_max_child()? + 1,
+        };
+        let next_element = database.epmem_max_element()? + 1;
         let stats = self.stats;
         self.clear_contents();
         self.stats = stats;
-        self.time = snapshot.time.unwrap_or(1);
-        self.next_node = snapshot.next_node.unwrap_or(1);
-        self.node_lti = snapshot.node_ltis.into_iter().collect();
-        let last = self.time - 1;
-        for stored in snapshot.elements {
-            let attr = from_stored(constants, &stored.attr);
-            let target = match &stored.target {
-                StoredTarget::Node(node) => Target::Node(*node),
-                StoredTarget::Constant(value) => Target::Constant(from_stored(constants, value)),
-            };
-            let index = self.elements.len() as u32;
-            let mut intervals: Vec<(u64, u64)> = Vec::new();
-            for (start, end) in stored.intervals {
-                match end {
-                    Some(end) => intervals.push((start, end)),
-                    None if start <= last => {
-                        intervals.push((start, last));
-                        database.epmem_close_interval(stored.element, start, last)?;
-                    }
-                    None => {}
-                }
-            }
-            if let Target::Node(child) = target {
-                self.pools.entry((stored.parent, attr)).or_default().insert(child);
-                self.next_node = self.next_node.max(child + 1);
-            }
-            let group = self.groups.entry((stored.parent, attr)).or_default();
-            group.elements.push(index);
-            for &(start, end) in &intervals {
-                group.closed.push((start, end, index));
-                group.max_length = group.max_length.max(end - start);
-            }
-            let attrs = self.attrs_of.entry(stored.parent).or_default();
-            if !attrs.contains(&attr) {
-                attrs.push(attr);
-            }
-            self.by_key.insert((stored.parent, attr, target), index);
-            self.elements.push(Element {
-                parent: stored.parent,
-                attr,
-                target,
-                intervals,
-                stamp: 0,
-            });
-        }
-        for group in self.groups.values_mut() {
-            group.closed.sort_by_key(|&(_, end, _)| end);
-        }
+        self.time = time.unwrap_or(1);
+        self.next_node = next_node;
+        self.next_element = next_element;
+        database.epmem_end_open_intervals(self.time - 1)?;
         database.commit(true)?;
         self.database = Some(database);
         Ok(())
     }
 
     pub fn disconnect(&mut self) -> Result<(), StoreError> {
+        self.held = None;
+        self.journal.clear();
+        self.released = 0;
         if let Some(mut database) = self.database.take() {
             database.commit(true)?;
         }
@@ -464,17 +445,91 @@ impl EpisodicMemory {
     }
 
     pub fn commit(&mut self) -> Result<(), StoreError> {
-        match self.database.as_mut() {
-            Some(database) => database.commit(false),
-            None => Ok(()),
+        let Some(database) = self.database.as_mut() else { return Ok(()) };
+        let result = database.commit(false);
+        if self.held.is_none() {
+            if database.failure().is_some() {
+                self.hold();
+            } else if !database.in_transaction() {
+                self.journal.clear();
+                self.released = 0;
+            } else {
+                self.released = self.journal.len();
+            }
         }
+        result
     }
 
-    /// Calls `visit` with every constant the memory holds (for the symbol collector).
+    /// The database reads go to: the held copy after a failure, else the database itself.
+    fn view(&self) -> Option<&Database> {
+        self.held.as_ref().or(self.database.as_ref())
+    }
+
+    /// Writes to the database, and to the held copy after a failure. The first write that
+    /// fails makes the held copy.
+    fn write(&mut self, change: Change) -> Result<(), StoreError> {
+        let Some(database) = self.database.as_mut() else { return Ok(()) };
+        let result = change.apply(database);
+        let failed = database.failure().is_some();
+        match self.held.as_mut() {
+            Some(held) => change.apply(held)?,
+            None => {
+                self.journal.push(change);
+                if failed {
+                    self.hold();
+                }
+            }
+        }
+        result
+    }
+
+    /// After the database failed and undid writes (the current decision's, or every one since
+    /// the last commit), copies what it holds into an in-memory database and replays the
+    /// undone writes there, so the agent's memory still holds them, as the failure's message
+    /// says. This reads the whole database, once, and only on a failure.
+    fn hold(&mut self) {
+        let Some(database) = self.database.as_ref() else { return };
+        let undone = database.failure().map_or(1, |(_, undone)| undone);
+        let from = if undone > 1 { 0 } else { self.released.min(self.journal.len()) };
+        let journal = std::mem::take(&mut self.journal);
+        self.released = 0;
+        let copy = (|| {
+            let snapshot = database.load_epmem()?;
+            let mut held = Database::open(MemoryKind::Episodic, Location::Memory)?;
+            held.lazy_commit = true;
+            for (node, lti) in snapshot.node_ltis {
+                held.epmem_add_node(node, Some(lti))?;
+            }
+            for element in snapshot.elements {
+                held.epmem_add_element(
+                    element.element,
+                    element.parent,
+                    &element.attr,
+                    &element.target,
+                )?;
+                for (start, end) in element.intervals {
+                    held.epmem_put_interval(element.element, start, end)?;
+                }
+            }
+            if let (Some(time), Some(next_node)) = (snapshot.time, snapshot.next_node) {
+                held.epmem_set_counters(time, next_node)?;
+            }
+            for change in &journal[from..] {
+                change.apply(&mut held)?;
+            }
+            held.commit(true)?;
+            Ok::<Database, StoreError>(held)
+        })();
+        // A copy that cannot be made leaves the reads with the database as it is.
+        self.held = copy.ok();
+    }
+
+    /// Calls `visit` with every constant the memory holds (for the symbol collector): those
+    /// of the last episode's elements. The rest are in the database, as values.
     pub fn visit_symbols(&self, visit: &mut dyn FnMut(Symbol)) {
-        for element in &self.elements {
-            visit(element.attr);
-            if let Target::Constant(value) = element.target {
+        for &(_, attr, target) in self.open.keys() {
+            visit(attr);
+            if let Target::Constant(value) = target {
                 visit(value);
             }
         }
@@ -496,8 +551,12 @@ impl EpisodicMemory {
         self.bindings.clear();
         self.bound_nodes.clear();
         let last = self.time - 1;
-        for element in std::mem::take(&mut self.open) {
-            self.close(element, last)?;
+        let mut open: Vec<OpenElement> = self.open.drain().map(|(_, open)| open).collect();
+        open.sort_unstable_by_key(|open| open.element);
+        for open in open {
+            if last >= open.start {
+                self.write(Change::Close { element: open.element, start: open.start, end: last })?;
+            }
         }
         Ok(())
     }
@@ -506,82 +565,44 @@ impl EpisodicMemory {
     // Recording
     // -----------------------------------------------------------------------------------------
 
+    /// The element `(parent, attr, target)`: found in the database, or made (a failure to
+    /// write it is noted in `failure`; the element is made all the same).
     fn element(
         &mut self,
         parent: u64,
         attr: Symbol,
         target: Target,
         constants: &ConstantTable,
-    ) -> Result<u32, StoreError> {
-        if let Some(&index) = self.by_key.get(&(parent, attr, target)) {
-            return Ok(index);
-        }
-        let index = self.elements.len() as u32;
-        self.elements.push(Element { parent, attr, target, intervals: Vec::new(), stamp: 0 });
-        self.by_key.insert((parent, attr, target), index);
-        self.groups.entry((parent, attr)).or_default().elements.push(index);
-        let attrs = self.attrs_of.entry(parent).or_default();
-        if !attrs.contains(&attr) {
-            attrs.push(attr);
-        }
-        if let Some(database) = self.database.as_mut() {
-            let stored_target = match target {
-                Target::Node(node) => StoredTarget::Node(node),
-                Target::Constant(value) => StoredTarget::Constant(to_stored(constants, value)),
-            };
-            database.epmem_add_element(
-                u64::from(index) + 1,
-                parent,
-                &to_stored(constants, attr),
-                &stored_target,
-            )?;
-        }
-        Ok(index)
-    }
-
-    fn close(&mut self, index: u32, end: u64) -> Result<(), StoreError> {
-        if let Some(start) = self.close_in_memory(index, end)
-            && let Some(database) = self.database.as_mut()
+        failure: &mut Option<StoreError>,
+    ) -> Result<u64, StoreError> {
+        let attr = to_stored(constants, attr);
+        let target = stored_target(constants, target);
+        if let Some(view) = self.view()
+            && let Some(element) = view.epmem_find_element(parent, &attr, &target)?
         {
-            database.epmem_close_interval(u64::from(index) + 1, start, end)?;
+            return Ok(element);
         }
-        Ok(())
+        let element = self.next_element;
+        self.next_element += 1;
+        if let Err(error) = self.write(Change::Element { element, parent, attr, target }) {
+            failure.get_or_insert(error);
+        }
+        Ok(element)
     }
 
-    /// Ends an element's open interval at `end`; its start, if it had one open.
-    fn close_in_memory(&mut self, index: u32, end: u64) -> Option<u64> {
-        let element = &mut self.elements[index as usize];
-        let last = element.intervals.last_mut()?;
-        if last.1 != OPEN {
-            return None;
-        }
-        let start = last.0;
-        if end < start {
-            // Opened in an episode that was never finished: forget the interval.
-            element.intervals.pop();
-        } else {
-            last.1 = end;
-        }
-        let (parent, attr, target) = (element.parent, element.attr, element.target);
-        let group = self.groups.entry((parent, attr)).or_default();
-        group.open.retain(|&e| e != index);
-        if end >= start {
-            group.closed.push((start, end, index));
-            group.max_length = group.max_length.max(end - start);
-        }
-        if let Target::Node(child) = target {
-            self.pools.entry((parent, attr)).or_default().insert(child);
-        }
-        Some(start)
-    }
-
-    /// Records the next episode from the top state's WMEs and returns its number.
+    /// Records the next episode from the top state's WMEs and returns its number. A write
+    /// that fails does not stop the recording: the memory (with its held copy of the
+    /// database, see [`EpisodicMemory::hold`]) records the whole episode, as the failure's
+    /// message says, and the first failure is returned.
     pub fn record(
         &mut self,
         root: Symbol,
         wmes: &[EpisodeWme],
         constants: &ConstantTable,
     ) -> Result<u64, StoreError> {
+        if self.database.is_none() {
+            self.connect()?;
+        }
         let time = self.time;
         // Identifiers that left the episode give up their nodes.
         self.bindings.insert(root, (0, time));
@@ -604,16 +625,10 @@ impl EpisodicMemory {
                 self.bound_nodes.remove(&node);
             }
         }
-        for &index in &self.open {
-            let element = &self.elements[index as usize];
-            if let Target::Node(child) = element.target
-                && !self.bound_nodes.contains_key(&child)
-            {
-                self.pools.entry((element.parent, element.attr)).or_default().insert(child);
-            }
-        }
-        // Nodes for new identifiers, and the elements of this episode.
-        let mut present: Vec<u32> = Vec::with_capacity(wmes.len());
+        // Nodes for new identifiers, and the elements of this episode: those of the last
+        // episode stay open, the others open an interval.
+        let mut opened: Vec<u64> = Vec::new();
+        let mut failure: Option<StoreError> = None;
         for wme in wmes {
             let Some(&(parent, _)) = self.bindings.get(&wme.parent) else { continue };
             let target = match wme.value {
@@ -622,16 +637,15 @@ impl EpisodicMemory {
                     let node = match self.bindings.get(&id) {
                         Some(&(node, _)) => node,
                         None => {
-                            let node = self.take_node(parent, wme.attr);
+                            let node = self.take_node(parent, wme.attr, constants)?;
                             self.bindings.insert(id, (node, time));
                             self.bound_nodes.insert(node, id);
                             if let Some(lti) = lti
-                                && self.node_lti.get(&node) != Some(&lti)
+                                && self.node_lti(node)? != Some(lti)
+                                && let Err(error) =
+                                    self.write(Change::Node { node, lti: Some(lti) })
                             {
-                                self.node_lti.insert(node, lti);
-                                if let Some(database) = self.database.as_mut() {
-                                    database.epmem_add_node(node, Some(lti))?;
-                                }
+                                failure.get_or_insert(error);
                             }
                             node
                         }
@@ -639,117 +653,139 @@ impl EpisodicMemory {
                     Target::Node(node)
                 }
             };
-            let index = self.element(parent, wme.attr, target, constants)?;
-            let element = &mut self.elements[index as usize];
-            if element.stamp != time {
-                element.stamp = time;
-                present.push(index);
+            let key = (parent, wme.attr, target);
+            if let Some(open) = self.open.get_mut(&key) {
+                open.stamp = time;
+                continue;
             }
+            let element = self.element(parent, wme.attr, target, constants, &mut failure)?;
+            self.open.insert(key, OpenElement { element, start: time, stamp: time });
+            opened.push(element);
         }
-        let mut opened: Vec<u64> = Vec::new();
-        for &index in &present {
-            let element = &mut self.elements[index as usize];
-            if !element.is_open() {
-                element.intervals.push((time, OPEN));
-                let key = (element.parent, element.attr);
-                self.groups.entry(key).or_default().open.push(index);
-                self.open.push(index);
-                opened.push(u64::from(index) + 1);
-            }
-        }
-        let open = std::mem::take(&mut self.open);
-        let mut still_open = Vec::with_capacity(open.len());
         let mut closed: Vec<(u64, u64)> = Vec::new();
-        for index in open {
-            if self.elements[index as usize].stamp == time {
-                still_open.push(index);
-            } else if let Some(start) = self.close_in_memory(index, time - 1) {
-                closed.push((u64::from(index) + 1, start));
+        self.open.retain(|_, open| {
+            let present = open.stamp == time;
+            if !present {
+                closed.push((open.element, open.start));
             }
-        }
-        self.open = still_open;
+            present
+        });
+        closed.sort_unstable();
         self.time = time + 1;
-        let (next_time, next_node) = (self.time, self.next_node);
-        if let Some(database) = self.database.as_mut() {
-            database.epmem_episode(time, &opened, &closed, next_time, next_node)?;
+        let (time_after, next_node) = (self.time, self.next_node);
+        let written = self.write(Change::Episode {
+            episode: time,
+            opened,
+            closed,
+            time: time_after,
+            next_node,
+        });
+        match failure {
+            Some(error) => Err(error),
+            None => written.map(|()| time),
         }
-        Ok(time)
     }
 
     /// A node for a new identifier at (parent, attribute): one an identifier that left held
     /// there (the smallest free one), or the next number.
-    fn take_node(&mut self, parent: u64, attr: Symbol) -> u64 {
-        if let Some(pool) = self.pools.get_mut(&(parent, attr)) {
-            let free = pool.iter().copied().find(|node| !self.bound_nodes.contains_key(node));
-            if let Some(node) = free {
-                pool.remove(&node);
-                return node;
+    fn take_node(
+        &mut self,
+        parent: u64,
+        attr: Symbol,
+        constants: &ConstantTable,
+    ) -> Result<u64, StoreError> {
+        if let Some(view) = self.view() {
+            let bound = &self.bound_nodes;
+            let attr = to_stored(constants, attr);
+            if let Some(node) = view.epmem_free_child(parent, &attr, |n| bound.contains_key(&n))? {
+                return Ok(node);
             }
         }
         let node = self.next_node;
         self.next_node += 1;
-        node
+        Ok(node)
+    }
+
+    fn node_lti(&self, node: u64) -> Result<Option<u64>, StoreError> {
+        self.view().map_or(Ok(None), |view| view.epmem_node_lti(node))
     }
 
     // -----------------------------------------------------------------------------------------
     // Episodes
     // -----------------------------------------------------------------------------------------
 
-    /// The contents of an episode.
-    pub fn episode(&self, episode: u64) -> EpisodeContents {
-        let mut contents = EpisodeContents::default();
+    /// The elements of an episode reached from the top state, breadth first, in the order
+    /// the database gives them (element order).
+    fn reached(&self, episode: u64) -> Result<Vec<PresentElement>, StoreError> {
+        let Some(view) = self.view() else { return Ok(Vec::new()) };
         if !self.is_valid_episode(episode) {
-            return contents;
+            return Ok(Vec::new());
         }
-        let mut visited: FxHashSet<u64> = FxHashSet::default();
-        visited.insert(0);
-        let mut queue = std::collections::VecDeque::from([0u64]);
-        let mut found: Vec<u32> = Vec::new();
+        let present = view.epmem_present(episode)?;
+        let mut by_parent: FxHashMap<u64, Vec<usize>> = FxHashMap::default();
+        for (index, element) in present.iter().enumerate() {
+            by_parent.entry(element.parent).or_default().push(index);
+        }
+        let mut visited: FxHashSet<u64> = FxHashSet::from_iter([0]);
+        let mut queue = VecDeque::from([0u64]);
+        let mut reached: Vec<usize> = Vec::new();
         while let Some(node) = queue.pop_front() {
-            let Some(attrs) = self.attrs_of.get(&node) else { continue };
-            for &attr in attrs {
-                found.clear();
-                if let Some(group) = self.groups.get(&(node, attr)) {
-                    group.at(episode, &self.elements, &mut found);
-                }
-                for &index in &found {
-                    let element = &self.elements[index as usize];
-                    match element.target {
-                        Target::Node(child) => {
-                            contents.edges.push((node, attr, child));
-                            if visited.insert(child) {
-                                queue.push_back(child);
-                                if let Some(&lti) = self.node_lti.get(&child) {
-                                    contents.ltis.insert(child, lti);
-                                }
-                            }
-                        }
-                        Target::Constant(value) => {
-                            contents.constants.push((node, attr, value));
-                        }
-                    }
+            for &index in by_parent.get(&node).map_or(&[][..], Vec::as_slice) {
+                reached.push(index);
+                if let StoredTarget::Node(child) = present[index].target
+                    && visited.insert(child)
+                {
+                    queue.push_back(child);
                 }
             }
         }
-        contents.edges.sort_by_key(|&(parent, _, child)| (parent, child));
-        let order: FxHashMap<(u64, Symbol, Symbol), u32> = contents
-            .constants
-            .iter()
-            .map(|&(parent, attr, value)| {
-                let index = self.by_key[&(parent, attr, Target::Constant(value))];
-                ((parent, attr, value), index)
-            })
-            .collect();
-        contents.constants.sort_by_key(|key| (key.0, order[key]));
-        contents
+        reached.sort_unstable();
+        let mut present: Vec<Option<PresentElement>> = present.into_iter().map(Some).collect();
+        Ok(reached.into_iter().filter_map(|index| present[index].take()).collect())
     }
 
-    /// `epmem --print N`: a header, then one line per node with something under it.
-    pub fn print_episode(&self, episode: u64, constants: &ConstantTable) -> String {
+    /// The contents of an episode. The constants it holds are interned in `constants` as
+    /// collectable (working memory keeps those it is given).
+    pub fn episode(
+        &self,
+        episode: u64,
+        constants: &mut ConstantTable,
+    ) -> Result<EpisodeContents, StoreError> {
+        let mut contents = EpisodeContents::default();
+        let mut edges: Vec<(u64, u64, u64, Symbol)> = Vec::new();
+        for element in self.reached(episode)? {
+            let attr = intern(constants, &element.attr);
+            match element.target {
+                StoredTarget::Node(child) => {
+                    edges.push((element.parent, child, element.element, attr));
+                    if let Some(lti) = element.lti {
+                        contents.ltis.insert(child, lti);
+                    }
+                }
+                StoredTarget::Constant(value) => {
+                    let value = intern(constants, &value);
+                    contents.constants.push((element.parent, attr, value));
+                }
+            }
+        }
+        // Constants come in element order; order them by parent, then element.
+        contents.constants.sort_by_key(|&(parent, _, _)| parent);
+        edges.sort_unstable_by_key(|&(parent, child, element, _)| (parent, child, element));
+        contents.edges =
+            edges.into_iter().map(|(parent, child, _, attr)| (parent, attr, child)).collect();
+        Ok(contents)
+    }
+
+    /// `epmem --print N`: a header, then one line per node with something under it. The text
+    /// comes from the database's values, so the constant table is not needed.
+    pub fn print_episode(&self, episode: u64, _constants: &ConstantTable) -> String {
         if !self.is_valid_episode(episode) {
             return String::new();
         }
-        let contents = self.episode(episode);
+        let reached = match self.reached(episode) {
+            Ok(reached) => reached,
+            Err(error) => return format!("{error}\n"),
+        };
         let mut out = String::new();
         let title = format!("Episode {episode}");
         let bar = "=".repeat(40);
@@ -757,27 +793,20 @@ impl EpisodicMemory {
         let right = 40usize.saturating_sub(title.len() + left);
         let _ = writeln!(out, "{bar}\n{}{title}{}\n{bar}", " ".repeat(left), " ".repeat(right));
         let mut nodes: BTreeMap<u64, BTreeMap<String, Vec<(u64, String)>>> = BTreeMap::new();
-        for &(parent, attr, child) in &contents.edges {
-            let value = match contents.ltis.get(&child) {
-                Some(lti) => format!("@{lti}"),
-                None => format!("<id{child}>"),
+        for element in &reached {
+            let value = match &element.target {
+                StoredTarget::Node(child) => match element.lti {
+                    Some(lti) => format!("@{lti}"),
+                    None => format!("<id{child}>"),
+                },
+                StoredTarget::Constant(value) => stored_text(value),
             };
-            let element = self.by_key[&(parent, attr, Target::Node(child))];
             nodes
-                .entry(parent)
+                .entry(element.parent)
                 .or_default()
-                .entry(super::smem::constant_text(constants, attr))
+                .entry(stored_text(&element.attr))
                 .or_default()
-                .push((u64::from(element), value));
-        }
-        for &(parent, attr, value) in &contents.constants {
-            let element = self.by_key[&(parent, attr, Target::Constant(value))];
-            nodes
-                .entry(parent)
-                .or_default()
-                .entry(super::smem::constant_text(constants, attr))
-                .or_default()
-                .push((u64::from(element), super::smem::constant_text(constants, value)));
+                .push((element.element, value));
         }
         for (node, attrs) in nodes {
             let _ = write!(out, "(<id{node}>");
@@ -798,10 +827,14 @@ impl EpisodicMemory {
     // -----------------------------------------------------------------------------------------
 
     /// Every way of reaching each cue identifier: (node, the elements on the way).
-    fn paths(&self, cue: &Cue) -> Vec<Vec<(u64, Vec<u32>)>> {
-        let mut paths: Vec<Vec<(u64, Vec<u32>)>> = vec![Vec::new(); cue.id_count];
+    fn paths(
+        view: &Database,
+        cue: &Cue,
+        literals: &[StoredLiteral],
+    ) -> Result<Vec<Vec<(u64, Vec<u64>)>>, StoreError> {
+        let mut paths: Vec<Vec<(u64, Vec<u64>)>> = vec![Vec::new(); cue.id_count];
         let mut reached = vec![false; cue.id_count];
-        let mut queue = std::collections::VecDeque::new();
+        let mut queue = VecDeque::new();
         for &root in &cue.roots {
             if root < cue.id_count && !reached[root] {
                 reached[root] = true;
@@ -810,23 +843,20 @@ impl EpisodicMemory {
             }
         }
         while let Some(id) = queue.pop_front() {
-            for literal in cue.literals.iter().filter(|l| l.parent == id) {
-                let CueTarget::Id(child) = literal.target else { continue };
+            for literal in literals.iter().filter(|l| l.parent == id) {
+                let StoredCueTarget::Id(child) = literal.target else { continue };
                 if child >= cue.id_count || reached[child] {
                     continue;
                 }
                 reached[child] = true;
                 let mut list = Vec::new();
                 'parents: for (node, path) in &paths[id] {
-                    let Some(group) = self.groups.get(&(*node, literal.attr)) else { continue };
-                    for &index in &group.elements {
-                        if let Target::Node(target) = self.elements[index as usize].target {
-                            let mut extended = path.clone();
-                            extended.push(index);
-                            list.push((target, extended));
-                            if list.len() >= MAX_PATHS {
-                                break 'parents;
-                            }
+                    for (element, target, _) in view.epmem_edges(*node, &literal.attr)? {
+                        let mut extended = path.clone();
+                        extended.push(element);
+                        list.push((target, extended));
+                        if list.len() >= MAX_PATHS {
+                            break 'parents;
                         }
                     }
                 }
@@ -834,52 +864,52 @@ impl EpisodicMemory {
                 queue.push_back(child);
             }
         }
-        paths
+        Ok(paths)
     }
 
     /// The leaves of a cue with the element paths that satisfy each.
-    fn leaves(&self, cue: &Cue) -> Vec<(bool, Vec<Vec<u32>>)> {
-        let paths = self.paths(cue);
+    fn leaves(
+        view: &Database,
+        cue: &Cue,
+        literals: &[StoredLiteral],
+    ) -> Result<Vec<(bool, Vec<Vec<u64>>)>, StoreError> {
+        let paths = Self::paths(view, cue, literals)?;
         let has_children: Vec<bool> = (0..cue.id_count)
-            .map(|id| cue.literals.iter().any(|literal| literal.parent == id))
+            .map(|id| literals.iter().any(|literal| literal.parent == id))
             .collect();
         let mut leaves = Vec::new();
-        for literal in &cue.literals {
+        for literal in literals {
             let leaf = match literal.target {
-                CueTarget::Id(child) => child < cue.id_count && !has_children[child],
-                CueTarget::Constant(_) | CueTarget::Lti(_) => true,
+                StoredCueTarget::Id(child) => child < cue.id_count && !has_children[child],
+                StoredCueTarget::Constant(_) | StoredCueTarget::Lti(_) => true,
             };
             if !leaf || literal.parent >= cue.id_count {
                 continue;
             }
-            let mut satisfying: Vec<Vec<u32>> = Vec::new();
+            let mut satisfying: Vec<Vec<u64>> = Vec::new();
             for (node, path) in &paths[literal.parent] {
-                let Some(group) = self.groups.get(&(*node, literal.attr)) else { continue };
-                let matches = |index: u32| -> bool {
-                    let element = &self.elements[index as usize];
-                    match (literal.target, element.target) {
-                        (CueTarget::Constant(value), Target::Constant(stored)) => value == stored,
-                        (CueTarget::Lti(lti), Target::Node(node)) => {
-                            self.node_lti.get(&node) == Some(&lti)
-                        }
-                        (CueTarget::Id(_), Target::Node(_)) => true,
-                        _ => false,
-                    }
-                };
-                if let CueTarget::Constant(value) = literal.target {
-                    if let Some(&index) =
-                        self.by_key.get(&(*node, literal.attr, Target::Constant(value)))
-                    {
-                        let mut full = path.clone();
-                        full.push(index);
-                        satisfying.push(full);
-                    }
-                } else {
-                    for &index in &group.elements {
-                        if matches(index) {
+                match &literal.target {
+                    StoredCueTarget::Constant(value) => {
+                        let target = StoredTarget::Constant(value.clone());
+                        if let Some(element) =
+                            view.epmem_find_element(*node, &literal.attr, &target)?
+                        {
                             let mut full = path.clone();
-                            full.push(index);
+                            full.push(element);
                             satisfying.push(full);
+                        }
+                    }
+                    StoredCueTarget::Lti(_) | StoredCueTarget::Id(_) => {
+                        for (element, _, lti) in view.epmem_edges(*node, &literal.attr)? {
+                            let matches = match literal.target {
+                                StoredCueTarget::Lti(wanted) => lti == Some(wanted),
+                                _ => true,
+                            };
+                            if matches {
+                                let mut full = path.clone();
+                                full.push(element);
+                                satisfying.push(full);
+                            }
                         }
                     }
                 }
@@ -889,32 +919,50 @@ impl EpisodicMemory {
             }
             leaves.push((literal.negative, satisfying));
         }
-        leaves
+        Ok(leaves)
     }
 
-    /// Finds the best episode for a cue.
-    pub fn query(&self, cue: &Cue, bounds: &Bounds) -> Option<QueryMatch> {
-        let leaves = self.leaves(cue);
+    /// Finds the best episode for a cue. The cue's constants are looked up in the database as
+    /// `constants` names them.
+    pub fn query(
+        &self,
+        cue: &Cue,
+        bounds: &Bounds,
+        constants: &ConstantTable,
+    ) -> Result<Option<QueryMatch>, StoreError> {
+        let Some(view) = self.view() else { return Ok(None) };
+        let literals: Vec<StoredLiteral> =
+            cue.literals.iter().map(|literal| stored_literal(constants, literal)).collect();
+        let leaves = Self::leaves(view, cue, &literals)?;
         let positive_count = leaves.iter().filter(|(negative, _)| !negative).count();
         let cue_size = leaves.len();
         if positive_count == 0 || self.time <= 1 {
-            return None;
+            return Ok(None);
         }
+        // The intervals of the elements on the cue's paths, read newest first as the search
+        // walks back (one timeline an element; a path names elements by timeline).
+        let mut timelines: Vec<Timeline> = Vec::new();
+        let mut timeline_of: FxHashMap<u64, usize> = FxHashMap::default();
+        let leaves: Vec<(bool, Vec<Vec<usize>>)> = leaves
+            .into_iter()
+            .map(|(negative, paths)| {
+                let paths = paths
+                    .into_iter()
+                    .map(|path| {
+                        path.into_iter()
+                            .map(|element| {
+                                *timeline_of.entry(element).or_insert_with(|| {
+                                    timelines.push(Timeline::new(element));
+                                    timelines.len() - 1
+                                })
+                            })
+                            .collect()
+                    })
+                    .collect();
+                (negative, paths)
+            })
+            .collect();
         let perfect_score = positive_count as f64;
-        // Stretches of episodes in which nothing on the cue's paths changes.
-        let mut breaks: Vec<u64> = vec![1];
-        for (_, paths) in &leaves {
-            for path in paths {
-                for &index in path {
-                    for &(start, end) in &self.elements[index as usize].intervals {
-                        breaks.push(start);
-                        if end != OPEN {
-                            breaks.push(end + 1);
-                        }
-                    }
-                }
-            }
-        }
         let mut high = self.time - 1;
         if let Some(before) = bounds.before {
             high = high.min(before.saturating_sub(1));
@@ -922,28 +970,32 @@ impl EpisodicMemory {
         let low = bounds.after.map_or(1, |after| after.saturating_add(1)).max(1);
         let prohibited: FxHashSet<u64> = bounds.prohibit.iter().copied().collect();
         let mut best: Option<QueryMatch> = None;
-        breaks.sort_unstable();
-        breaks.dedup();
-        for &start in breaks.iter().rev() {
-            if high < low {
-                break;
+        // Stretches of episodes in which nothing on the cue's paths changes, newest first: a
+        // stretch begins at the latest start or end (plus one) of an interval at or before
+        // its top, or at episode 1.
+        while high >= low {
+            let mut floor = 1;
+            for timeline in &mut timelines {
+                if let Some((start, end)) = timeline.latest(view, high)? {
+                    let begins = if end != OPEN && end < high { end + 1 } else { start };
+                    floor = floor.max(begins);
+                }
             }
-            if start > high {
-                continue;
-            }
-            let region_low = start.max(low);
+            let region_low = floor.max(low);
             let mut candidate = high;
             while candidate >= region_low && prohibited.contains(&candidate) {
                 candidate -= 1;
             }
-            high = start.saturating_sub(1);
+            high = floor.saturating_sub(1);
             if candidate < region_low {
                 continue;
             }
-            let satisfied = |paths: &Vec<Vec<u32>>| {
-                paths.iter().any(|path| {
-                    path.iter().all(|&index| self.elements[index as usize].contains(candidate))
-                })
+            let mut present = Vec::with_capacity(timelines.len());
+            for timeline in &mut timelines {
+                present.push(timeline.contains(view, candidate)?);
+            }
+            let satisfied = |paths: &Vec<Vec<usize>>| {
+                paths.iter().any(|path| path.iter().all(|&timeline| present[timeline]))
             };
             let mut score = 0.0;
             let mut cardinality: i64 = 0;
@@ -972,7 +1024,7 @@ impl EpisodicMemory {
             let mut mapping = Vec::new();
             if self.settings.graph_match {
                 graph_match = Some(false);
-                if perfect && let Some(found) = self.graph_match(cue, candidate) {
+                if perfect && let Some(found) = self.graph_match(view, cue, &literals, candidate)? {
                     graph_match = Some(true);
                     mapping = found;
                 }
@@ -1001,20 +1053,26 @@ impl EpisodicMemory {
                 break;
             }
         }
-        best
+        Ok(best)
     }
 
     /// Maps the positive cue's identifiers onto nodes of an episode so that every positive
     /// literal holds at once; each cue identifier gets its own node.
-    fn graph_match(&self, cue: &Cue, episode: u64) -> Option<Vec<(usize, u64)>> {
-        let literals: Vec<CueLiteral> =
-            cue.literals.iter().filter(|l| !l.negative).copied().collect();
+    fn graph_match(
+        &self,
+        view: &Database,
+        cue: &Cue,
+        literals: &[StoredLiteral],
+        episode: u64,
+    ) -> Result<Option<Vec<(usize, u64)>>, StoreError> {
+        let literals: Vec<StoredLiteral> =
+            literals.iter().filter(|l| !l.negative).cloned().collect();
         let mut order: Vec<usize> = Vec::new();
-        let mut queue: std::collections::VecDeque<usize> = cue.roots.iter().copied().collect();
+        let mut queue: VecDeque<usize> = cue.roots.iter().copied().collect();
         let mut seen: FxHashSet<usize> = cue.roots.iter().copied().collect();
         while let Some(id) = queue.pop_front() {
             for literal in literals.iter().filter(|l| l.parent == id) {
-                if let CueTarget::Id(child) = literal.target
+                if let StoredCueTarget::Id(child) = literal.target
                     && seen.insert(child)
                 {
                     order.push(child);
@@ -1022,9 +1080,16 @@ impl EpisodicMemory {
                 }
             }
         }
+        // The episode's elements by parent; candidates for a cue identifier in the order
+        // their intervals end (the open ones last), then by element.
+        let mut present = view.epmem_present(episode)?;
+        present.sort_by_key(|e| (e.end.unwrap_or(OPEN), e.start, e.element));
+        let mut by_parent: FxHashMap<u64, Vec<PresentElement>> = FxHashMap::default();
+        for element in present {
+            by_parent.entry(element.parent).or_default().push(element);
+        }
         let mut search = GraphSearch {
-            memory: self,
-            episode,
+            by_parent,
             order,
             literals,
             mapping: cue.roots.iter().map(|&root| (root, 0)).collect(),
@@ -1032,47 +1097,118 @@ impl EpisodicMemory {
             budget: 100_000,
         };
         if !search.search(0) {
-            return None;
+            return Ok(None);
         }
-        Some(search.order.iter().map(|&id| (id, search.mapping[&id])).collect())
+        Ok(Some(search.order.iter().map(|&id| (id, search.mapping[&id])).collect()))
     }
 }
 
-/// A backtracking search for a graph match.
-struct GraphSearch<'a> {
-    memory: &'a EpisodicMemory,
-    episode: u64,
+/// One element's intervals as a query reads them: newest first, a page at a time, as far
+/// back as the search has gone.
+#[derive(Debug)]
+struct Timeline {
+    element: u64,
+    /// (start, end) newest first; `end` is [`OPEN`] for an open interval.
+    loaded: Vec<(u64, u64)>,
+    /// Whether every interval is loaded.
+    complete: bool,
+}
+
+impl Timeline {
+    fn new(element: u64) -> Timeline {
+        Timeline { element, loaded: Vec::new(), complete: false }
+    }
+
+    /// The interval that began last at or before episode `time`, if any. The search asks for
+    /// ever earlier episodes, so the pages read are the ones it needs.
+    fn latest(&mut self, view: &Database, time: u64) -> Result<Option<(u64, u64)>, StoreError> {
+        while !self.complete && self.loaded.last().is_none_or(|&(start, _)| start > time) {
+            let before = self.loaded.last().map_or(u64::MAX, |&(start, _)| start);
+            let page = view.epmem_intervals_before(self.element, before)?;
+            self.complete = page.len() < EPMEM_INTERVAL_PAGE;
+            self.loaded.extend(page.into_iter().map(|(start, end)| (start, end.unwrap_or(OPEN))));
+        }
+        let position = self.loaded.partition_point(|&(start, _)| start > time);
+        Ok(self.loaded.get(position).copied())
+    }
+
+    /// Whether one of the intervals contains episode `time`.
+    fn contains(&mut self, view: &Database, time: u64) -> Result<bool, StoreError> {
+        Ok(self.latest(view, time)?.is_some_and(|(_, end)| end >= time))
+    }
+}
+
+fn stored_target(constants: &ConstantTable, target: Target) -> StoredTarget {
+    match target {
+        Target::Node(node) => StoredTarget::Node(node),
+        Target::Constant(value) => StoredTarget::Constant(to_stored(constants, value)),
+    }
+}
+
+fn stored_literal(constants: &ConstantTable, literal: &CueLiteral) -> StoredLiteral {
+    StoredLiteral {
+        parent: literal.parent,
+        attr: to_stored(constants, literal.attr),
+        target: match literal.target {
+            CueTarget::Constant(value) => StoredCueTarget::Constant(to_stored(constants, value)),
+            CueTarget::Lti(lti) => StoredCueTarget::Lti(lti),
+            CueTarget::Id(id) => StoredCueTarget::Id(id),
+        },
+        negative: literal.negative,
+    }
+}
+
+/// A stored constant as a symbol of this agent, collectable once nothing holds it.
+fn intern(constants: &mut ConstantTable, stored: &Stored) -> Symbol {
+    let mut transient = constants.transient();
+    match stored {
+        Stored::Str(text) => transient.symbol(text),
+        Stored::Int(value) => transient.integer(*value),
+        Stored::Float(value) => transient.float(*value),
+        Stored::Lti(number) => transient.integer(i64::try_from(*number).unwrap_or(i64::MAX)),
+    }
+}
+
+/// A backtracking search for a graph match over one episode's elements.
+struct GraphSearch {
+    by_parent: FxHashMap<u64, Vec<PresentElement>>,
     /// The cue identifiers to map, breadth first from the roots.
     order: Vec<usize>,
-    literals: Vec<CueLiteral>,
+    literals: Vec<StoredLiteral>,
     mapping: FxHashMap<usize, u64>,
     used: FxHashSet<u64>,
     /// Steps left before the search gives up (a pathological cue fails instead of hanging).
     budget: u32,
 }
 
-impl GraphSearch<'_> {
+impl GraphSearch {
+    /// The episode's elements under `parent` with attribute `attr`.
+    fn under<'a>(
+        &'a self,
+        parent: u64,
+        attr: &'a Stored,
+    ) -> impl Iterator<Item = &'a PresentElement> {
+        self.by_parent
+            .get(&parent)
+            .map_or(&[][..], Vec::as_slice)
+            .iter()
+            .filter(move |element| same_stored(&element.attr, attr))
+    }
+
     /// Whether a literal holds under the mapping; `None` while an end is unmapped.
-    fn holds(&self, literal: &CueLiteral) -> Option<bool> {
-        let memory = self.memory;
-        let episode = self.episode;
+    fn holds(&self, literal: &StoredLiteral) -> Option<bool> {
         let parent = *self.mapping.get(&literal.parent)?;
-        let present = |index: &u32| memory.elements[*index as usize].contains(episode);
-        Some(match literal.target {
-            CueTarget::Constant(value) => memory
-                .by_key
-                .get(&(parent, literal.attr, Target::Constant(value)))
-                .is_some_and(present),
-            CueTarget::Lti(lti) => memory.groups.get(&(parent, literal.attr)).is_some_and(|group| {
-                group.elements.iter().any(|index| {
-                    let element = &memory.elements[*index as usize];
-                    matches!(element.target, Target::Node(n) if memory.node_lti.get(&n) == Some(&lti))
-                        && present(index)
-                })
+        let mut under = self.under(parent, &literal.attr);
+        Some(match &literal.target {
+            StoredCueTarget::Constant(value) => under.any(|element| {
+                matches!(&element.target, StoredTarget::Constant(stored) if same_stored(stored, value))
             }),
-            CueTarget::Id(child) => {
-                let child = *self.mapping.get(&child)?;
-                memory.by_key.get(&(parent, literal.attr, Target::Node(child))).is_some_and(present)
+            StoredCueTarget::Lti(lti) => under.any(|element| {
+                matches!(element.target, StoredTarget::Node(_)) && element.lti == Some(*lti)
+            }),
+            StoredCueTarget::Id(child) => {
+                let child = *self.mapping.get(child)?;
+                under.any(|element| element.target == StoredTarget::Node(child))
             }
         })
     }
@@ -1085,16 +1221,20 @@ impl GraphSearch<'_> {
         let Some(&id) = self.order.get(position) else {
             return self.literals.iter().all(|l| self.holds(l) == Some(true));
         };
-        let Some(first) = self.literals.iter().find(|l| l.target == CueTarget::Id(id)).copied()
+        let Some(first) =
+            self.literals.iter().find(|l| matches!(l.target, StoredCueTarget::Id(i) if i == id))
         else {
             return false;
         };
         let Some(&parent) = self.mapping.get(&first.parent) else { return false };
-        let Some(group) = self.memory.groups.get(&(parent, first.attr)) else { return false };
-        let mut candidates = Vec::new();
-        group.at(self.episode, &self.memory.elements, &mut candidates);
-        for index in candidates {
-            let Target::Node(node) = self.memory.elements[index as usize].target else { continue };
+        let candidates: Vec<u64> = self
+            .under(parent, &first.attr)
+            .filter_map(|element| match element.target {
+                StoredTarget::Node(node) => Some(node),
+                StoredTarget::Constant(_) => None,
+            })
+            .collect();
+        for node in candidates {
             if self.used.contains(&node) {
                 continue;
             }

@@ -750,7 +750,7 @@ fn stored_lti_text(record: &StoredLti) -> String {
 }
 
 /// A stored value as Soar prints it, rereadable (an LTI as `@N`).
-fn stored_text(stored: &Stored) -> String {
+pub(crate) fn stored_text(stored: &Stored) -> String {
     match stored {
         Stored::Str(text) => format_symbol(text),
         Stored::Int(value) => value.to_string(),
@@ -761,7 +761,7 @@ fn stored_text(stored: &Stored) -> String {
 
 /// Whether two stored values are the same symbol: floats by their bits (minus zero is zero,
 /// and every NaN is the one NaN the database keeps), as the constant table interns them.
-fn same_stored(a: &Stored, b: &Stored) -> bool {
+pub(crate) fn same_stored(a: &Stored, b: &Stored) -> bool {
     let bits = |value: f64| {
         if value.is_nan() {
             f64::NAN.to_bits()

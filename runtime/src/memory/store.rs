@@ -183,6 +183,33 @@ impl Stored {
     }
 }
 
+impl StoredTarget {
+    /// The target as the columns `child`, `value_kind`, `value` of `epmem_elements` hold it.
+    fn encode(&self) -> (Option<i64>, Option<i64>, Value) {
+        match self {
+            StoredTarget::Node(node) => (Some(*node as i64), None, Value::Null),
+            StoredTarget::Constant(value) => {
+                let (kind, value) = value.encode();
+                (None, Some(kind), value)
+            }
+        }
+    }
+}
+
+/// One element of an episode, as [`Database::epmem_present`] reads it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PresentElement {
+    pub element: u64,
+    pub parent: u64,
+    pub attr: Stored,
+    pub target: StoredTarget,
+    /// The long-term identifier of the child node, for an edge to one.
+    pub lti: Option<u64>,
+    pub start: u64,
+    /// `None` while the interval is open.
+    pub end: Option<u64>,
+}
+
 /// One long-term identifier of semantic memory as stored.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StoredLti {
@@ -300,7 +327,20 @@ CREATE TABLE IF NOT EXISTS epmem_elements (
 CREATE TABLE IF NOT EXISTS epmem_intervals (
     element INTEGER NOT NULL, start INTEGER NOT NULL, end INTEGER,
     PRIMARY KEY (element, start)) WITHOUT ROWID;
+CREATE INDEX IF NOT EXISTS epmem_elements_by_key
+    ON epmem_elements (parent, attr_kind, attr, child, value_kind, value);
+CREATE INDEX IF NOT EXISTS epmem_intervals_by_end ON epmem_intervals (end, start);
+CREATE INDEX IF NOT EXISTS epmem_intervals_long ON epmem_intervals (start)
+    WHERE end IS NULL OR end - start >= 64;
 ";
+
+/// How many intervals of an element [`Database::epmem_intervals_before`] reads at a time.
+pub const EPMEM_INTERVAL_PAGE: usize = 64;
+
+/// Intervals shorter than this many episodes are found, for the episodes they contain, by
+/// their end (`epmem_intervals_by_end`); the longer ones, and the open ones, through the
+/// partial index `epmem_intervals_long`, whose condition spells the same number.
+const SHORT_INTERVAL: i64 = 64;
 
 impl Database {
     /// Opens (or creates) a database, takes its lock, and checks or writes the schema.
@@ -985,18 +1025,8 @@ impl Database {
         })?;
         for row in rows {
             let (element, parent, attr_kind, attr, child, value_kind, value) = row?;
-            let unreadable =
-                |what: String| LoadError::Unreadable(format!("element {element} with {what}"));
-            let attr = Stored::decode(attr_kind, attr)
-                .ok_or_else(|| unreadable(format!("an attribute of kind {attr_kind}")))?;
-            let target = match (child, value_kind) {
-                (Some(child), _) => StoredTarget::Node(child as u64),
-                (None, Some(kind)) => match Stored::decode(kind, value) {
-                    Some(value) => StoredTarget::Constant(value),
-                    None => return Err(unreadable(format!("a value of kind {kind}"))),
-                },
-                (None, None) => return Err(unreadable("neither a child nor a value".into())),
-            };
+            let (attr, target) =
+                decode_element(element, attr_kind, attr, child, value_kind, value)?;
             index.insert(element, elements.len());
             elements.push(StoredElement {
                 element: element as u64,
@@ -1022,6 +1052,270 @@ impl Database {
         Ok(EpmemSnapshot { time, next_node, node_ltis, elements })
     }
 
+    /// The counters episodic memory keeps: the next episode and the next node, if written
+    /// (the decision's own, not yet released, first).
+    pub fn epmem_counters(&self) -> Result<(Option<u64>, Option<u64>), StoreError> {
+        if let Some((time, next_node)) = self.pending_epmem_counters {
+            return Ok((Some(time), Some(next_node)));
+        }
+        let read = || -> rusqlite::Result<(Option<u64>, Option<u64>)> {
+            Ok((
+                self.meta("epmem_time")?.map(|v| v.max(1) as u64),
+                self.meta("epmem_next_node")?.map(|v| v.max(1) as u64),
+            ))
+        };
+        read().map_err(|error| self.error(error))
+    }
+
+    /// The largest element number (0 when there is none); it is the table's key, so this
+    /// reads one row.
+    pub fn epmem_max_element(&self) -> Result<u64, StoreError> {
+        self.epmem_max("SELECT max(element) FROM epmem_elements")
+    }
+
+    /// The largest child node (0 when there is none). No index has `child` first, so this
+    /// reads the whole table: only for a file without the counter of the next node.
+    pub fn epmem_max_child(&self) -> Result<u64, StoreError> {
+        self.epmem_max("SELECT max(child) FROM epmem_elements")
+    }
+
+    fn epmem_max(&self, sql: &str) -> Result<u64, StoreError> {
+        self.connection
+            .prepare_cached(sql)
+            .and_then(|mut statement| statement.query_row([], |row| row.get::<_, Option<i64>>(0)))
+            .map(|max| max.map_or(0, |max| max.max(0) as u64))
+            .map_err(|error| self.error(error))
+    }
+
+    /// Ends every open interval with episode `last`; an interval opened after it (in an
+    /// episode that was never finished) is removed.
+    pub fn epmem_end_open_intervals(&mut self, last: u64) -> Result<(), StoreError> {
+        self.write(|connection| {
+            connection
+                .prepare_cached(
+                    "UPDATE epmem_intervals SET end = ?1 WHERE end IS NULL AND start <= ?1",
+                )?
+                .execute(params![last as i64])?;
+            connection
+                .prepare_cached("DELETE FROM epmem_intervals WHERE end IS NULL")?
+                .execute([])?;
+            Ok(())
+        })
+    }
+
+    /// The element `(parent, attr, target)`, if there is one.
+    pub fn epmem_find_element(
+        &self,
+        parent: u64,
+        attr: &Stored,
+        target: &StoredTarget,
+    ) -> Result<Option<u64>, StoreError> {
+        let (attr_kind, attr) = attr.encode();
+        let (child, value_kind, value) = target.encode();
+        let found = match child {
+            Some(child) => self
+                .connection
+                .prepare_cached(
+                    "SELECT element FROM epmem_elements
+                     WHERE parent = ?1 AND attr_kind = ?2 AND attr = ?3 AND child = ?4",
+                )
+                .and_then(|mut statement| {
+                    statement
+                        .query(params![parent as i64, attr_kind, attr, child])?
+                        .next()?
+                        .map(|row| row.get::<_, i64>(0))
+                        .transpose()
+                }),
+            None => self
+                .connection
+                .prepare_cached(
+                    "SELECT element FROM epmem_elements
+                     WHERE parent = ?1 AND attr_kind = ?2 AND attr = ?3 AND child IS NULL
+                     AND value_kind = ?4 AND value = ?5",
+                )
+                .and_then(|mut statement| {
+                    statement
+                        .query(params![parent as i64, attr_kind, attr, value_kind, value])?
+                        .next()?
+                        .map(|row| row.get::<_, i64>(0))
+                        .transpose()
+                }),
+        };
+        found.map(|element| element.map(|e| e as u64)).map_err(|error| self.error(error))
+    }
+
+    /// The smallest child node of an edge `(parent, attr, child)` for which `taken` is false.
+    pub fn epmem_free_child(
+        &self,
+        parent: u64,
+        attr: &Stored,
+        taken: impl Fn(u64) -> bool,
+    ) -> Result<Option<u64>, StoreError> {
+        let (attr_kind, attr) = attr.encode();
+        let find = || -> rusqlite::Result<Option<u64>> {
+            let mut statement = self.connection.prepare_cached(
+                "SELECT child FROM epmem_elements
+                 WHERE parent = ?1 AND attr_kind = ?2 AND attr = ?3 AND child IS NOT NULL
+                 ORDER BY child",
+            )?;
+            let mut rows = statement.query(params![parent as i64, attr_kind, attr])?;
+            while let Some(row) = rows.next()? {
+                let child = row.get::<_, i64>(0)?.max(0) as u64;
+                if !taken(child) {
+                    return Ok(Some(child));
+                }
+            }
+            Ok(None)
+        };
+        find().map_err(|error| self.error(error))
+    }
+
+    /// The long-term identifier a node is linked to, if any.
+    pub fn epmem_node_lti(&self, node: u64) -> Result<Option<u64>, StoreError> {
+        self.connection
+            .prepare_cached("SELECT lti FROM epmem_nodes WHERE node = ?1")
+            .and_then(|mut statement| {
+                statement
+                    .query(params![node as i64])?
+                    .next()?
+                    .map(|row| row.get::<_, Option<i64>>(0))
+                    .transpose()
+            })
+            .map(|lti| lti.flatten().map(|l| l.max(0) as u64))
+            .map_err(|error| self.error(error))
+    }
+
+    /// The edges `(parent, attr, child)` in the order they were made: (element, child node,
+    /// the child's long-term identifier).
+    pub fn epmem_edges(
+        &self,
+        parent: u64,
+        attr: &Stored,
+    ) -> Result<Vec<(u64, u64, Option<u64>)>, StoreError> {
+        let (attr_kind, attr) = attr.encode();
+        let read = || -> rusqlite::Result<Vec<(u64, u64, Option<u64>)>> {
+            let mut statement = self.connection.prepare_cached(
+                "SELECT e.element, e.child, n.lti FROM epmem_elements e
+                 LEFT JOIN epmem_nodes n ON n.node = e.child
+                 WHERE e.parent = ?1 AND e.attr_kind = ?2 AND e.attr = ?3
+                 AND e.child IS NOT NULL ORDER BY e.element",
+            )?;
+            let rows = statement.query_map(params![parent as i64, attr_kind, attr], |row| {
+                Ok((
+                    row.get::<_, i64>(0)? as u64,
+                    row.get::<_, i64>(1)? as u64,
+                    row.get::<_, Option<i64>>(2)?.map(|l| l.max(0) as u64),
+                ))
+            })?;
+            rows.collect()
+        };
+        read().map_err(|error| self.error(error))
+    }
+
+    /// An element's intervals that begin before episode `before`, newest first, at most
+    /// [`EPMEM_INTERVAL_PAGE`] of them (written into the text, as a bound LIMIT makes SQLite
+    /// prepare the statement anew each time); `None` ends an open one.
+    pub fn epmem_intervals_before(
+        &self,
+        element: u64,
+        before: u64,
+    ) -> Result<Vec<(u64, Option<u64>)>, StoreError> {
+        const _: () = assert!(EPMEM_INTERVAL_PAGE == 64);
+        let read = || -> rusqlite::Result<Vec<(u64, Option<u64>)>> {
+            let mut statement = self.connection.prepare_cached(
+                "SELECT start, end FROM epmem_intervals WHERE element = ?1 AND start < ?2
+                 ORDER BY start DESC LIMIT 64",
+            )?;
+            let before = before.min(i64::MAX as u64) as i64;
+            let rows = statement.query_map(params![element as i64, before], |row| {
+                Ok((row.get::<_, i64>(0)? as u64, row.get::<_, Option<i64>>(1)?.map(|e| e as u64)))
+            })?;
+            rows.collect()
+        };
+        read().map_err(|error| self.error(error))
+    }
+
+    /// Every element of episode `episode` (whatever it hangs from), in element order. The
+    /// intervals that contain it are found through two indexes: the short ones by their end,
+    /// which lies within [`SHORT_INTERVAL`] episodes after it, and the long and open ones
+    /// through a partial index of their own, so the cost is the episode's size and the
+    /// number of long intervals, not the number of episodes.
+    pub fn epmem_present(&self, episode: u64) -> Result<Vec<PresentElement>, StoreError> {
+        self.epmem_present_inner(episode).map_err(|error| self.load_error(error))
+    }
+
+    fn epmem_present_inner(&self, episode: u64) -> Result<Vec<PresentElement>, LoadError> {
+        let time = episode.min(i64::MAX as u64 / 2) as i64;
+        let mut statement = self.connection.prepare_cached(
+            "SELECT e.element, e.parent, e.attr_kind, e.attr, e.child, e.value_kind, e.value,
+                    n.lti, i.start, i.end
+             FROM (SELECT element, start, end FROM epmem_intervals
+                   WHERE end >= ?1 AND end < ?1 + 64 AND start <= ?1 AND end - start < 64
+                   UNION ALL
+                   SELECT element, start, end FROM epmem_intervals
+                   WHERE (end IS NULL OR end - start >= 64) AND start <= ?1
+                   AND (end IS NULL OR end >= ?1)) i
+             CROSS JOIN epmem_elements e ON e.element = i.element
+             LEFT JOIN epmem_nodes n ON n.node = e.child
+             ORDER BY e.element",
+        )?;
+        const _: () = assert!(SHORT_INTERVAL == 64);
+        let rows = statement.query_map(params![time], |row| {
+            Ok((
+                row.get::<_, i64>(0)?,
+                row.get::<_, i64>(1)?,
+                row.get::<_, i64>(2)?,
+                row.get::<_, Value>(3)?,
+                row.get::<_, Option<i64>>(4)?,
+                row.get::<_, Option<i64>>(5)?,
+                row.get::<_, Value>(6)?,
+                row.get::<_, Option<i64>>(7)?,
+                row.get::<_, i64>(8)?,
+                row.get::<_, Option<i64>>(9)?,
+            ))
+        })?;
+        let mut present = Vec::new();
+        for row in rows {
+            let (element, parent, attr_kind, attr, child, value_kind, value, lti, start, end) =
+                row?;
+            let (attr, target) =
+                decode_element(element, attr_kind, attr, child, value_kind, value)?;
+            present.push(PresentElement {
+                element: element as u64,
+                parent: parent as u64,
+                attr,
+                target,
+                lti: lti.map(|l| l.max(0) as u64),
+                start: start as u64,
+                end: end.map(|e| e as u64),
+            });
+        }
+        Ok(present)
+    }
+
+    /// Writes an interval as it is (for a copy of a database).
+    pub fn epmem_put_interval(
+        &mut self,
+        element: u64,
+        start: u64,
+        end: Option<u64>,
+    ) -> Result<(), StoreError> {
+        self.write(|connection| {
+            connection
+                .prepare_cached(
+                    "INSERT OR REPLACE INTO epmem_intervals (element, start, end) VALUES (?1, ?2, ?3)",
+                )?
+                .execute(params![element as i64, start as i64, end.map(|e| e as i64)])?;
+            Ok(())
+        })
+    }
+
+    /// Writes episodic memory's counters with the decision's writes (for a copy of a
+    /// database, whose episodes are written without [`Database::epmem_episode`]).
+    pub fn epmem_set_counters(&mut self, time: u64, next_node: u64) -> Result<(), StoreError> {
+        self.write(|connection| Self::write_epmem_counters(connection, time, next_node))
+    }
+
     pub fn epmem_add_node(&mut self, node: u64, lti: Option<u64>) -> Result<(), StoreError> {
         self.write(|connection| {
             connection
@@ -1040,13 +1334,7 @@ impl Database {
     ) -> Result<(), StoreError> {
         self.write(|connection| {
             let (attr_kind, attr) = attr.encode();
-            let (child, value_kind, value) = match target {
-                StoredTarget::Node(node) => (Some(*node as i64), None, Value::Null),
-                StoredTarget::Constant(value) => {
-                    let (kind, value) = value.encode();
-                    (None, Some(kind), value)
-                }
-            };
+            let (child, value_kind, value) = target.encode();
             connection
                 .prepare_cached(
                     "INSERT OR REPLACE INTO epmem_elements
@@ -1217,6 +1505,29 @@ fn decode_augmentation(
     let value = Stored::decode(value_kind, value)
         .ok_or_else(|| unreadable(&format!("a value of kind {value_kind}")))?;
     Ok((attr, value))
+}
+
+/// One row of `epmem_elements`, decoded: its attribute and what it leads to.
+fn decode_element(
+    element: i64,
+    attr_kind: i64,
+    attr: Value,
+    child: Option<i64>,
+    value_kind: Option<i64>,
+    value: Value,
+) -> Result<(Stored, StoredTarget), LoadError> {
+    let unreadable = |what: String| LoadError::Unreadable(format!("element {element} with {what}"));
+    let attr = Stored::decode(attr_kind, attr)
+        .ok_or_else(|| unreadable(format!("an attribute of kind {attr_kind}")))?;
+    let target = match (child, value_kind) {
+        (Some(child), _) => StoredTarget::Node(child as u64),
+        (None, Some(kind)) => match Stored::decode(kind, value) {
+            Some(value) => StoredTarget::Constant(value),
+            None => return Err(unreadable(format!("a value of kind {kind}"))),
+        },
+        (None, None) => return Err(unreadable("neither a child nor a value".into())),
+    };
+    Ok((attr, target))
 }
 
 fn sqlite_error(memory: MemoryKind, path: &str, error: rusqlite::Error) -> StoreError {
