@@ -793,6 +793,34 @@ impl Database {
         self.smem_query_inner(query, limit).map_err(|error| self.error(error))
     }
 
+    /// How many rows have the cue element, counted up to [`QUERY_SAMPLE`] (the 64 of the
+    /// text: SQLite plans with a bound LIMIT's value, and would prepare the statement anew
+    /// at every count), through the index by value. One statement for each shape of element
+    /// (with a value or without), prepared once.
+    fn smem_sample_count(&self, element: &StoredCue) -> rusqlite::Result<i64> {
+        const _: () = assert!(QUERY_SAMPLE == 64);
+        let (attr_kind, attr) = element.attr.encode();
+        match &element.value {
+            None => self
+                .connection
+                .prepare_cached(
+                    "SELECT count(*) FROM (SELECT 1 FROM smem_augmentations
+                     WHERE attr_kind = ?1 AND attr = ?2 LIMIT 64)",
+                )?
+                .query_row(params![attr_kind, attr], |row| row.get(0)),
+            Some(value) => {
+                let (value_kind, value) = value.encode();
+                self.connection
+                    .prepare_cached(
+                        "SELECT count(*) FROM (SELECT 1 FROM smem_augmentations
+                         WHERE attr_kind = ?1 AND attr = ?2 AND value_kind = ?3 AND value = ?4
+                         LIMIT 64)",
+                    )?
+                    .query_row(params![attr_kind, attr, value_kind, value], |row| row.get(0))
+            }
+        }
+    }
+
     fn smem_query_inner(&self, query: &StoredQuery, limit: usize) -> rusqlite::Result<Vec<u64>> {
         let mut required: Vec<StoredCue> = query.positive.clone();
         required.extend(
@@ -801,25 +829,25 @@ impl Database {
         if required.is_empty() || limit == 0 {
             return Ok(Vec::new());
         }
-        let mut driver = 0;
+        // Elements with a value are counted first, as they are the likelier to be rare; an
+        // element with one row cannot be beaten, so counting stops there (the others are
+        // still tested, per candidate, by the query).
+        let mut counting: Vec<usize> = (0..required.len()).collect();
+        counting.sort_by_key(|&index| required[index].value.is_none());
+        let mut driver = counting[0];
         let mut fewest = i64::MAX;
-        for (index, element) in required.iter().enumerate() {
-            let mut values = Vec::new();
-            let test = cue_test("a", element, &mut values);
-            let sql = format!(
-                "SELECT count(*) FROM (SELECT 1 FROM smem_augmentations a WHERE {test} \
-                 LIMIT {QUERY_SAMPLE})"
-            );
-            let count: i64 = self
-                .connection
-                .prepare_cached(&sql)?
-                .query_row(rusqlite::params_from_iter(&values), |row| row.get(0))?;
+        for index in counting {
+            let element = &required[index];
+            let count = self.smem_sample_count(element)?;
             if count == 0 {
                 return Ok(Vec::new());
             }
             if count < fewest {
                 fewest = count;
                 driver = index;
+            }
+            if count == 1 {
+                break;
             }
         }
         let mut values: Vec<Value> = Vec::new();
@@ -906,8 +934,10 @@ impl Database {
             }
             sql.push(')');
         }
-        let _ = write!(sql, " ORDER BY{order} l.activation DESC, l.sequence DESC LIMIT ?");
-        values.push(Value::Integer(limit.min(i64::MAX as usize) as i64));
+        // The limit is written into the text: SQLite plans with a bound LIMIT's value, so it
+        // would prepare the statement anew at every query.
+        let limit = limit.min(i64::MAX as usize);
+        let _ = write!(sql, " ORDER BY{order} l.activation DESC, l.sequence DESC LIMIT {limit}");
         let mut statement = self.connection.prepare_cached(&sql)?;
         let rows =
             statement.query_map(rusqlite::params_from_iter(&values), |row| row.get::<_, i64>(0))?;
@@ -1466,19 +1496,21 @@ pub struct StoredQuery {
 /// SQLite's unary `+`, which keeps the planner off the index by value: a test of one
 /// candidate LTI's rows must go through the primary key, which holds them together, not scan
 /// every row with the attribute.
+///
+/// The kinds are written into the text, not bound: SQLite plans anew a statement whose
+/// parameter, compared with a column no index of the plan covers, changes to or from 0 or
+/// 1, which the kinds do from one query to the next.
 fn cue_test(alias: &str, element: &StoredCue, values: &mut Vec<Value>) -> String {
     let (attr_kind, attr) = element.attr.encode();
-    values.push(Value::Integer(attr_kind));
     values.push(attr);
     match &element.value {
-        None => format!("{alias}.attr_kind = ? AND {alias}.attr = ?"),
+        None => format!("{alias}.attr_kind = {attr_kind} AND {alias}.attr = ?"),
         Some(value) => {
             let (value_kind, value) = value.encode();
-            values.push(Value::Integer(value_kind));
             values.push(value);
             format!(
-                "{alias}.attr_kind = ? AND {alias}.attr = ? AND {alias}.value_kind = ? \
-                 AND {alias}.value = ?"
+                "{alias}.attr_kind = {attr_kind} AND {alias}.attr = ? \
+                 AND {alias}.value_kind = {value_kind} AND {alias}.value = ?"
             )
         }
     }
