@@ -249,6 +249,12 @@ struct OpenElement {
 /// An element as the recording knows it: (parent node, attribute, target).
 type ElementKey = (u64, Symbol, Target);
 
+/// One way a query reaches a cue identifier: the node, and the elements on the way.
+type Reach = (u64, Vec<u64>);
+
+/// A leaf of a cue: whether it is negative, and the element paths that satisfy it.
+type Leaf = (bool, Vec<Vec<u64>>);
+
 /// One write to the database, as the journal keeps it.
 #[derive(Debug, Clone)]
 enum Change {
@@ -831,8 +837,8 @@ impl EpisodicMemory {
         view: &Database,
         cue: &Cue,
         literals: &[StoredLiteral],
-    ) -> Result<Vec<Vec<(u64, Vec<u64>)>>, StoreError> {
-        let mut paths: Vec<Vec<(u64, Vec<u64>)>> = vec![Vec::new(); cue.id_count];
+    ) -> Result<Vec<Vec<Reach>>, StoreError> {
+        let mut paths: Vec<Vec<Reach>> = vec![Vec::new(); cue.id_count];
         let mut reached = vec![false; cue.id_count];
         let mut queue = VecDeque::new();
         for &root in &cue.roots {
@@ -872,7 +878,7 @@ impl EpisodicMemory {
         view: &Database,
         cue: &Cue,
         literals: &[StoredLiteral],
-    ) -> Result<Vec<(bool, Vec<Vec<u64>>)>, StoreError> {
+    ) -> Result<Vec<Leaf>, StoreError> {
         let paths = Self::paths(view, cue, literals)?;
         let has_children: Vec<bool> = (0..cue.id_count)
             .map(|id| literals.iter().any(|literal| literal.parent == id))
