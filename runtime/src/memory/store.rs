@@ -396,6 +396,12 @@ impl Database {
         // Queries are SQL whose text depends on the cue's shape; keep the shapes of an agent's
         // queries prepared.
         connection.set_prepared_statement_cache_capacity(64);
+        // SQLite's query planner stability guarantee: a statement is planned once, whatever
+        // values are bound to it. Without it SQLite plans anew, at the next step, a statement
+        // whose bound value it looked at while planning (a LIMIT, or a parameter compared with
+        // a column, when the value moves to or from 0 or 1), which the memories' statements
+        // are, with node 0, kinds 0 and 1, every time: most of a query's or an episode's time.
+        connection.set_db_config(rusqlite::config::DbConfig::SQLITE_DBCONFIG_ENABLE_QPSG, true)?;
         match self.location {
             Location::File(_) => {
                 connection.pragma_update(None, "locking_mode", "EXCLUSIVE")?;
