@@ -568,6 +568,41 @@ fn another_applications_database_is_refused_and_left_as_it_was() {
     assert_eq!(tables_and_journal(&path), (vec!["customers".to_owned()], "delete".to_owned()));
 }
 
+/// A database as Soar 9.6.3 leaves it: its `versions` table and some of its smem tables.
+#[allow(clippy::disallowed_methods, reason = "the test writes Soar's kind of database")]
+fn soar_database(path: &str) {
+    let connection = rusqlite::Connection::open(path).unwrap();
+    connection
+        .execute_batch(
+            "CREATE TABLE versions (system TEXT PRIMARY KEY, version_number TEXT);
+             INSERT INTO versions VALUES ('smem_schema', '3.0');
+             CREATE TABLE smem_persistent_variables (variable_id INTEGER PRIMARY KEY, variable_value INTEGER);
+             CREATE TABLE smem_augmentations (lti_id INTEGER, attribute_s_id INTEGER, value_constant_s_id INTEGER);",
+        )
+        .unwrap();
+}
+
+#[test]
+fn a_database_soar_wrote_is_refused_by_its_schema_and_left_as_it_was() {
+    let file = TempDatabase::new("soar");
+    let path = file.path();
+    soar_database(&path);
+    let before = tables_and_journal(&path);
+    let mut agent = Agent::new();
+    on_files(&path, "")(&mut agent);
+    let error = agent.smem_connect().expect_err("Soar's file is refused");
+    assert!(matches!(error, StoreError::Soar { ref schemas, .. } if schemas == "smem_schema 3.0"));
+    assert!(
+        error.to_string().starts_with(&format!(
+            "the semantic memory database {path} was written by Soar (smem_schema 3.0); Tern \
+             does not read Soar's schema"
+        )),
+        "{error}"
+    );
+    drop(agent);
+    assert_eq!(tables_and_journal(&path), before, "the file is as Soar left it");
+}
+
 #[test]
 fn nan_and_the_infinities_are_stored_and_reloaded_as_they_are() {
     let file = TempDatabase::new("nan");

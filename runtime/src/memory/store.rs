@@ -108,6 +108,15 @@ pub enum StoreError {
         memory.name()
     )]
     Foreign { memory: MemoryKind, path: String, table: String },
+    /// The file is a database Soar wrote: its `versions` table names Soar's schemas. Tern keeps
+    /// its memories in a schema of its own and does not read Soar's; the file is left as it is.
+    #[error(
+        "the {} database {path} was written by Soar ({schemas}); Tern does not read Soar's \
+         schema and leaves the file as it is: load the knowledge from source (`smem --add`) \
+         or choose a new path",
+        memory.name()
+    )]
+    Soar { memory: MemoryKind, path: String, schemas: String },
     /// A row that no Tern writes (an unknown kind, an augmentation of a missing LTI): the
     /// database is refused rather than loaded without it.
     #[error(
@@ -125,6 +134,7 @@ impl StoreError {
             | StoreError::Version { memory, .. }
             | StoreError::Sqlite { memory, .. }
             | StoreError::Foreign { memory, .. }
+            | StoreError::Soar { memory, .. }
             | StoreError::Unreadable { memory, .. } => *memory,
         }
     }
@@ -273,6 +283,8 @@ enum Prepared {
     Ready,
     Version(i64),
     Foreign(String),
+    /// Soar's schemas and their versions, as its `versions` table lists them.
+    Soar(String),
 }
 
 /// An open database: a connection with the schema in place and the lock held.
@@ -384,6 +396,9 @@ impl Database {
             Ok(Prepared::Foreign(table)) => {
                 Err(StoreError::Foreign { memory, path: path_text, table })
             }
+            Ok(Prepared::Soar(schemas)) => {
+                Err(StoreError::Soar { memory, path: path_text, schemas })
+            }
             Err(error) => Err(database.error(error)),
         }
     }
@@ -407,6 +422,9 @@ impl Database {
                 connection.pragma_update(None, "locking_mode", "EXCLUSIVE")?;
                 // Before the journal mode changes: switching to WAL rewrites the file's header.
                 if let Some(table) = Self::foreign_table(connection)? {
+                    if let Some(schemas) = Self::soar_schemas(connection)? {
+                        return Ok(Prepared::Soar(schemas));
+                    }
                     return Ok(Prepared::Foreign(table));
                 }
                 connection.pragma_update(None, "journal_mode", "WAL")?;
@@ -446,6 +464,45 @@ impl Database {
         )?;
         connection.execute_batch("COMMIT")?;
         Ok(Prepared::Ready)
+    }
+
+    /// Soar's schemas, if the file is a database Soar wrote: Soar 9.6 keeps a table `versions`
+    /// of `(system, version_number)` rows such as `smem_schema 3.0` and `epmem_schema 2.0`.
+    fn soar_schemas(connection: &Connection) -> rusqlite::Result<Option<String>> {
+        let has_versions: bool = connection.query_row(
+            "SELECT EXISTS (SELECT 1 FROM sqlite_schema WHERE type = 'table' AND name = 'versions')",
+            [],
+            |row| row.get(0),
+        )?;
+        if !has_versions {
+            return Ok(None);
+        }
+        let Ok(mut statement) =
+            connection.prepare("SELECT system, version_number FROM versions ORDER BY system")
+        else {
+            // A `versions` table without Soar's columns is some other application's.
+            return Ok(None);
+        };
+        let rows = statement.query_map([], |row| {
+            let system: String = row.get(0)?;
+            let version: rusqlite::types::Value = row.get(1)?;
+            Ok((system, version))
+        })?;
+        let mut schemas = Vec::new();
+        for row in rows {
+            let (system, version) = row?;
+            if !system.ends_with("_schema") {
+                continue;
+            }
+            let version = match version {
+                rusqlite::types::Value::Text(text) => text,
+                rusqlite::types::Value::Integer(number) => number.to_string(),
+                rusqlite::types::Value::Real(number) => number.to_string(),
+                _ => "?".to_owned(),
+            };
+            schemas.push(format!("{system} {version}"));
+        }
+        Ok((!schemas.is_empty()).then(|| schemas.join(", ")))
     }
 
     /// The first table or view of the file that is not one of [`TERN_TABLES`] (SQLite's own
