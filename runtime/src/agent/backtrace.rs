@@ -90,6 +90,14 @@ impl Identities {
         self.literal[root as usize]
     }
 
+    /// Every key seen and its node, in the order the nodes were made.
+    pub fn keys(&self) -> Vec<(IdentityKey, u32)> {
+        let mut keys: Vec<(IdentityKey, u32)> =
+            self.index.iter().map(|(&key, &node)| (key, node)).collect();
+        keys.sort_by_key(|&(_, node)| node);
+        keys
+    }
+
     /// The set a key is in, if the key was ever seen.
     pub fn root_of(&mut self, key: IdentityKey) -> Option<u32> {
         let node = *self.index.get(&key)?;
@@ -122,6 +130,9 @@ pub(crate) struct Constraint {
     /// What the field held when it was tested.
     pub value: Symbol,
     pub test: ConstraintTest,
+    /// The firing whose condition made the test, and the condition's token level.
+    pub instantiation: InstId,
+    pub level: u16,
 }
 
 #[derive(Debug, Clone)]
@@ -160,6 +171,8 @@ pub(crate) struct Backtrace {
     pub local_negation: bool,
     pub identities: Identities,
     pub constraints: Vec<Constraint>,
+    /// The instantiations of operator selection knowledge that were backtraced, in order.
+    pub selection_knowledge: Vec<InstId>,
 }
 
 /// A WME to trace, or a ground, as found in an instantiation.
@@ -185,6 +198,8 @@ struct Walk {
     constraints: Vec<Constraint>,
     /// Instantiations of a selected operator's selection knowledge, still to backtrace.
     selection_knowledge: Vec<InstId>,
+    /// Those already taken from `selection_knowledge`, in order.
+    selection_backtraced: Vec<InstId>,
 }
 
 impl Agent {
@@ -202,6 +217,9 @@ impl Agent {
                 // The selection knowledge of the substate's operators that were tested.
                 match walk.selection_knowledge.pop() {
                     Some(instantiation) => {
+                        if !walk.selection_backtraced.contains(&instantiation) {
+                            walk.selection_backtraced.push(instantiation);
+                        }
                         self.backtrace_through(instantiation, mark, grounds_level, &mut walk);
                         continue;
                     }
@@ -269,6 +287,7 @@ impl Agent {
             local_negation,
             identities: walk.identities,
             constraints: walk.constraints,
+            selection_knowledge: walk.selection_backtraced,
         }
     }
 
@@ -600,6 +619,8 @@ impl Agent {
                     identity,
                     value: matched.data.field(field),
                     test,
+                    instantiation,
+                    level,
                 });
             }
         }

@@ -88,7 +88,7 @@ pub(crate) enum ChunkOutcome {
 /// Names a chunk's variables as Soar prints them: `s` for an identifier field, `a` for an
 /// attribute, the first letter of the attribute for a value; one counter per letter.
 #[derive(Default)]
-struct Namer {
+pub(crate) struct Namer {
     counters: [u32; 27],
     by_symbol: FxHashMap<Symbol, String>,
     by_identity: FxHashMap<u32, String>,
@@ -132,8 +132,14 @@ impl Agent {
         let Some(source) = self.chunk_source(firing, results, backtrace) else {
             return ChunkOutcome::Failed;
         };
-        let ChunkSource { production, depth, original, ground_conditions, negation_conditions } =
-            source;
+        let ChunkSource {
+            production,
+            depth,
+            original,
+            ground_conditions,
+            negation_conditions,
+            namer,
+        } = source;
         let name = production.name.text.clone();
         // Watch level 2 shows a rejected rule as it was built, as Soar's does; the agent keeps
         // the tree it adds, so a copy is kept for that, and only when it may be shown.
@@ -163,7 +169,8 @@ impl Agent {
                 return ChunkOutcome::Failed;
             }
         };
-        let explanation = self.explanation_of(backtrace, &ground_conditions, &negation_conditions);
+        let explanation =
+            self.explanation_of(backtrace, &ground_conditions, &negation_conditions, Some(&namer));
         if let Some(info) = self.productions.info_mut(production) {
             info.naming_depth = depth;
             info.original_name = Some(original);
@@ -177,13 +184,17 @@ impl Agent {
         ChunkOutcome::Learned(self.learned_instantiation(production, firing, results, backtrace))
     }
 
-    /// What `explain` shows of a learned rule: the firings backtraced through, and for each
-    /// ground (and each negation kept) the learned rule's condition it became.
+    /// What `explain` shows of a learned rule: the firings backtraced through, for each
+    /// ground (and each negation kept) the learned rule's condition it became, the identities
+    /// and identity sets with what each set became (`names`: the chunk's variables; none for a
+    /// justification, which tests every value as it is), the constraints, and the selection
+    /// knowledge included.
     pub(crate) fn explanation_of(
         &self,
         backtrace: &Backtrace,
         conditions: &[String],
         negations: &[String],
+        names: Option<&Namer>,
     ) -> super::Explanation {
         let firings = backtrace
             .visited
@@ -241,7 +252,212 @@ impl Agent {
                 })
             })
             .collect();
-        super::Explanation { decision: self.cycle.d_cycle_count, firings, grounds, negations }
+        let analysis = self.identity_analysis(backtrace, names);
+        super::Explanation {
+            decision: self.cycle.d_cycle_count,
+            firings,
+            grounds,
+            negations,
+            identities: analysis.identities,
+            identity_sets: analysis.sets,
+            constraints: analysis.constraints,
+            selection_knowledge: analysis.selection_knowledge,
+        }
+    }
+
+    /// The identities of an explanation, their sets and what each set became, and the
+    /// constraints on them (`explain identity`, `explain constraints`).
+    fn identity_analysis(&self, backtrace: &Backtrace, names: Option<&Namer>) -> IdentityAnalysis {
+        let mut identities = backtrace.identities.clone();
+        let keys = identities.keys();
+        let number_of = |instantiation: InstId| {
+            backtrace
+                .visited
+                .iter()
+                .position(|&visited| visited == instantiation)
+                .map_or(0, |p| p + 1)
+        };
+        let rule_of = |instantiation: InstId| {
+            self.instantiations
+                .get(instantiation.0)
+                .map_or_else(|| "(gone)".to_owned(), |inst| inst.rule.to_string())
+        };
+        // The value a key held when its firing matched.
+        let value_of = |key: IdentityKey| -> Option<Symbol> {
+            match key {
+                IdentityKey::Variable(instantiation, var) => self
+                    .instantiations
+                    .get(instantiation.0)?
+                    .bindings
+                    .get(var.index())
+                    .copied()
+                    .flatten(),
+                IdentityKey::Field(instantiation, level, field) => self
+                    .instantiations
+                    .get(instantiation.0)?
+                    .wmes
+                    .get(usize::from(level).checked_sub(1)?)?
+                    .as_ref()
+                    .map(|matched| matched.data.field(field)),
+            }
+        };
+        let key_name = |key: IdentityKey| -> String {
+            let production = |instantiation: InstId| {
+                let inst = self.instantiations.get(instantiation.0)?;
+                self.network.get_production(inst.production)
+            };
+            match key {
+                IdentityKey::Variable(instantiation, var) => match production(instantiation) {
+                    Some(production) if var.index() < production.rule.variables.len() => {
+                        format!("<{}>", production.rule.variable(var).name)
+                    }
+                    _ => format!("<v{}>", var.index()),
+                },
+                IdentityKey::Field(instantiation, level, field) => {
+                    let field_name = match field {
+                        Field::Id => "identifier",
+                        Field::Attr => "attribute",
+                        Field::Value => "value",
+                    };
+                    let condition = production(instantiation)
+                        .and_then(|p| p.order.get(usize::from(level).checked_sub(1)?))
+                        .map_or(usize::from(level), |placed| placed.index + 1);
+                    format!("{field_name} of condition {condition}")
+                }
+            }
+        };
+        // The sets, in the order their first identity was met.
+        let mut members: Vec<(u32, Vec<IdentityKey>)> = Vec::new();
+        let mut identity_rows = Vec::with_capacity(keys.len());
+        for &(key, node) in &keys {
+            let set = identities.find(node);
+            match members.iter_mut().find(|(root, _)| *root == set) {
+                Some((_, keys)) => keys.push(key),
+                None => members.push((set, vec![key])),
+            }
+            let instantiation = match key {
+                IdentityKey::Variable(instantiation, _) | IdentityKey::Field(instantiation, ..) => {
+                    instantiation
+                }
+            };
+            identity_rows.push(super::IdentityExplanation {
+                identity: node,
+                instantiation: number_of(instantiation),
+                rule: rule_of(instantiation),
+                name: key_name(key),
+                set,
+            });
+        }
+        let in_rule: rustc_hash::FxHashSet<u32> = backtrace
+            .ground_identities
+            .iter()
+            .flatten()
+            .flatten()
+            .map(|&node| identities.find(node))
+            .collect();
+        let mut mappings: FxHashMap<u32, super::IdentityMapping> = FxHashMap::default();
+        let mut sets = Vec::with_capacity(members.len());
+        for (set, keys) in &members {
+            let values: Vec<Symbol> = keys.iter().filter_map(|&key| value_of(key)).collect();
+            let variable = names.and_then(|names| {
+                names.by_identity.get(set).or_else(|| {
+                    values
+                        .iter()
+                        .filter(|value| value.is_identifier())
+                        .find_map(|value| names.by_symbol.get(value))
+                })
+            });
+            let mapping = match (variable, values.first()) {
+                (Some(name), _) => super::IdentityMapping::Variable(name.clone()),
+                (None, Some(&value)) if names.is_none() || identities.is_literal(*set) => {
+                    super::IdentityMapping::Literal(self.symbol_text(value))
+                }
+                _ => super::IdentityMapping::Unmapped,
+            };
+            mappings.insert(*set, mapping.clone());
+            sets.push(super::IdentitySetExplanation {
+                set: *set,
+                mapping,
+                // An identifier's set is carried by the chunk's variable for the identifier.
+                in_rule: in_rule.contains(set)
+                    || matches!(mappings.get(set), Some(super::IdentityMapping::Variable(_))),
+            });
+        }
+        let mapping_of = |identities: &mut super::backtrace::Identities, node: u32| {
+            let set = identities.find(node);
+            (set, mappings.get(&set).cloned().unwrap_or(super::IdentityMapping::Unmapped))
+        };
+        let node_names: FxHashMap<u32, String> =
+            keys.iter().map(|&(key, node)| (node, key_name(key))).collect();
+        let mut constraints = Vec::with_capacity(backtrace.constraints.len());
+        for constraint in &backtrace.constraints {
+            let (set, on) = mapping_of(&mut identities, constraint.identity);
+            let (test, written) = match &constraint.test {
+                ConstraintTest::Relation { relation, identity, value } => {
+                    let (_, other) = mapping_of(&mut identities, *identity);
+                    let other = match other {
+                        super::IdentityMapping::Variable(name) => format!("<{name}>"),
+                        super::IdentityMapping::Literal(text) => text,
+                        super::IdentityMapping::Unmapped => match value {
+                            Some(value) => format!("{} (ungrounded)", self.symbol_text(*value)),
+                            None => "(ungrounded)".to_owned(),
+                        },
+                    };
+                    let written =
+                        node_names.get(identity).cloned().unwrap_or_else(|| "?".to_owned());
+                    (
+                        format!("{} {other}", relation.as_str()),
+                        format!("{} {written}", relation.as_str()),
+                    )
+                }
+                ConstraintTest::RelationToConstant(relation, symbol) => {
+                    let text = format!("{} {}", relation.as_str(), self.symbol_text(*symbol));
+                    (text.clone(), text)
+                }
+                ConstraintTest::Disjunction(choices) => {
+                    let choices: Vec<String> =
+                        choices.iter().map(|&choice| self.symbol_text(choice)).collect();
+                    let text = format!("<< {} >>", choices.join(" "));
+                    (text.clone(), text)
+                }
+                ConstraintTest::Lti(linked) => {
+                    let text = if *linked { "@+" } else { "@-" }.to_owned();
+                    (text.clone(), text)
+                }
+            };
+            let condition = self
+                .instantiations
+                .get(constraint.instantiation.0)
+                .and_then(|inst| self.network.get_production(inst.production))
+                .and_then(|production| {
+                    let placed =
+                        production.order.get(usize::from(constraint.level).checked_sub(1)?)?;
+                    let tern_compiler::ir::Condition::Positive(triple) =
+                        production.rule.conditions.get(placed.index)?
+                    else {
+                        return None;
+                    };
+                    Some(tern_compiler::dump::triple_text(&production.rule, triple, &|symbol| {
+                        self.symbol_text(symbol)
+                    }))
+                })
+                .unwrap_or_default();
+            constraints.push(super::ConstraintExplanation {
+                set,
+                on,
+                test,
+                written,
+                instantiation: number_of(constraint.instantiation),
+                rule: rule_of(constraint.instantiation),
+                condition,
+            });
+        }
+        let selection_knowledge = backtrace
+            .selection_knowledge
+            .iter()
+            .map(|&instantiation| (number_of(instantiation), rule_of(instantiation)))
+            .collect();
+        IdentityAnalysis { identities: identity_rows, sets, constraints, selection_knowledge }
     }
 
     fn symbol_text(&self, symbol: Symbol) -> String {
@@ -468,6 +684,7 @@ impl Agent {
             original,
             ground_conditions,
             negation_conditions,
+            namer,
         })
     }
 
@@ -1066,6 +1283,16 @@ struct ChunkSource {
     ground_conditions: Vec<String>,
     /// For each connected negation, the condition the chunk tests.
     negation_conditions: Vec<String>,
+    /// The chunk's variable names, by identity set and by identifier (for `explain`).
+    namer: Namer,
+}
+
+/// What `identity_analysis` finds.
+struct IdentityAnalysis {
+    identities: Vec<super::IdentityExplanation>,
+    sets: Vec<super::IdentitySetExplanation>,
+    constraints: Vec<super::ConstraintExplanation>,
+    selection_knowledge: Vec<(usize, String)>,
 }
 
 #[cfg(test)]

@@ -45,8 +45,8 @@ pub use chunking::{LearningMode, LearningSettings};
 pub use collect::CollectorStats;
 pub use cycle::{RunOutcome, RunUnit, StopReason};
 pub use productions::{
-    Explanation, FiringExplanation, GroundExplanation, NegationExplanation, ProductionInfo,
-    Productions,
+    ConstraintExplanation, Explanation, FiringExplanation, GroundExplanation, IdentityExplanation,
+    IdentityMapping, IdentitySetExplanation, NegationExplanation, ProductionInfo, Productions,
 };
 use state::{Goal, InstId, Instantiation, Preference, Slab, Slot, SlotId, WmeInfo};
 

@@ -44,6 +44,70 @@ pub struct Explanation {
     pub grounds: Vec<GroundExplanation>,
     /// The negated conditions the learned rule kept.
     pub negations: Vec<NegationExplanation>,
+    /// The identities of the explanation (one a variable, or a field tested without one, of
+    /// each backtraced firing), in the order they were met, with the identity set each joined.
+    pub identities: Vec<IdentityExplanation>,
+    /// The identity sets, by number, and what each became in the learned rule.
+    pub identity_sets: Vec<IdentitySetExplanation>,
+    /// The constraints the explanation placed on identities, in the order they were found.
+    pub constraints: Vec<ConstraintExplanation>,
+    /// The operator selection knowledge backtraced through: the rules that made the
+    /// preferences which selected a substate operator the explanation tested, in order, each
+    /// with its firing's number (from 1, 0 if it is not among the firings).
+    pub selection_knowledge: Vec<(usize, String)>,
+}
+
+/// One identity of the explanation.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct IdentityExplanation {
+    /// The identity's number.
+    pub identity: u32,
+    /// The firing it belongs to, numbered as `explain instantiation` numbers them (from 1).
+    pub instantiation: usize,
+    pub rule: String,
+    /// The variable as the rule wrote it (`<d>`), or, for a field tested without a variable,
+    /// the field and the condition's number (`value of condition 2`).
+    pub name: String,
+    /// The identity set it joined (the number of the set's representative identity).
+    pub set: u32,
+}
+
+/// One identity set and what it became.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct IdentitySetExplanation {
+    pub set: u32,
+    pub mapping: IdentityMapping,
+    /// Some condition of the learned rule carries the set, or it became one of the rule's
+    /// variables.
+    pub in_rule: bool,
+}
+
+/// What an identity set became in the learned rule.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum IdentityMapping {
+    /// The learned rule's variable, without angle brackets (`d1`).
+    Variable(String),
+    /// Literalized: the rule tests the constant the set matched (`12`).
+    Literal(String),
+    /// Neither: no condition of the learned rule carries it (it was local to the substate).
+    Unmapped,
+}
+
+/// One constraint of the explanation.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ConstraintExplanation {
+    /// The identity set constrained.
+    pub set: u32,
+    /// What that set became.
+    pub on: IdentityMapping,
+    /// The test, on the learned rule's terms: `> <f1>`, `< 23`, `<< red blue >>`, `@+`.
+    pub test: String,
+    /// The test as the rule wrote it, on its own variables: `> <f>`.
+    pub written: String,
+    /// The firing it came from (from 1), its rule, and the condition as the rule wrote it.
+    pub instantiation: usize,
+    pub rule: String,
+    pub condition: String,
 }
 
 /// One firing of the substate that a learned rule was built from.

@@ -215,7 +215,7 @@ impl Agent {
             .collect();
         let negations: Vec<String> =
             backtrace.negations.iter().map(super::chunking::condition_text).collect();
-        let explanation = self.explanation_of(backtrace, &conditions, &negations);
+        let explanation = self.explanation_of(backtrace, &conditions, &negations, None);
         if let Some(info) = self.productions.info_mut(production_id) {
             info.explanation = Some(explanation);
         }
