@@ -146,8 +146,11 @@ fn the_conformance_commands_reply_as_soar_does() {
         ok(&mut session, &memory, "explain instantiation 1")
             .contains("Working memory trace of instantiation # 1")
     );
-    assert!(ok(&mut session, &memory, "explain identity").contains("records no identity sets"));
-    assert!(ok(&mut session, &memory, "explain stats").contains("Conditions"));
+    assert!(
+        ok(&mut session, &memory, "explain identity")
+            .contains("-== How variable identities map to identity sets ==-")
+    );
+    assert!(ok(&mut session, &memory, "explain stats").contains("Number of conditions"));
 }
 
 #[test]
