@@ -146,8 +146,11 @@ fn the_conformance_commands_reply_as_soar_does() {
         ok(&mut session, &memory, "explain instantiation 1")
             .contains("Working memory trace of instantiation # 1")
     );
-    assert!(ok(&mut session, &memory, "explain identity").contains("records no identity sets"));
-    assert!(ok(&mut session, &memory, "explain stats").contains("Conditions"));
+    assert!(
+        ok(&mut session, &memory, "explain identity")
+            .contains("-== How variable identities map to identity sets ==-")
+    );
+    assert!(ok(&mut session, &memory, "explain stats").contains("Number of conditions"));
 }
 
 #[test]
@@ -376,7 +379,10 @@ fn decide_select_forces_a_proposed_operator_once() {
     let second = agent
         .memory()
         .iter()
-        .find(|(_, wme)| agent.symbols().display(wme.value).to_string() == "second")
+        .find(|(_, wme)| {
+            let name = agent.symbols().display(wme.value).to_string();
+            name == "second"
+        })
         .map(|(_, wme)| agent.symbols().display(wme.id).to_string())
         .expect("the operator named second is proposed");
     assert_eq!(ok(&mut session, &memory, "select"), "No operator selected.\n");
