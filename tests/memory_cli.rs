@@ -82,8 +82,9 @@ fn bad_options_get_one_line_naming_what_is_valid() {
     assert_eq!(output.status.code(), Some(1));
     let stderr = text(&output.stderr);
     let lines: Vec<&str> = stderr.lines().collect();
-    // `epmem --set phase selection` is stored, with a warning on the output.
-    assert!(text(&output.stdout).contains("phase is now selection\nWarning: phase is stored"));
+    // `epmem --set phase selection` is a setting like the others, with no warning.
+    assert!(text(&output.stdout).contains("phase is now selection\n"));
+    assert!(!text(&output.stdout).contains("Warning: phase"));
     assert_eq!(
         lines,
         vec![

@@ -182,10 +182,15 @@ fn trace_categories_are_accepted_and_listed() {
         &memory,
         "trace --epmem --smem --wma --rl --waterfall --indifferent-selection",
     );
-    assert!(note.contains("emits no trace for --epmem"), "{note}");
+    // The memories and indifferent selection are traced now; the others still are not.
+    assert!(note.contains("emits no trace for --wma, --rl, --waterfall;"), "{note}");
+    assert!(!note.contains("--epmem") && !note.contains("--smem"), "{note}");
     ok(&mut session, &memory, "trace --gds remove\ntrace --learning noprint");
     let table = ok(&mut session, &memory, "trace ?");
-    assert!(table.contains("Episodic memory recording and queries (not traced)"), "{table}");
+    let epmem_row = table.lines().find(|l| l.starts_with("Episodic memory recording")).unwrap();
+    assert!(epmem_row.ends_with(" on     -e"), "{table}");
+    assert!(table.contains("Reinforcement learning value updates (not traced)"), "{table}");
+    assert!(!table.contains("Episodic memory recording and queries (not traced)"), "{table}");
     assert!(table.contains("noprint"), "{table}");
     assert_eq!(ok(&mut session, &memory, "trace"), table);
     let error = refused(&mut session, &memory, "trace --bogus");
@@ -260,7 +265,7 @@ fn prefixes_never_hide_a_soar_command() {
 }
 
 #[test]
-fn memory_settings_of_soar_are_stored_with_a_warning() {
+fn memory_settings_of_soar_are_stored_with_a_warning_where_not_acted_on() {
     let (mut session, memory) = new_session();
     let reply = ok(&mut session, &memory, "smem --set spreading-baseline 0.5");
     assert!(
@@ -270,7 +275,8 @@ fn memory_settings_of_soar_are_stored_with_a_warning() {
     assert_eq!(ok(&mut session, &memory, "smem --get spreading-baseline"), "0.5\n");
     assert_eq!(ok(&mut session, &memory, "smem --get base-unused-age-offset"), "0\n");
     let reply = ok(&mut session, &memory, "epmem --set phase selection");
-    assert!(reply.contains("phase is now selection") && reply.contains("Warning"), "{reply}");
+    // The phase is acted on now (tests/trace_categories.rs), so it has no warning.
+    assert_eq!(reply, "phase is now selection\n");
     assert_eq!(ok(&mut session, &memory, "epmem --get phase"), "selection\n");
     ok(
         &mut session,

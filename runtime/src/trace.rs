@@ -96,12 +96,57 @@ pub enum TraceEvent {
     WmeRemoved { wme: String },
     /// A preference was made or retracted (watch 5).
     Preference { preference: String, retracted: bool },
-    /// A rule was learned.
+    /// A rule was learned (`watch --learning print`, Tern's default at level 1 and up).
     Learned { rule: String },
+    /// The whole rule just learned, as source (`watch --learning fullprint`), after its
+    /// [`TraceEvent::Learned`].
+    LearnedSource { rule: String, source: String },
+    /// Episodic memory recorded an episode (`watch --epmem`).
+    EpmemRecorded { episode: u64 },
+    /// Episodic memory answered a state's command (`watch --epmem`): `command` is `query`,
+    /// `retrieve`, `next`, `previous` or `bad-cmd`; `episode` is the episode put into working
+    /// memory, none when none was.
+    EpmemAnswered {
+        state: String,
+        command: String,
+        episode: Option<u64>,
+        /// For a query that found an episode: how it matched.
+        matched: Option<EpmemMatchTrace>,
+    },
+    /// Semantic memory stored an object (`watch --smem`): its old augmentations went, these
+    /// came, each `(attribute, value)` as text.
+    SmemStored { lti: u64, augmentations: Vec<(String, String)> },
+    /// Semantic memory answered a state's retrieval (`watch --smem`): `command` is
+    /// `retrieve`, `query` or `bad-cmd`; `retrieved` the long-term identifier and the
+    /// identifier it was put into working memory as, none when nothing was retrieved.
+    SmemRetrieved { state: String, command: String, retrieved: Option<(u64, String)> },
+    /// An indifferent choice by a numeric policy (`watch --indifferent-selection`): each
+    /// candidate with its value and, for the policies that draw by weight, its probability.
+    IndifferentSelection { candidates: Vec<CandidateTrace>, chosen: String },
     /// A problem while running, such as a bad RHS call; the run goes on.
     Error { rule: Option<String>, message: String },
     /// A warning, such as reaching max-elaborations.
     Warning { message: String },
+}
+
+/// How an episodic memory query matched the episode it retrieved.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EpmemMatchTrace {
+    pub cue_size: u64,
+    pub cardinality: i64,
+    pub score: f64,
+    /// Every positive leaf of the cue matched and no negative one.
+    pub perfect: bool,
+    /// Whether the cue's structure mapped onto the episode; none when graph match is off.
+    pub graph_match: Option<bool>,
+}
+
+/// One candidate of an indifferent choice.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CandidateTrace {
+    pub candidate: String,
+    pub value: f64,
+    pub probability: Option<f64>,
 }
 
 /// Where trace events go.

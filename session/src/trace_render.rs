@@ -4,12 +4,13 @@
 //! newline and the line), while text the agent writes is printed exactly as written, so a
 //! `(write (crlf) ...)` lands on its own line as it does in Soar.
 //!
-//! `watch` chooses categories (decisions, phases, rule firings, WME changes, preferences);
+//! `watch` chooses categories (decisions, phases, rule firings, WME changes, preferences, and
+//! learning, the memories and indifferent selection, which the agent also builds only when on);
 //! the agent produces events up to the deepest level a shown category needs, and the sink
 //! drops the categories that are off.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::atomic::{AtomicU16, Ordering};
 
 use tern_runtime::trace::{TraceEvent, TraceSink, format_decision};
 
@@ -55,8 +56,14 @@ pub struct WatchCategories {
     pub productions: bool,
     pub wmes: bool,
     pub preferences: bool,
-    /// The names of learned rules (`watch --learning print`).
+    /// The names of learned rules (`watch --learning print`), and at `fullprint` the rules.
     pub learning: bool,
+    /// Episodes recorded and episodic memory's answers (`watch --epmem`).
+    pub epmem: bool,
+    /// Semantic memory's stores and retrievals (`watch --smem`).
+    pub smem: bool,
+    /// The candidates of indifferent choices (`watch --indifferent-selection`).
+    pub indifferent_selection: bool,
 }
 
 impl WatchCategories {
@@ -69,6 +76,9 @@ impl WatchCategories {
             wmes: level >= 4,
             preferences: level >= 5,
             learning: level >= 1,
+            epmem: false,
+            smem: false,
+            indifferent_selection: false,
         }
     }
 
@@ -90,7 +100,10 @@ impl WatchCategories {
             TraceEvent::Firing { .. } | TraceEvent::Retraction { .. } => self.productions,
             TraceEvent::WmeAdded { .. } | TraceEvent::WmeRemoved { .. } => self.wmes,
             TraceEvent::Preference { .. } => self.preferences,
-            TraceEvent::Learned { .. } => self.learning,
+            TraceEvent::Learned { .. } | TraceEvent::LearnedSource { .. } => self.learning,
+            TraceEvent::EpmemRecorded { .. } | TraceEvent::EpmemAnswered { .. } => self.epmem,
+            TraceEvent::SmemStored { .. } | TraceEvent::SmemRetrieved { .. } => self.smem,
+            TraceEvent::IndifferentSelection { .. } => self.indifferent_selection,
             _ => true,
         }
     }
@@ -105,15 +118,25 @@ impl Default for WatchCategories {
 
 impl WatchCategories {
     /// The categories as one bit each, decisions lowest.
-    fn bits(self) -> u8 {
-        [self.decisions, self.phases, self.productions, self.wmes, self.preferences, self.learning]
-            .iter()
-            .enumerate()
-            .fold(0, |bits, (index, &on)| bits | (u8::from(on) << index))
+    fn bits(self) -> u16 {
+        [
+            self.decisions,
+            self.phases,
+            self.productions,
+            self.wmes,
+            self.preferences,
+            self.learning,
+            self.epmem,
+            self.smem,
+            self.indifferent_selection,
+        ]
+        .iter()
+        .enumerate()
+        .fold(0, |bits, (index, &on)| bits | (u16::from(on) << index))
     }
 
-    fn from_bits(bits: u8) -> WatchCategories {
-        let on = |index: u8| bits & (1 << index) != 0;
+    fn from_bits(bits: u16) -> WatchCategories {
+        let on = |index: u16| bits & (1 << index) != 0;
         WatchCategories {
             decisions: on(0),
             phases: on(1),
@@ -121,14 +144,17 @@ impl WatchCategories {
             wmes: on(3),
             preferences: on(4),
             learning: on(5),
+            epmem: on(6),
+            smem: on(7),
+            indifferent_selection: on(8),
         }
     }
 }
 
 /// The watch categories, shared by the session (which changes them) and the sink, which reads
-/// them for every event: one atomic byte, so the sink may run on the agent's thread.
+/// them for every event: one atomic word, so the sink may run on the agent's thread.
 #[derive(Debug, Clone)]
-pub struct WatchFilter(Arc<AtomicU8>);
+pub struct WatchFilter(Arc<AtomicU16>);
 
 impl WatchFilter {
     pub fn get(&self) -> WatchCategories {
@@ -143,7 +169,7 @@ impl WatchFilter {
 impl Default for WatchFilter {
     /// Soar's default, `watch 1`.
     fn default() -> Self {
-        WatchFilter(Arc::new(AtomicU8::new(WatchCategories::default().bits())))
+        WatchFilter(Arc::new(AtomicU16::new(WatchCategories::default().bits())))
     }
 }
 
@@ -236,10 +262,80 @@ pub fn render_text(event: &TraceEvent) -> String {
             format!("\n  {arrow} {preference}")
         }
         TraceEvent::Learned { rule } => format!("\nLearned {rule}"),
+        TraceEvent::LearnedSource { source, .. } => format!("\n{}\n", source.trim_end()),
+        TraceEvent::EpmemRecorded { episode } => {
+            format!("\nNew episodic memory recorded for time {episode}.")
+        }
+        TraceEvent::EpmemAnswered { state, command, episode, matched } => {
+            render_epmem_answer(state, command, *episode, matched.as_ref())
+        }
+        TraceEvent::SmemStored { lti, augmentations } => {
+            let mut text = format!("\n<=SMEM: (@{lti} ^* *)");
+            for (attr, value) in augmentations {
+                text.push_str(&format!("\n=>SMEM: (@{lti} ^{attr} {value})"));
+            }
+            text
+        }
+        TraceEvent::SmemRetrieved { state, command, retrieved } => {
+            match (command.as_str(), retrieved) {
+                ("bad-cmd", _) => {
+                    format!("\nSemantic memory command of {state} is malformed (bad-cmd).")
+                }
+                (command, Some((lti, id))) => {
+                    format!("\nSemantic memory {command} for {state}: @{lti} retrieved as {id}.")
+                }
+                (command, None) => {
+                    format!("\nSemantic memory {command} for {state}: nothing retrieved.")
+                }
+            }
+        }
+        TraceEvent::IndifferentSelection { candidates, .. } => {
+            let mut text = String::new();
+            for candidate in candidates {
+                text.push_str(&format!(
+                    "\n Candidate {}:  Value (Sum) = {:.6}",
+                    candidate.candidate, candidate.value
+                ));
+                if let Some(probability) = candidate.probability {
+                    text.push_str(&format!(", (Prob) = {probability:.6}"));
+                }
+            }
+            text
+        }
         TraceEvent::Error { rule, message } => match rule {
             Some(rule) => format!("\n{message} (in rule {rule})\n"),
             None => format!("\n{message}\n"),
         },
         TraceEvent::Warning { message } => format!("\nWarning: {message}\n"),
+    }
+}
+
+/// Episodic memory's answer to a command, as one trace line.
+fn render_epmem_answer(
+    state: &str,
+    command: &str,
+    episode: Option<u64>,
+    matched: Option<&tern_runtime::trace::EpmemMatchTrace>,
+) -> String {
+    match (command, episode, matched) {
+        ("bad-cmd", _, _) => {
+            format!("\nEpisodic memory command of {state} is malformed (bad-cmd).")
+        }
+        ("query", Some(episode), Some(matched)) => {
+            let mut text = format!(
+                "\nEpisodic memory query for {state}: episode {episode} (cue size {}, match cardinality {}, match score {:.6}, perfect {}",
+                matched.cue_size, matched.cardinality, matched.score, matched.perfect
+            );
+            if let Some(graph_match) = matched.graph_match {
+                text.push_str(&format!(", graph-match {graph_match}"));
+            }
+            text.push_str(").");
+            text
+        }
+        ("query", _, _) => format!("\nEpisodic memory query for {state}: no episode matches."),
+        (command, Some(episode), _) => {
+            format!("\nEpisodic memory {command} for {state}: episode {episode}.")
+        }
+        (command, None, _) => format!("\nEpisodic memory {command} for {state}: no memory."),
     }
 }

@@ -171,9 +171,7 @@ impl Agent {
         }
         self.stats.chunks_made += 1;
         self.rules_this_decision += 1;
-        if self.watching(1) {
-            self.emit(TraceEvent::Learned { rule: name.to_string() });
-        }
+        self.trace_learned(production);
         ChunkOutcome::Learned(self.learned_instantiation(production, firing, results, backtrace))
     }
 

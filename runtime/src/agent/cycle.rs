@@ -309,6 +309,9 @@ impl Agent {
         }
         self.cycle.e_cycles_this_d_cycle = 0;
         self.phase_banner(Phase::Decide, true);
+        // With `epmem --set phase selection`, episodic memory records and answers here, after
+        // the selection, as Soar's does; otherwise at the end of the output phase.
+        self.process_episodic_memory_in_selection();
         self.cycle.firing_type = FiringType::Persistent;
         self.phase = Phase::Apply;
     }

@@ -349,7 +349,59 @@ impl Agent {
                 chosen
             }
         };
+        if self.settings.trace.indifferent_selection {
+            let probabilities = self.selection_probabilities(&values);
+            let policy = self.settings.selection;
+            if matches!(
+                policy,
+                SelectionPolicy::Softmax
+                    | SelectionPolicy::EpsilonGreedy
+                    | SelectionPolicy::Boltzmann
+            ) {
+                let chosen = candidates[index];
+                self.trace_indifferent_selection(
+                    candidates,
+                    &values,
+                    probabilities.as_deref(),
+                    chosen,
+                );
+            }
+        }
         candidates[index]
+    }
+
+    /// The chance the selection policy gives each value, for the policies that draw by weight
+    /// (softmax, Boltzmann); none for the others.
+    fn selection_probabilities(&self, values: &[f64]) -> Option<Vec<f64>> {
+        match self.settings.selection {
+            SelectionPolicy::Softmax => {
+                let total: f64 = values.iter().filter(|&&v| v > 0.0).sum();
+                let uniform = 1.0 / values.len() as f64;
+                Some(
+                    values
+                        .iter()
+                        .map(|&v| {
+                            if total == 0.0 {
+                                uniform
+                            } else if v > 0.0 {
+                                v / total
+                            } else {
+                                0.0
+                            }
+                        })
+                        .collect(),
+                )
+            }
+            SelectionPolicy::Boltzmann => {
+                let temperature = self.settings.temperature;
+                let best = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let weights: Vec<f64> =
+                    values.iter().map(|&v| ((v - best) / temperature).exp()).collect();
+                let total: f64 = weights.iter().sum();
+                Some(weights.iter().map(|w| w / total).collect())
+            }
+            _ => None,
+        }
     }
 
     // -----------------------------------------------------------------------------------------

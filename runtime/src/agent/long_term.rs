@@ -3,7 +3,9 @@
 //! state, and the API the command line uses.
 //!
 //! Everything happens in the output phase, after the environment has seen the output link,
-//! as in Soar: episodic memory records an episode (when its trigger says so) and updates every
+//! as in Soar (episodic memory's part at the end of the decision phase instead with `epmem
+//! --set phase selection`): episodic memory records an episode (when its trigger says so) and
+//! updates every
 //! state's `^present-id`, then answers the `^epmem.command`s of all states from the bottom up;
 //! semantic memory then handles each state's `^store` commands and its retrievals. A command is
 //! handled when it changed (a WME under it is newer than the newest seen, or their number
@@ -27,7 +29,7 @@ use crate::memory::epmem::{
 use crate::memory::smem::{CueElement, CueValue, MathTest, Query, SemanticMemory, SmemValue};
 use crate::memory::store::{MemoryKind, StoreError, same_file};
 use crate::symbols::letter_for_name;
-use crate::trace::TraceEvent;
+use crate::trace::{EpmemMatchTrace, TraceEvent};
 use crate::wm::WmeId;
 
 /// What a state's memories remember between decisions.
@@ -364,12 +366,29 @@ impl Agent {
         }
     }
 
-    /// Runs both memories for this decision: records an episode, answers every state's
-    /// commands, and commits. Called at the end of the output phase.
+    /// Runs the memories for this decision at the end of the output phase: semantic memory,
+    /// and episodic memory unless it works in the selection phase (`epmem --set phase
+    /// selection`).
     pub(crate) fn process_long_term_memories(&mut self) {
-        let smem_on = self.long_term.smem.settings.learning;
-        let epmem_on = self.long_term.epmem.settings.learning;
-        if !smem_on && !epmem_on && self.effects.lti_links.is_empty() {
+        let epmem_here = !self.long_term.epmem.settings.in_selection_phase;
+        self.run_long_term_memories(epmem_here, true);
+    }
+
+    /// Runs episodic memory at the end of the decision phase, after the operator is selected,
+    /// when it works in the selection phase, as Soar's `epmem --set phase selection` does.
+    pub(crate) fn process_episodic_memory_in_selection(&mut self) {
+        if self.long_term.epmem.settings.in_selection_phase {
+            self.run_long_term_memories(true, false);
+        }
+    }
+
+    /// Records an episode and answers every state's epmem commands (with `epmem`), handles
+    /// every state's smem commands and the `link-stm-to-ltm` requests (with `smem`), and
+    /// commits what ran.
+    fn run_long_term_memories(&mut self, epmem: bool, smem: bool) {
+        let smem_on = smem && self.long_term.smem.settings.learning;
+        let epmem_on = epmem && self.long_term.epmem.settings.learning;
+        if !smem_on && !epmem_on && (!smem || self.effects.lti_links.is_empty()) {
             return;
         }
         // A database that failed in an earlier run refuses to go on: the agent's memory and the
@@ -409,8 +428,14 @@ impl Agent {
         if smem_on {
             changed |= self.smem_phase(names);
         }
-        changed |= self.apply_lti_links();
-        for result in [self.long_term.epmem.commit(), self.long_term.smem.commit()] {
+        if smem {
+            changed |= self.apply_lti_links();
+        }
+        let commits = [
+            epmem.then(|| self.long_term.epmem.commit()),
+            smem.then(|| self.long_term.smem.commit()),
+        ];
+        for result in commits.into_iter().flatten() {
             if let Err(error) = result {
                 self.store_failed(error, false);
             }
@@ -597,7 +622,12 @@ impl Agent {
         let mut changed = false;
         if self.epmem_should_record() {
             match self.record_episode(names) {
-                Ok(()) => changed = true,
+                Ok(episode) => {
+                    changed = true;
+                    if self.settings.trace.epmem {
+                        self.emit(TraceEvent::EpmemRecorded { episode });
+                    }
+                }
                 Err(error) => {
                     self.store_failed(error, false);
                     return changed;
@@ -744,7 +774,7 @@ impl Agent {
         out.extend(keyed.iter().map(|&(_, wme)| wme));
     }
 
-    fn record_episode(&mut self, names: Names) -> Result<(), StoreError> {
+    fn record_episode(&mut self, names: Names) -> Result<u64, StoreError> {
         let root = self.goals[0].id;
         let exclusions: Vec<Symbol> = self
             .long_term
@@ -785,7 +815,7 @@ impl Agent {
         }
         let result = self.long_term.epmem.record(root, &wmes, &self.symbols.constants);
         self.long_term.episode_buffer = wmes;
-        result?;
+        let episode = result?;
         // Every state's ^present-id moves on.
         let time = self.long_term.epmem.time();
         let value =
@@ -805,7 +835,7 @@ impl Agent {
             list.retain(|wme| !old.contains(wme));
             list.push(new);
         }
-        Ok(())
+        Ok(episode)
     }
 
     fn int_value(&self, symbol: Symbol) -> Option<i64> {
@@ -898,18 +928,41 @@ impl Agent {
         result: Symbol,
         level: u32,
     ) {
-        match self.parse_epmem_command(&names, command) {
+        let mut matched = None;
+        let kind = match self.parse_epmem_command(&names, command) {
             EpmemCommand::Bad => {
                 self.add_memory_result(state, false, result, names.status, names.bad_cmd);
+                "bad-cmd"
             }
             EpmemCommand::Retrieve(episode) => {
                 self.epmem_install(names, state, result, episode, level);
+                "retrieve"
             }
-            EpmemCommand::Next(id) => self.epmem_step(names, state, result, level, id, true),
-            EpmemCommand::Previous(id) => self.epmem_step(names, state, result, level, id, false),
+            EpmemCommand::Next(id) => {
+                self.epmem_step(names, state, result, level, id, true);
+                "next"
+            }
+            EpmemCommand::Previous(id) => {
+                self.epmem_step(names, state, result, level, id, false);
+                "previous"
+            }
             EpmemCommand::Query { query, neg, bounds } => {
-                self.epmem_query(names, state, result, level, query, neg, &bounds);
+                matched = self.epmem_query(names, state, result, level, query, neg, &bounds);
+                "query"
             }
+        };
+        if self.settings.trace.epmem {
+            let episode = match kind {
+                "bad-cmd" => None,
+                _ => self.long_term.states.get(&state).and_then(|r| r.epmem_last_memory),
+            };
+            let episode = if kind == "query" && matched.is_none() { None } else { episode };
+            self.emit(TraceEvent::EpmemAnswered {
+                state: self.symbols.display(state),
+                command: kind.to_owned(),
+                episode,
+                matched,
+            });
         }
     }
 
@@ -1003,7 +1056,7 @@ impl Agent {
         query: Symbol,
         neg: Option<Symbol>,
         bounds: &Bounds,
-    ) {
+    ) -> Option<EpmemMatchTrace> {
         let mut roots = vec![(query, false)];
         if let Some(neg) = neg {
             roots.push((neg, true));
@@ -1022,7 +1075,16 @@ impl Agent {
             if let Some(neg) = neg {
                 self.add_memory_result(state, false, result, names.failure, neg);
             }
-            return;
+            return None;
+        };
+        let traced = EpmemMatchTrace {
+            cue_size: found.cue_size as u64,
+            cardinality: found.cardinality,
+            score: found.score,
+            // The score is the positive leaves matched less the negative ones (every
+            // activation is 1), so a perfect match scores as many as the cue has.
+            perfect: found.normalized_score >= 1.0,
+            graph_match: found.graph_match,
         };
         epmem.stats.last_query_retrieved = found.episode;
         epmem.stats.last_query_cardinality = found.cardinality.max(0) as u64;
@@ -1060,6 +1122,7 @@ impl Agent {
                 self.add_memory_structure(map_node, names.retrieved, symbol);
             }
         }
+        Some(traced)
     }
 
     /// Puts an episode into working memory under `^retrieved`, with its `^memory-id` and the
@@ -1253,7 +1316,23 @@ impl Agent {
             };
             augmentations.push((data.attr, value));
         }
-        self.long_term.smem.replace(lti, augmentations, &self.symbols.constants)
+        let traced = self.settings.trace.smem.then(|| {
+            augmentations
+                .iter()
+                .map(|(attr, value)| {
+                    let value = match value {
+                        SmemValue::Constant(symbol) => self.symbols.display(*symbol),
+                        SmemValue::Lti(lti) => format!("@{lti}"),
+                    };
+                    (self.symbols.display(*attr), value)
+                })
+                .collect()
+        });
+        self.long_term.smem.replace(lti, augmentations, &self.symbols.constants)?;
+        if let Some(augmentations) = traced {
+            self.emit(TraceEvent::SmemStored { lti, augmentations });
+        }
+        Ok(())
     }
 
     fn parse_smem_command(&self, names: &Names, command: Symbol) -> SmemCommand {
@@ -1316,9 +1395,13 @@ impl Agent {
         result: Symbol,
         level: u32,
     ) {
-        match self.parse_smem_command(&names, command) {
-            SmemCommand::Bad => self.add_memory_result(state, true, result, names.bad_cmd, command),
-            SmemCommand::ProhibitOnly => {}
+        let mut retrieved = None;
+        let kind = match self.parse_smem_command(&names, command) {
+            SmemCommand::Bad => {
+                self.add_memory_result(state, true, result, names.bad_cmd, command);
+                "bad-cmd"
+            }
+            SmemCommand::ProhibitOnly => return,
             SmemCommand::Retrieve { id, depth } => {
                 let lti = self
                     .symbols
@@ -1329,13 +1412,15 @@ impl Agent {
                     None => self.add_memory_result(state, true, result, names.failure, id),
                     Some(lti) => {
                         self.add_memory_result(state, true, result, names.success, id);
-                        self.smem_install(names, state, result, lti, depth, level);
+                        let sti = self.smem_install(names, state, result, lti, depth, level);
+                        retrieved = Some((lti, sti));
                         if let Err(error) = self.long_term.smem.access(lti) {
                             self.smem_store_error(error);
                         }
                         self.long_term.smem.stats.retrieves += 1;
                     }
                 }
+                "retrieve"
             }
             SmemCommand::Query { query, neg, math, prohibit, depth } => {
                 self.long_term.smem.stats.queries += 1;
@@ -1356,7 +1441,8 @@ impl Agent {
                         if let Some(neg) = neg {
                             self.add_memory_result(state, true, result, names.success, neg);
                         }
-                        self.smem_install(names, state, result, lti, depth, level);
+                        let sti = self.smem_install(names, state, result, lti, depth, level);
+                        retrieved = Some((lti, sti));
                         if self.long_term.smem.settings.activate_on_query
                             && let Err(error) = self.long_term.smem.access(lti)
                         {
@@ -1370,7 +1456,16 @@ impl Agent {
                         }
                     }
                 }
+                "query"
             }
+        };
+        if self.settings.trace.smem {
+            let retrieved = retrieved.map(|(lti, sti)| (lti, self.symbols.display(sti)));
+            self.emit(TraceEvent::SmemRetrieved {
+                state: self.symbols.display(state),
+                command: kind.to_owned(),
+                retrieved,
+            });
         }
     }
 
@@ -1456,7 +1551,7 @@ impl Agent {
         lti: u64,
         depth: u32,
         level: u32,
-    ) {
+    ) -> Symbol {
         let mut made: FxHashMap<u64, Symbol> = FxHashMap::default();
         let top = self.make_sti(lti, level);
         made.insert(lti, top);
@@ -1497,6 +1592,7 @@ impl Agent {
                 self.add_memory_structure(sti, attr, value);
             }
         }
+        top
     }
 
     fn make_sti(&mut self, lti: u64, level: u32) -> Symbol {

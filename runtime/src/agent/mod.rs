@@ -27,6 +27,7 @@ mod preferences;
 mod productions;
 mod results;
 pub mod state;
+mod watch;
 
 use rustc_hash::FxHashMap;
 use tern_compiler::ir::RuleKind;
@@ -74,6 +75,38 @@ impl SelectionPolicy {
     }
 }
 
+/// How learned rules are traced (`watch --learning noprint|print|fullprint`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LearningTrace {
+    NoPrint,
+    /// The name of each chunk learned.
+    Print,
+    /// The name and the whole rule, as source.
+    FullPrint,
+}
+
+/// The trace categories beyond the levels (`watch --learning`, `--epmem`, `--smem`,
+/// `--indifferent-selection`): the agent builds their events only when they are on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TraceCategories {
+    pub learning: LearningTrace,
+    pub epmem: bool,
+    pub smem: bool,
+    pub indifferent_selection: bool,
+}
+
+impl Default for TraceCategories {
+    /// Learned rules by name (Tern's trace has always shown them); the rest off, as in Soar.
+    fn default() -> Self {
+        TraceCategories {
+            learning: LearningTrace::Print,
+            epmem: false,
+            smem: false,
+            indifferent_selection: false,
+        }
+    }
+}
+
 /// Settings a Soar user changes with `soar`, `decide` and `watch`.
 #[derive(Debug, Clone)]
 pub struct Settings {
@@ -99,6 +132,8 @@ pub struct Settings {
     pub numeric_average: bool,
     /// The watch (trace) level, 0 to 5.
     pub watch_level: u8,
+    /// The categories the levels do not cover.
+    pub trace: TraceCategories,
     /// Print warnings (max-elaborations and the like).
     pub warnings: bool,
 }
@@ -116,6 +151,7 @@ impl Default for Settings {
             temperature: 25.0,
             numeric_average: false,
             watch_level: 1,
+            trace: TraceCategories::default(),
             warnings: true,
         }
     }

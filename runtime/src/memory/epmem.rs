@@ -150,6 +150,9 @@ pub struct EpmemSettings {
     pub lazy_commit: bool,
     /// `merge none|add`.
     pub merge_add: bool,
+    /// `phase selection`: record and answer in the decision phase, after the operator is
+    /// selected, instead of the output phase (`phase output`, the default).
+    pub in_selection_phase: bool,
     /// Accepted and shown as Soar shows them; they change nothing in Tern.
     pub passive: Vec<(&'static str, String)>,
 }
@@ -169,6 +172,7 @@ impl Default for EpmemSettings {
             append: true,
             lazy_commit: false,
             merge_add: false,
+            in_selection_phase: false,
             passive: vec![
                 ("page-size", "8k".into()),
                 ("cache-size", "10000".into()),

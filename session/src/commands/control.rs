@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use tern_runtime::agent::SelectionPolicy;
+use tern_runtime::agent::{LearningTrace, SelectionPolicy, TraceCategories};
 use tern_runtime::trace::Phase;
 use tern_runtime::{RunOutcome, RunUnit, Settings, StopReason};
 
@@ -216,8 +216,10 @@ impl Session {
 
     /// `watch LEVEL`, `watch -l LEVEL`, or category options (`watch --wmes`, `watch -p
     /// remove`). The agent traces up to the deepest level a shown category needs; the
-    /// rendering sink drops the categories that are off. Categories the runtime does not trace
-    /// are recorded and shown, and the reply says that they are not traced.
+    /// rendering sink drops the categories that are off. Learning, the memories and indifferent
+    /// selection are set in the agent too, which builds their events only when they are on.
+    /// Categories the runtime does not trace are recorded and shown, and the reply says that
+    /// they are not traced.
     pub(crate) fn watch(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
         if parsed.options.is_empty() && parsed.positional.is_empty() {
             self.reply(&self.trace_table());
@@ -254,11 +256,25 @@ impl Session {
                 "preferences" => categories.preferences = on,
                 "learning" => {
                     let level = values.first().copied().unwrap_or("print");
-                    categories.learning = !matches!(level, "noprint" | "0");
-                    if matches!(level, "fullprint" | "2") {
-                        untraced.push("--learning fullprint (learned rules are traced by name; `print NAME` shows one)".to_owned());
-                    }
-                    self.recorded.insert(("watch", "learning".into()), level.to_owned());
+                    let learning = match level {
+                        "noprint" | "0" => LearningTrace::NoPrint,
+                        "fullprint" | "2" => LearningTrace::FullPrint,
+                        _ => LearningTrace::Print,
+                    };
+                    categories.learning = learning != LearningTrace::NoPrint;
+                    self.agent.settings_mut().trace.learning = learning;
+                }
+                "epmem" => {
+                    categories.epmem = on;
+                    self.agent.settings_mut().trace.epmem = on;
+                }
+                "smem" => {
+                    categories.smem = on;
+                    self.agent.settings_mut().trace.smem = on;
+                }
+                "indifferent-selection" => {
+                    categories.indifferent_selection = on;
+                    self.agent.settings_mut().trace.indifferent_selection = on;
                 }
                 "nowmes" => {}
                 other => {
@@ -290,11 +306,25 @@ impl Session {
                 parsed.error(format!("expected a level from 0 to 5, not `{level}`"))
             })?;
         self.agent.settings_mut().watch_level = level;
-        // A level leaves learning's trace as it was, except level 0, which turns all off.
-        let learning = level > 0 && self.watch.get().learning;
-        self.watch.set(WatchCategories { learning, ..WatchCategories::up_to(level) });
+        // A level leaves the categories beyond the levels (learning, the memories, indifferent
+        // selection) as they were, except level 0, which turns all off, as in Soar.
+        let was = self.watch.get();
+        let kept = |on: bool| level > 0 && on;
+        self.watch.set(WatchCategories {
+            learning: kept(was.learning),
+            epmem: kept(was.epmem),
+            smem: kept(was.smem),
+            indifferent_selection: kept(was.indifferent_selection),
+            ..WatchCategories::up_to(level)
+        });
         if level == 0 {
             self.recorded.retain(|(command, _), _| *command != "watch");
+            self.agent.settings_mut().trace = TraceCategories {
+                learning: LearningTrace::NoPrint,
+                epmem: false,
+                smem: false,
+                indifferent_selection: false,
+            };
         }
         let mut reply = String::new();
         if level == 0 {
@@ -353,26 +383,21 @@ impl Session {
         text.push_str(&format!("{:-^60}\n", " Additional Trace Messages "));
         row(&mut text, "Chunking dependency analysis (not traced)", &recorded("backtracing"), "-b");
         row(&mut text, "Goal dependency set changes (not traced)", &recorded("gds-wmes"), "-G");
+        row(&mut text, "Episodic memory recording and queries", on_off(categories.epmem), "-e");
         row(
             &mut text,
-            "Episodic memory recording and queries (not traced)",
-            &recorded("epmem"),
-            "-e",
-        );
-        row(
-            &mut text,
-            "Numeric preference calculations (not traced)",
-            &recorded("indifferent-selection"),
+            "Numeric preference calculations",
+            on_off(categories.indifferent_selection),
             "-i",
         );
-        let learning = if categories.learning {
-            self.recorded.get(&("watch", "learning".into())).map_or("print", String::as_str)
-        } else {
-            "noprint"
+        let learning = match (categories.learning, self.agent.settings().trace.learning) {
+            (false, _) | (_, LearningTrace::NoPrint) => "noprint",
+            (true, LearningTrace::Print) => "print",
+            (true, LearningTrace::FullPrint) => "fullprint",
         };
         row(&mut text, "Learning level", learning, "-L 0-2");
         row(&mut text, "Reinforcement learning value updates (not traced)", &recorded("rl"), "-R");
-        row(&mut text, "Semantic memory additions (not traced)", &recorded("smem"), "-s");
+        row(&mut text, "Semantic memory additions", on_off(categories.smem), "-s");
         row(
             &mut text,
             "Working memory activation and forgetting (not traced)",

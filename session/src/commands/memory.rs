@@ -605,11 +605,7 @@ fn epmem_value(agent: &Agent, name: &str) -> Option<String> {
     Some(match name {
         "learning" => on_off_text(settings.learning).into(),
         "trigger" => settings.trigger.name().into(),
-        "phase" => settings
-            .passive
-            .iter()
-            .find(|(n, _)| *n == "phase")
-            .map_or_else(|| "output".to_owned(), |(_, v)| v.clone()),
+        "phase" => if settings.in_selection_phase { "selection" } else { "output" }.into(),
         "force" => settings.force.name().into(),
         "exclusions" => settings.exclusions.join(", "),
         "balance" => settings.balance.to_string(),
@@ -649,7 +645,6 @@ fn epmem_set(agent: &mut Agent, name: &str, value: &str) -> Result<String, Comma
         ""
     };
     let reply_value;
-    let mut warning = "";
     {
         let memories = agent.memories_mut();
         let settings = &mut memories.epmem.settings;
@@ -669,12 +664,8 @@ fn epmem_set(agent: &mut Agent, name: &str, value: &str) -> Result<String, Comma
                 }
             }
             "phase" => match value {
-                "output" => settings.passive.retain(|(n, _)| *n != "phase"),
-                "selection" => {
-                    settings.passive.retain(|(n, _)| *n != "phase");
-                    settings.passive.push(("phase", value.to_owned()));
-                    warning = "Warning: phase is stored; Tern records and answers episodic memory in the output phase (docs/LANGUAGE.md, Semantic and episodic memory).\n";
-                }
+                "output" => settings.in_selection_phase = false,
+                "selection" => settings.in_selection_phase = true,
                 other => {
                     return Err(usage(format!(
                         "epmem --set phase: `{other}` is not a valid value; valid: output, selection"
@@ -748,7 +739,7 @@ fn epmem_set(agent: &mut Agent, name: &str, value: &str) -> Result<String, Comma
         agent.memories_mut().epmem.settings.learning = false;
         return Err(usage(error.to_string()));
     }
-    Ok(format!("{name} is now {reply_value}\n{note}{warning}"))
+    Ok(format!("{name} is now {reply_value}\n{note}"))
 }
 
 fn epmem_stats_rows(agent: &Agent) -> Vec<(&'static str, String)> {

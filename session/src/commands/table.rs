@@ -403,11 +403,11 @@ pub static COMMANDS: &[CommandSpec] = &[
             trace_category("assertions", 'A', "assertions of instantiations (not traced)"),
             trace_category("backtracing", 'b', "chunking's dependency analysis (not traced)"),
             trace_category("gds-wmes", 'G', "goal dependency set changes (not traced)"),
-            trace_category("epmem", 'e', "episodic memory recording and queries (not traced)"),
+            trace_category("epmem", 'e', "episodic memory recording and queries"),
             trace_category(
                 "indifferent-selection",
                 'i',
-                "numeric preference calculations (not traced)",
+                "numeric preference calculations (the candidates of indifferent choices)",
             ),
             valued(
                 "learning",
@@ -416,7 +416,7 @@ pub static COMMANDS: &[CommandSpec] = &[
                 "learned rules: noprint (0), print (1, names), fullprint (2, rules)",
             ),
             trace_category("rl", 'R', "reinforcement learning updates (not traced)"),
-            trace_category("smem", 's', "semantic memory additions (not traced)"),
+            trace_category("smem", 's', "semantic memory stores and retrievals"),
             trace_category("wma", 'a', "working memory activation (not traced)"),
             flag("nowmes", 'n', "WME detail of rule firings: none (the only one Tern shows)"),
             flag("timetags", 't', "WME detail: time tags (not provided)"),

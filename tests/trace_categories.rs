@@ -1,0 +1,241 @@
+//! The trace categories beyond the levels (issue 19, part 3): `watch --learning
+//! print|fullprint`, `--epmem`, `--smem` and `--indifferent-selection` make the runtime trace
+//! what it does, rendered as Soar renders it; each is off until asked for (learning's names
+//! excepted, which Tern has always shown), and `watch 0` turns them all off. And `epmem --set
+//! phase selection` records and answers in the decision phase instead of the output phase.
+
+use std::path::Path;
+use std::sync::{Arc, Mutex};
+
+use tern_session::{MemoryOutput, Session};
+
+/// A session whose replies, trace and errors are kept.
+fn new_session() -> (Session, Arc<Mutex<MemoryOutput>>) {
+    let memory = MemoryOutput::shared();
+    (Session::builder(memory.clone()).build(), memory)
+}
+
+/// Runs lines; returns the trace text written meanwhile, with no error allowed.
+fn trace_of(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>, lines: &str) -> String {
+    for line in lines.lines() {
+        session.execute_line(line);
+    }
+    let mut memory = memory.lock().unwrap();
+    let errors = memory.take_errors();
+    assert!(errors.is_empty(), "{errors}");
+    memory.take_replies();
+    memory.take_text()
+}
+
+/// The replies' text of one line.
+fn reply(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>, line: &str) -> String {
+    session.execute_line(line);
+    let mut memory = memory.lock().unwrap();
+    memory.take_text();
+    memory.take_replies().iter().map(|reply| reply.as_text().to_owned()).collect()
+}
+
+fn source(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>, text: &str) {
+    let dir = std::env::temp_dir().join(format!("tern-trace-categories-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let name = format!("agent-{}.soar", text.len());
+    std::fs::write(dir.join(&name), text).unwrap();
+    trace_of(session, memory, &format!("source {}", dir.join(name).display()));
+}
+
+fn rhs_math() -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/chunks/rhs-math.soar")
+        .display()
+        .to_string()
+}
+
+#[test]
+fn learning_print_names_each_chunk_and_fullprint_prints_it_as_source() {
+    let (mut session, memory) = new_session();
+    let trace = trace_of(&mut session, &memory, &format!("source {}\nrun 20", rhs_math()));
+    assert!(trace.contains("\nLearned chunk*price*total*t3-1"), "{trace}");
+    assert!(!trace.contains("sp {chunk*price"), "print gives the name alone:\n{trace}");
+
+    let (mut session, memory) = new_session();
+    let trace = trace_of(
+        &mut session,
+        &memory,
+        &format!("watch --learning fullprint\nsource {}\nrun 20", rhs_math()),
+    );
+    let name = trace.find("\nLearned chunk*price*total*t3-1\n").expect(&trace);
+    let rule = trace.find("sp {chunk*price*total*t3-1\n").expect(&trace);
+    assert!(name < rule, "the name, then the rule:\n{trace}");
+    assert!(trace[rule..].contains("-->"), "{trace}");
+    assert!(reply(&mut session, &memory, "trace ?").contains("Learning level"));
+    assert!(reply(&mut session, &memory, "trace ?").contains("fullprint"));
+
+    let (mut session, memory) = new_session();
+    let trace = trace_of(
+        &mut session,
+        &memory,
+        &format!("watch --learning noprint\nsource {}\nrun 20", rhs_math()),
+    );
+    assert!(!trace.contains("Learned"), "{trace}");
+}
+
+/// Counts to 4 with one operator a decision; at 3 it queries episodic memory for the
+/// episode in which the count was 1.
+const COUNTER: &str = "epmem --set learning on
+sp {counter*propose*init
+   (state <s> ^superstate nil -^count)
+-->
+   (<s> ^operator <o> +)
+   (<o> ^name init)
+}
+sp {counter*apply*init
+   (state <s> ^operator.name init)
+-->
+   (<s> ^count 1)
+}
+sp {counter*propose*count
+   (state <s> ^superstate nil ^count { <c> < 4 })
+-->
+   (<s> ^operator <o> +)
+   (<o> ^name count)
+}
+sp {counter*apply*count
+   (state <s> ^operator.name count ^count <c>)
+-->
+   (<s> ^count <c> - (+ <c> 1))
+}
+sp {counter*query
+   (state <s> ^count 3 ^epmem.command <command>)
+-->
+   (<command> ^query <q>)
+   (<q> ^count 1)
+}
+";
+
+#[test]
+fn epmem_traces_each_episode_and_each_answer() {
+    let (mut session, memory) = new_session();
+    source(&mut session, &memory, COUNTER);
+    let quiet = trace_of(&mut session, &memory, "run 2");
+    assert!(!quiet.contains("episodic"), "off by default:\n{quiet}");
+    let trace = trace_of(&mut session, &memory, "watch --epmem\nrun 3");
+    assert!(trace.contains("\nNew episodic memory recorded for time 2."), "{trace}");
+    assert!(trace.contains("\nNew episodic memory recorded for time 4."), "{trace}");
+    assert!(
+        trace.contains("\nEpisodic memory query for S1: episode ")
+            && trace.contains("episode 1 (cue size 1, match cardinality 1, match score 1.000000, perfect true, graph-match true)."),
+        "{trace}"
+    );
+    let table = reply(&mut session, &memory, "trace");
+    let row = table.lines().find(|l| l.starts_with("Episodic memory recording")).unwrap();
+    assert!(row.ends_with(" on     -e"), "{table}");
+    let quiet = trace_of(&mut session, &memory, "watch 0\nwatch 1\nrun 2");
+    assert!(!quiet.contains("episodic"), "watch 0 turned it off:\n{quiet}");
+}
+
+#[test]
+fn epmem_phase_selection_records_in_the_decision_phase() {
+    // With the default phase, the first episode is recorded in the output phase, after the
+    // init operator applied; with `phase selection`, in the decision phase, before it did.
+    let recorded_in = |phase: &str| {
+        let (mut session, memory) = new_session();
+        source(&mut session, &memory, COUNTER);
+        let settings = format!("epmem --set phase {phase}");
+        assert_eq!(reply(&mut session, &memory, &settings), format!("phase is now {phase}\n"));
+        let trace = trace_of(&mut session, &memory, "watch 2\nwatch --epmem\nrun 2");
+        let recorded = trace.find("New episodic memory recorded for time 1.").expect(&trace);
+        let banner = trace[..recorded].rfind("\n--- ").expect(&trace);
+        let phase = trace[banner..recorded].lines().nth(1).unwrap_or_default().to_owned();
+        let episode = reply(&mut session, &memory, "epmem --print 1");
+        (phase, episode)
+    };
+    let (phase, episode) = recorded_in("output");
+    assert_eq!(phase, "--- Output Phase ---");
+    assert!(episode.contains("^count 1"), "recorded after init applied:\n{episode}");
+    let (phase, episode) = recorded_in("selection");
+    assert_eq!(phase, "--- END Decision Phase ---");
+    assert!(!episode.contains("^count"), "recorded before init applied:\n{episode}");
+    assert!(episode.contains("^operator"), "with the operator just selected:\n{episode}");
+}
+
+/// Stores an object in semantic memory, then queries for it.
+const STORE_AND_RECALL: &str = "smem --set learning on
+sp {memory*propose*store
+   (state <s> ^superstate nil -^stored)
+-->
+   (<s> ^operator <o> +)
+   (<o> ^name store)
+}
+sp {memory*apply*store
+   (state <s> ^operator.name store ^smem.command <command>)
+-->
+   (<s> ^stored <x>)
+   (<x> ^name apple ^colour red)
+   (<command> ^store <x>)
+}
+sp {memory*propose*recall
+   (state <s> ^superstate nil ^stored -^recalled)
+-->
+   (<s> ^operator <o> +)
+   (<o> ^name recall)
+}
+sp {memory*apply*recall
+   (state <s> ^operator.name recall ^smem.command <command>)
+-->
+   (<s> ^recalled yes)
+   (<command> ^query <q>)
+   (<q> ^colour red)
+}
+";
+
+#[test]
+fn smem_traces_each_store_and_each_retrieval() {
+    let (mut session, memory) = new_session();
+    source(&mut session, &memory, STORE_AND_RECALL);
+    let trace = trace_of(&mut session, &memory, "watch --smem\nrun 3");
+    let removed = trace.find("\n<=SMEM: (@1 ^* *)").expect(&trace);
+    let added = trace.find("\n=>SMEM: (@1 ^colour red)").expect(&trace);
+    assert!(removed < added, "{trace}");
+    assert!(trace.contains("\n=>SMEM: (@1 ^name apple)"), "{trace}");
+    assert!(trace.contains("\nSemantic memory query for S1: @1 retrieved as L"), "{trace}");
+    let (mut session, memory) = new_session();
+    source(&mut session, &memory, STORE_AND_RECALL);
+    let quiet = trace_of(&mut session, &memory, "run 3");
+    assert!(!quiet.contains("SMEM") && !quiet.contains("Semantic"), "off by default:\n{quiet}");
+}
+
+#[test]
+fn indifferent_selection_shows_the_candidates_and_their_values() {
+    let agent = "sp {choose*propose*a
+   (state <s> ^superstate nil)
+-->
+   (<s> ^operator <o> + = 0.25)
+   (<o> ^name a)
+}
+sp {choose*propose*b
+   (state <s> ^superstate nil)
+-->
+   (<s> ^operator <o> + = 0.75)
+   (<o> ^name b)
+}
+";
+    let (mut session, memory) = new_session();
+    source(&mut session, &memory, agent);
+    let trace = trace_of(&mut session, &memory, "watch --indifferent-selection\nrun 1");
+    assert!(trace.contains("Value (Sum) = 0.250000, (Prob) = 0.250000"), "{trace}");
+    assert!(trace.contains("Value (Sum) = 0.750000, (Prob) = 0.750000"), "{trace}");
+    assert!(trace.contains("\n Candidate O1:  ") && trace.contains("\n Candidate O2:  "));
+    let (mut session, memory) = new_session();
+    source(&mut session, &memory, agent);
+    let trace = trace_of(
+        &mut session,
+        &memory,
+        "decide indifferent-selection --epsilon-greedy\nwatch -i\nrun 1",
+    );
+    assert!(trace.contains("Value (Sum) = 0.750000"), "{trace}");
+    assert!(!trace.contains("(Prob)"), "epsilon-greedy gives values alone:\n{trace}");
+    let (mut session, memory) = new_session();
+    source(&mut session, &memory, agent);
+    let quiet = trace_of(&mut session, &memory, "run 1");
+    assert!(!quiet.contains("Candidate"), "off by default:\n{quiet}");
+}
