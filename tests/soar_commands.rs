@@ -382,7 +382,7 @@ fn decide_select_forces_a_proposed_operator_once() {
     let second = agent
         .memory()
         .iter()
-        .find(|(_, wme)| agent.symbols().display(wme.value).to_string() == "second")
+        .find(|(_, wme)| agent.symbols().display(wme.value) == "second")
         .map(|(_, wme)| agent.symbols().display(wme.id).to_string())
         .expect("the operator named second is proposed");
     assert_eq!(ok(&mut session, &memory, "select"), "No operator selected.\n");
