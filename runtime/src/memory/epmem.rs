@@ -31,6 +31,7 @@
 //! search at once. Scores change only where an element of the cue's paths begins or ends, so
 //! the search looks at one episode per such stretch, newest first.
 
+use super::journal::{Journal, Replay};
 use std::collections::{BTreeMap, VecDeque};
 use std::fmt::Write as _;
 
@@ -268,7 +269,7 @@ enum Change {
     Episode { episode: u64, opened: Vec<u64>, closed: Vec<(u64, u64)>, time: u64, next_node: u64 },
 }
 
-impl Change {
+impl Replay for Change {
     fn apply(&self, database: &mut Database) -> Result<(), StoreError> {
         match self {
             Change::Node { node, lti } => database.epmem_add_node(*node, *lti),
@@ -318,15 +319,8 @@ pub struct EpisodicMemory {
     bindings: FxHashMap<Symbol, (u64, u64)>,
     bound_nodes: FxHashMap<u64, Symbol>,
     database: Option<Database>,
-    /// After the database failed: the memory as the agent holds it, in an in-memory database
-    /// of its own (what the file had, and the writes the failure undid), which reads go to
-    /// until the memory connects anew.
-    held: Option<Database>,
-    /// The writes since the database's last commit, oldest first.
-    journal: Vec<Change>,
-    /// How many of `journal`'s writes belong to decisions already released into the open
-    /// transaction; a failure that undoes only the current decision undoes the ones after.
-    released: usize,
+    /// The writes since the last commit, and the copy held after a failure.
+    journal: Journal<Change>,
     /// The newest output-link time tag seen by the `output` trigger.
     pub last_output_timetag: u64,
 }
@@ -349,9 +343,7 @@ impl EpisodicMemory {
             bindings: FxHashMap::default(),
             bound_nodes: FxHashMap::default(),
             database: None,
-            held: None,
-            journal: Vec::new(),
-            released: 0,
+            journal: Journal::new(EpisodicMemory::copy_of),
             last_output_timetag: 0,
         }
     }
@@ -428,9 +420,7 @@ impl EpisodicMemory {
     }
 
     pub fn disconnect(&mut self) -> Result<(), StoreError> {
-        self.held = None;
         self.journal.clear();
-        self.released = 0;
         if let Some(mut database) = self.database.take() {
             database.commit(true)?;
         }
@@ -457,81 +447,46 @@ impl EpisodicMemory {
     pub fn commit(&mut self) -> Result<(), StoreError> {
         let Some(database) = self.database.as_mut() else { return Ok(()) };
         let result = database.commit(false);
-        if self.held.is_none() {
-            if database.failure().is_some() {
-                self.hold();
-            } else if !database.in_transaction() {
-                self.journal.clear();
-                self.released = 0;
-            } else {
-                self.released = self.journal.len();
-            }
-        }
+        self.journal.committed(database);
         result
     }
 
     /// The database reads go to: the held copy after a failure, else the database itself.
     fn view(&self) -> Option<&Database> {
-        self.held.as_ref().or(self.database.as_ref())
+        self.journal.view(self.database.as_ref())
     }
 
     /// Writes to the database, and to the held copy after a failure. The first write that
     /// fails makes the held copy.
     fn write(&mut self, change: Change) -> Result<(), StoreError> {
         let Some(database) = self.database.as_mut() else { return Ok(()) };
-        let result = change.apply(database);
-        let failed = database.failure().is_some();
-        match self.held.as_mut() {
-            Some(held) => change.apply(held)?,
-            None => {
-                self.journal.push(change);
-                if failed {
-                    self.hold();
-                }
-            }
-        }
-        result
+        self.journal.write(database, change)
     }
 
-    /// After the database failed and undid writes (the current decision's, or every one since
-    /// the last commit), copies what it holds into an in-memory database and replays the
-    /// undone writes there, so the agent's memory still holds them, as the failure's message
-    /// says. This reads the whole database, once, and only on a failure.
-    fn hold(&mut self) {
-        let Some(database) = self.database.as_ref() else { return };
-        let undone = database.failure().map_or(1, |(_, undone)| undone);
-        let from = if undone > 1 { 0 } else { self.released.min(self.journal.len()) };
-        let journal = std::mem::take(&mut self.journal);
-        self.released = 0;
-        let copy = (|| {
-            let snapshot = database.load_epmem()?;
-            let mut held = Database::open(MemoryKind::Episodic, Location::Memory)?;
-            held.lazy_commit = true;
-            for (node, lti) in snapshot.node_ltis {
-                held.epmem_add_node(node, Some(lti))?;
+    /// What a failed database holds, copied into an in-memory database (the journal's
+    /// [`super::journal::CopyOf`]).
+    fn copy_of(database: &Database) -> Result<Database, StoreError> {
+        let snapshot = database.load_epmem()?;
+        let mut held = Database::open(MemoryKind::Episodic, Location::Memory)?;
+        held.lazy_commit = true;
+        for (node, lti) in snapshot.node_ltis {
+            held.epmem_add_node(node, Some(lti))?;
+        }
+        for element in snapshot.elements {
+            held.epmem_add_element(
+                element.element,
+                element.parent,
+                &element.attr,
+                &element.target,
+            )?;
+            for (start, end) in element.intervals {
+                held.epmem_put_interval(element.element, start, end)?;
             }
-            for element in snapshot.elements {
-                held.epmem_add_element(
-                    element.element,
-                    element.parent,
-                    &element.attr,
-                    &element.target,
-                )?;
-                for (start, end) in element.intervals {
-                    held.epmem_put_interval(element.element, start, end)?;
-                }
-            }
-            if let (Some(time), Some(next_node)) = (snapshot.time, snapshot.next_node) {
-                held.epmem_set_counters(time, next_node)?;
-            }
-            for change in &journal[from..] {
-                change.apply(&mut held)?;
-            }
-            held.commit(true)?;
-            Ok::<Database, StoreError>(held)
-        })();
-        // A copy that cannot be made leaves the reads with the database as it is.
-        self.held = copy.ok();
+        }
+        if let (Some(time), Some(next_node)) = (snapshot.time, snapshot.next_node) {
+            held.epmem_set_counters(time, next_node)?;
+        }
+        Ok(held)
     }
 
     /// Calls `visit` with every constant the memory holds (for the symbol collector): those

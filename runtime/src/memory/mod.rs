@@ -1,5 +1,6 @@
-//! Long-term memories: semantic memory ([`smem`]), episodic memory ([`epmem`]), and the
-//! SQLite databases they are kept in ([`store`]).
+//! Long-term memories: semantic memory ([`smem`]), episodic memory ([`epmem`]), the SQLite
+//! databases they are kept in ([`store`]), and the journal that keeps their writes whole when
+//! a database fails ([`journal`]).
 //!
 //! The memories know nothing of the decision cycle: they take plain descriptions (a cue, an
 //! episode's WMEs) and give plain answers (an LTI number, an episode's contents). The agent's
@@ -10,6 +11,7 @@
 //! SQLite; `runtime/clippy.toml` forbids opening files or databases anywhere else.
 
 pub mod epmem;
+mod journal;
 pub mod smem;
 pub mod store;
 

@@ -20,6 +20,7 @@
 //! equals; recency activation sets an accessed LTI to a cycle counter that starts at 1 and
 //! grows with each access. `smem --add` and `^store` do not access.
 
+use super::journal::{Journal, Replay};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
@@ -169,17 +170,8 @@ pub struct SemanticMemory {
     max_cycle: u64,
     sequence: u64,
     database: Option<Database>,
-    /// After the database failed: the agent's semantic memory as it stands, in an in-memory
-    /// database of its own (what the file had committed, the writes the failure undid, and
-    /// those made since, which the file refuses). Reads go to it until the memory connects
-    /// anew.
-    held: Option<Database>,
-    /// The writes since the database's last commit, oldest first, so that a failure that
-    /// undoes them in the database leaves them in `held`.
-    journal: Vec<Write>,
-    /// How many of `journal`'s writes belong to decisions already released into the open
-    /// transaction; a failure that undoes only the current decision undoes the ones after.
-    released: usize,
+    /// The writes since the last commit, and the copy held after a failure.
+    journal: Journal<Write>,
 }
 
 /// One write to a semantic memory database, as the journal keeps it.
@@ -191,7 +183,7 @@ enum Write {
     Clear,
 }
 
-impl Write {
+impl Replay for Write {
     fn apply(&self, database: &mut Database) -> Result<(), StoreError> {
         match self {
             Write::Lti { lti, activation, sequence } => {
@@ -220,9 +212,7 @@ impl SemanticMemory {
             max_cycle: 1,
             sequence: 0,
             database: None,
-            held: None,
-            journal: Vec::new(),
-            released: 0,
+            journal: Journal::new(SemanticMemory::copy_of),
         }
     }
 
@@ -260,9 +250,7 @@ impl SemanticMemory {
         }
         self.max_cycle = database.smem_max_cycle()?.unwrap_or(1);
         self.sequence = database.smem_max_sequence()?;
-        self.held = None;
         self.journal.clear();
-        self.released = 0;
         self.database = Some(database);
         Ok(())
     }
@@ -270,9 +258,7 @@ impl SemanticMemory {
     /// Closes the database (committing what was written). The memory is empty until it
     /// connects again.
     pub fn disconnect(&mut self) -> Result<(), StoreError> {
-        self.held = None;
         self.journal.clear();
-        self.released = 0;
         if let Some(mut database) = self.database.take() {
             database.commit(true)?;
         }
@@ -294,16 +280,7 @@ impl SemanticMemory {
     pub fn commit(&mut self) -> Result<(), StoreError> {
         let Some(database) = self.database.as_mut() else { return Ok(()) };
         let result = database.commit(false);
-        if self.held.is_none() {
-            if database.failure().is_some() {
-                self.hold();
-            } else if !database.in_transaction() {
-                self.journal.clear();
-                self.released = 0;
-            } else {
-                self.released = self.journal.len();
-            }
-        }
+        self.journal.committed(database);
         result
     }
 
@@ -319,7 +296,7 @@ impl SemanticMemory {
 
     /// The database reads go to: the held copy after a failure, else the database itself.
     fn view(&self) -> Option<&Database> {
-        self.held.as_ref().or(self.database.as_ref())
+        self.journal.view(self.database.as_ref())
     }
 
     /// Writes to the database (connecting first if need be), and to the held copy after a
@@ -328,48 +305,24 @@ impl SemanticMemory {
         if self.database.is_none() {
             self.connect()?;
         }
-        if let Some(held) = self.held.as_mut() {
-            write.apply(held)?;
-        } else {
-            self.journal.push(write.clone());
-        }
         let Some(database) = self.database.as_mut() else { return Ok(()) };
-        let result = write.apply(database);
-        if self.held.is_none() && database.failure().is_some() {
-            self.hold();
-        }
-        result
+        self.journal.write(database, write)
     }
 
-    /// After the database failed and undid writes (the current decision's, or every one since
-    /// the last commit), copies what it holds into an in-memory database and replays the
-    /// undone writes there, so the agent's memory still holds them, as the failure's message
-    /// says. This reads the whole database, once, and only on a failure.
-    fn hold(&mut self) {
-        let Some(database) = self.database.as_ref() else { return };
-        let undone = database.failure().map_or(1, |(_, undone)| undone);
-        let from = if undone > 1 { 0 } else { self.released.min(self.journal.len()) };
-        let journal = std::mem::take(&mut self.journal);
-        self.released = 0;
-        let copy = (|| {
-            let snapshot = database.load_smem()?;
-            let mut held = Database::open(MemoryKind::Semantic, Location::Memory)?;
-            held.lazy_commit = true;
-            for lti in snapshot.ltis {
-                held.smem_put_lti(lti.lti, lti.activation, lti.sequence)?;
-                held.smem_write_augmentations(lti.lti, 0, &lti.augmentations, false)?;
-            }
-            if let Some(max_cycle) = snapshot.max_cycle {
-                held.smem_set_max_cycle(max_cycle)?;
-            }
-            for write in &journal[from..] {
-                write.apply(&mut held)?;
-            }
-            Ok::<Database, StoreError>(held)
-        })();
-        // A copy that cannot be made leaves reads on the database, which holds what it
-        // committed; the failure already said that the two differ.
-        self.held = copy.ok();
+    /// What a failed database holds, copied into an in-memory database (the journal's
+    /// [`super::journal::CopyOf`]).
+    fn copy_of(database: &Database) -> Result<Database, StoreError> {
+        let snapshot = database.load_smem()?;
+        let mut held = Database::open(MemoryKind::Semantic, Location::Memory)?;
+        held.lazy_commit = true;
+        for lti in snapshot.ltis {
+            held.smem_put_lti(lti.lti, lti.activation, lti.sequence)?;
+            held.smem_write_augmentations(lti.lti, 0, &lti.augmentations, false)?;
+        }
+        if let Some(max_cycle) = snapshot.max_cycle {
+            held.smem_set_max_cycle(max_cycle)?;
+        }
+        Ok(held)
     }
 
     // -----------------------------------------------------------------------------------------
