@@ -320,20 +320,16 @@ fn on_file(path: &std::path::Path) -> SemanticMemory {
 }
 
 /// Makes the file database of `count` people in 100 cities once (its size names it).
-#[allow(clippy::disallowed_methods, reason = "the benchmark makes its own scratch file")]
 fn facts_file(count: usize) -> std::path::PathBuf {
-    let directory = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("smem-bench");
-    let path = directory.join(format!("facts-{count}.db"));
-    if path.exists() {
-        return path;
-    }
-    std::fs::create_dir_all(&directory).expect("a scratch directory");
-    let partial = directory.join(format!("facts-{count}.db.partial"));
-    for suffix in ["", "-wal", "-shm"] {
-        let _ = std::fs::remove_file(format!("{}{suffix}", partial.display()));
-    }
+    scratch_database("smem-bench", &format!("facts-{count}.db"), |partial| {
+        fill_facts(partial, count)
+    })
+}
+
+/// Writes `count` people in 100 cities into the file database at `partial`.
+fn fill_facts(partial: &std::path::Path, count: usize) {
     let mut constants = ConstantTable::new();
-    let mut smem = on_file(&partial);
+    let mut smem = on_file(partial);
     smem.settings.lazy_commit = true;
     smem.connect().expect("the file database opens");
     let [type_, person, name, city, age, note] =
@@ -361,15 +357,39 @@ fn facts_file(count: usize) -> std::path::PathBuf {
         smem.append(lti, &augmentations, &constants).unwrap();
     }
     smem.disconnect().expect("the facts are committed");
+}
+
+/// A database file made once under the target's scratch directory and kept for later runs:
+/// `fill` writes it under a `.partial` name (what an interrupted run left there is removed
+/// first), and it takes its name only when finished.
+#[allow(clippy::disallowed_methods, reason = "the benchmark makes its own scratch file")]
+fn scratch_database(
+    folder: &str,
+    name: &str,
+    fill: impl FnOnce(&std::path::Path),
+) -> std::path::PathBuf {
+    let directory = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(folder);
+    let path = directory.join(name);
+    if path.exists() {
+        return path;
+    }
+    std::fs::create_dir_all(&directory).expect("a scratch directory");
+    let partial = directory.join(format!("{name}.partial"));
+    for suffix in ["", "-wal", "-shm"] {
+        let _ = std::fs::remove_file(format!("{}{suffix}", partial.display()));
+    }
+    fill(&partial);
     std::fs::rename(&partial, &path).expect("the finished file takes its name");
     path
 }
 
+/// A benchmark's size from the environment variable `name`, else `default`.
+fn size_from_env<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name).ok().and_then(|text| text.parse().ok()).unwrap_or(default)
+}
+
 fn smem_open(c: &mut Criterion) {
-    let count = std::env::var("TERN_BENCH_SMEM_FACTS")
-        .ok()
-        .and_then(|text| text.parse().ok())
-        .unwrap_or(100_000);
+    let count = size_from_env("TERN_BENCH_SMEM_FACTS", 100_000);
     let path = facts_file(count);
     let mut constants = ConstantTable::new();
     let (type_, person, name) =
@@ -408,20 +428,16 @@ fn epmem_on_file(path: &std::path::Path) -> EpisodicMemory {
 
 /// Makes the file database of `count` episodes once (its size names it): a counter, a clock
 /// that goes round every 60 episodes, and a note replaced every episode.
-#[allow(clippy::disallowed_methods, reason = "the benchmark makes its own scratch file")]
 fn episodes_file(count: u64) -> std::path::PathBuf {
-    let directory = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("epmem-bench");
-    let path = directory.join(format!("episodes-{count}.db"));
-    if path.exists() {
-        return path;
-    }
-    std::fs::create_dir_all(&directory).expect("a scratch directory");
-    let partial = directory.join(format!("episodes-{count}.db.partial"));
-    for suffix in ["", "-wal", "-shm"] {
-        let _ = std::fs::remove_file(format!("{}{suffix}", partial.display()));
-    }
+    scratch_database("epmem-bench", &format!("episodes-{count}.db"), |partial| {
+        fill_episodes(partial, count)
+    })
+}
+
+/// Records `count` episodes into the file database at `partial`.
+fn fill_episodes(partial: &std::path::Path, count: u64) {
     let mut constants = ConstantTable::new();
-    let mut epmem = epmem_on_file(&partial);
+    let mut epmem = epmem_on_file(partial);
     epmem.settings.lazy_commit = true;
     epmem.connect().expect("the file database opens");
     let root = Symbol::identifier(0);
@@ -447,15 +463,10 @@ fn episodes_file(count: u64) -> std::path::PathBuf {
         epmem.record(root, &wmes, &constants).unwrap();
     }
     epmem.disconnect().expect("the episodes are committed");
-    std::fs::rename(&partial, &path).expect("the finished file takes its name");
-    path
 }
 
 fn epmem_open(c: &mut Criterion) {
-    let count = std::env::var("TERN_BENCH_EPMEM_EPISODES")
-        .ok()
-        .and_then(|text| text.parse().ok())
-        .unwrap_or(100_000u64);
+    let count = size_from_env("TERN_BENCH_EPMEM_EPISODES", 100_000u64);
     let path = episodes_file(count);
     let mut constants = ConstantTable::new();
     let [note, n] = ["note", "n"].map(|name| constants.symbol(name));

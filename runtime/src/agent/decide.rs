@@ -31,6 +31,13 @@ pub(crate) type Candidates = SmallVec<[Symbol; 8]>;
 const WIDE_SLOT: usize = 16;
 
 /// Values of a slot, each once, in the order they were first inserted, each with a datum.
+/// Boltzmann's weight of each value at `temperature`, shifted by the best value so that none
+/// overflows.
+fn boltzmann_weights(values: &[f64], temperature: f64) -> Vec<f64> {
+    let best = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    values.iter().map(|&v| ((v - best) / temperature).exp()).collect()
+}
+
 /// A slot usually holds one or two values, but it can hold thousands (an elaboration that
 /// counts, an operator proposed per item), so past [`WIDE_SLOT`] keys an index by hash
 /// joins the list, and no operation costs a scan of a wide slot.
@@ -331,10 +338,7 @@ impl Agent {
                 }
             }
             SelectionPolicy::Boltzmann => {
-                let temperature = self.settings.temperature;
-                let best = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                let weights: Vec<f64> =
-                    values.iter().map(|&v| ((v - best) / temperature).exp()).collect();
+                let weights = boltzmann_weights(&values, self.settings.temperature);
                 let total: f64 = weights.iter().sum();
                 let target = total * random.next_f64();
                 let mut sum = 0.0;
@@ -393,10 +397,7 @@ impl Agent {
                 )
             }
             SelectionPolicy::Boltzmann => {
-                let temperature = self.settings.temperature;
-                let best = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                let weights: Vec<f64> =
-                    values.iter().map(|&v| ((v - best) / temperature).exp()).collect();
+                let weights = boltzmann_weights(values, self.settings.temperature);
                 let total: f64 = weights.iter().sum();
                 Some(weights.iter().map(|w| w / total).collect())
             }
@@ -500,12 +501,17 @@ impl Agent {
             return false;
         }
         let losers = std::mem::take(&mut self.slot_mut(slot).wmes);
-        for &(wme, _) in &losers {
+        self.remove_losers(&losers);
+        self.drop_slot_if_empty(slot);
+        true
+    }
+
+    /// Takes the WMEs of values that lost their place in a slot out of working memory.
+    fn remove_losers(&mut self, losers: &[(WmeId, PrefId)]) {
+        for &(wme, _) in losers {
             self.remove_wme(wme);
             self.check_dependency_set(wme);
         }
-        self.drop_slot_if_empty(slot);
-        true
     }
 
     /// Whether the slot holds a WME of `value`.
@@ -531,10 +537,7 @@ impl Agent {
             .partition(|&(wme, _)| winner_set.contains(self.memory.wme(wme).value));
         if !losers.is_empty() {
             self.slot_mut(slot).wmes = kept;
-            for &(wme, _) in &losers {
-                self.remove_wme(wme);
-                self.check_dependency_set(wme);
-            }
+            self.remove_losers(&losers);
         }
         // New winners become WMEs; existing ones get their supporting preference refreshed.
         let (supports, fallback) = self.winning_preferences(slot);

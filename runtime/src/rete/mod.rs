@@ -635,11 +635,8 @@ impl Matcher {
                 let (mut item, field) =
                     self.first_item_to_join(context, memory, hash_test, parent_token, level);
                 while item != NONE {
-                    let record = &self.items[item as usize];
-                    let (wme_id, next) = match field {
-                        Some(field) => (record.wme, record.next_in_bucket[field]),
-                        None => (record.wme, record.next_in_memory),
-                    };
+                    let (wme_id, next) =
+                        (self.items[item as usize].wme, self.next_item(item, field));
                     let wme = *context.memory.wme(WmeId(wme_id));
                     if self.tests_pass(context, node, parent_token, &wme, level) {
                         self.make_token(context, node, parent_token, wme_id);
@@ -742,14 +739,20 @@ impl Matcher {
         let (mut item, field) =
             self.first_item_to_join(context, memory, hash_test, parent_token, level);
         while item != NONE {
-            let record = &self.items[item as usize];
-            list.push(record.wme);
-            item = match field {
-                Some(field) => record.next_in_bucket[field],
-                None => record.next_in_memory,
-            };
+            list.push(self.items[item as usize].wme);
+            item = self.next_item(item, field);
         }
         list
+    }
+
+    /// The item after `item` on the walk `first_item_to_join` started: in the bucket of
+    /// `field`, or in the whole memory.
+    fn next_item(&self, item: u32, field: Option<usize>) -> u32 {
+        let record = &self.items[item as usize];
+        match field {
+            Some(field) => record.next_in_bucket[field],
+            None => record.next_in_memory,
+        }
     }
 
     /// The value at `location` in the token chain ending at `parent_token` (whose level is

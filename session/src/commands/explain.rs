@@ -44,49 +44,17 @@ impl Session {
                     .collect();
                 self.reply_data(json!({ "settings": settings }), text);
             }
-            ("all", Some(on)) => {
-                self.recorded.insert(("explain", "all".into()), on.to_owned());
-                let text = if on == "on" {
-                    "Will monitor all chunks created.\n"
-                } else {
-                    "Will monitor only chunks from rules recorded with `explain record`; Tern records every learned rule's explanation either way.\n"
-                };
-                self.reply_data(json!({ "setting": "all", "value": on }), text.to_owned());
-            }
-            ("justifications", Some(on)) => {
-                self.recorded.insert(("explain", "justifications".into()), on.to_owned());
-                let text = if on == "on" {
-                    "Will record justifications created.\n"
-                } else {
-                    "Will not record justifications; Tern records them either way.\n"
-                };
-                self.reply_data(
-                    json!({ "setting": "justifications", "value": on }),
-                    text.to_owned(),
-                );
-            }
             ("all" | "justifications" | "only-chunk-identities" | "after-action-report", None) => {
                 let on = self.explain_setting(subcommand);
                 let text = format!("{subcommand} is {on}\n");
                 self.reply_data(json!({ "setting": subcommand, "value": on }), text);
             }
-            ("only-chunk-identities", Some(on)) => {
+            (
+                "all" | "justifications" | "only-chunk-identities" | "after-action-report",
+                Some(on),
+            ) => {
                 self.recorded.insert(("explain", subcommand.into()), on.to_owned());
-                let text = format!(
-                    "{subcommand} is now {on}\n`explain identity` shows {}.\n",
-                    if on == "on" {
-                        "only the identity sets the chunk's conditions carry"
-                    } else {
-                        "every identity set of the explanation"
-                    }
-                );
-                self.reply_data(json!({ "setting": subcommand, "value": on }), text);
-            }
-            ("after-action-report", Some(on)) => {
-                self.recorded.insert(("explain", subcommand.into()), on.to_owned());
-                let text = format!(
-                    "{subcommand} is now {on}\nNote: Tern records {subcommand}; it writes no report.\n"
-                );
+                let text = explain_setting_changed(subcommand, on == "on");
                 self.reply_data(json!({ "setting": subcommand, "value": on }), text);
             }
             ("record", Some(name)) => {
@@ -796,4 +764,28 @@ fn stats(
         "constraints_on_variables": on_variables,
     });
     (text, json)
+}
+
+/// What `explain SETTING on|off` replies.
+fn explain_setting_changed(setting: &str, on: bool) -> String {
+    let state = if on { "on" } else { "off" };
+    match (setting, on) {
+        ("all", true) => "Will monitor all chunks created.\n".to_owned(),
+        ("all", false) => "Will monitor only chunks from rules recorded with `explain record`; Tern records every learned rule's explanation either way.\n".to_owned(),
+        ("justifications", true) => "Will record justifications created.\n".to_owned(),
+        ("justifications", false) => {
+            "Will not record justifications; Tern records them either way.\n".to_owned()
+        }
+        ("only-chunk-identities", _) => format!(
+            "{setting} is now {state}\n`explain identity` shows {}.\n",
+            if on {
+                "only the identity sets the chunk's conditions carry"
+            } else {
+                "every identity set of the explanation"
+            }
+        ),
+        _ => format!(
+            "{setting} is now {state}\nNote: Tern records {setting}; it writes no report.\n"
+        ),
+    }
 }
