@@ -526,7 +526,7 @@ impl Agent {
         let data = matched.data;
         if data.acceptable
             || self.symbols.identifiers.level(data.id) <= grounds_level
-            || Some(data.attr) != self.operator_symbol()
+            || data.attr != self.operator
         {
             return;
         }

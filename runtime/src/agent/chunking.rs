@@ -903,13 +903,12 @@ impl Agent {
         });
         let preference = super::results::preference_syntax(record.kind, referent);
         // `+` is implied; Soar writes it only for operators.
-        let preferences = if preference == ast::Preference::Acceptable
-            && self.symbols.str_of(record.attr) != Some("operator")
-        {
-            Vec::new()
-        } else {
-            vec![ast::PreferenceItem { preference, span: Span::SYNTHETIC }]
-        };
+        let preferences =
+            if preference == ast::Preference::Acceptable && record.attr != self.operator {
+                Vec::new()
+            } else {
+                vec![ast::PreferenceItem { preference, span: Span::SYNTHETIC }]
+            };
         ast::MakeAction {
             id,
             attributes: vec![ast::RhsAttribute {

@@ -783,7 +783,7 @@ impl Agent {
             DeclaredSupport::ISupport => return (false, level, None),
             DeclaredSupport::None => {}
         }
-        let operator = self.operator_symbol();
+        let operator = self.operator;
         let target_of = |value: &RhsValue| -> Option<Symbol> {
             match value {
                 RhsValue::Variable(var) => compiled.binding(*var).and_then(|location| {
@@ -799,8 +799,7 @@ impl Agent {
         let proposes = rule.actions.iter().any(|action| match action {
             Action::Make(make) => {
                 make.preference == PreferenceKind::Acceptable
-                    && operator.is_some()
-                    && Self::constant_of(&make.attr) == operator
+                    && Self::constant_of(&make.attr) == Some(operator)
                     && target_of(&make.id).is_some_and(|id| self.symbols.identifiers.is_goal(id))
             }
             Action::Call(_) => false,
@@ -810,8 +809,7 @@ impl Agent {
         }
         let selected = wmes.iter().flatten().find_map(|matched| {
             let data = matched.data;
-            (data.id == goal && Some(data.attr) == operator && !data.acceptable)
-                .then_some(data.value)
+            (data.id == goal && data.attr == operator && !data.acceptable).then_some(data.value)
         });
         let Some(selected) = selected else { return (false, level, None) };
         let mut applies = false;

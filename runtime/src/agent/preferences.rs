@@ -18,7 +18,7 @@ impl Agent {
         if let Some(&slot) = self.slot_index.get(&(id, attr)) {
             return slot;
         }
-        let context = self.symbols.identifiers.is_goal(id) && Some(attr) == self.operator_symbol();
+        let context = self.symbols.identifiers.is_goal(id) && attr == self.operator;
         let slot = SlotId(self.slots.insert(Slot::new(id, attr, context)));
         self.slot_index.insert((id, attr), slot);
         self.slots_of_id.entry(id).or_default().push(slot);
@@ -39,11 +39,6 @@ impl Agent {
 
     pub(crate) fn pref(&self, preference: PrefId) -> &Preference {
         self.preferences.get(preference.0).expect("a freed preference was used")
-    }
-
-    /// The symbol `operator` (an `Option` for callers written when it was looked up).
-    pub(crate) fn operator_symbol(&self) -> Option<Symbol> {
-        Some(self.operator)
     }
 
     /// Puts a preference into preference memory and marks its slot for a decision.

@@ -293,13 +293,12 @@ impl Agent {
             let record = self.pref(result);
             // `+` is implied; Soar writes it only for operators.
             let preference = self.ast_preference(record.kind, record.referent);
-            let preferences = if preference == ast::Preference::Acceptable
-                && self.symbols.str_of(record.attr) != Some("operator")
-            {
-                Vec::new()
-            } else {
-                vec![ast::PreferenceItem { preference, span: Span::SYNTHETIC }]
-            };
+            let preferences =
+                if preference == ast::Preference::Acceptable && record.attr != self.operator {
+                    Vec::new()
+                } else {
+                    vec![ast::PreferenceItem { preference, span: Span::SYNTHETIC }]
+                };
             let item = ast::RhsValueItem {
                 value: self.symbol_rhs(record.value),
                 preferences,
@@ -382,12 +381,12 @@ impl Agent {
         wmes: &[Option<MatchedWme>],
         match_goal: Symbol,
     ) -> bool {
-        let operator = self.operator_symbol();
+        let operator = self.operator;
         let original_proposes = self.instantiations.get(firing.0).is_some_and(|inst| {
             inst.preferences.iter().any(|&p| {
                 let record = self.pref(p);
                 record.kind == PreferenceKind::Acceptable
-                    && Some(record.attr) == operator
+                    && record.attr == operator
                     && self.symbols.identifiers.is_goal(record.id)
             })
         });
@@ -396,7 +395,7 @@ impl Agent {
         }
         let selected = wmes.iter().flatten().find_map(|matched| {
             let data = matched.data;
-            (data.id == match_goal && Some(data.attr) == operator && !data.acceptable)
+            (data.id == match_goal && data.attr == operator && !data.acceptable)
                 .then_some(data.value)
         });
         let Some(selected) = selected else { return false };

@@ -86,11 +86,7 @@ impl Session {
                     .enumerate()
                     .map(|(index, firing)| json!({ "instantiation": index + 1, "rule": firing.rule }))
                     .collect();
-                let knowledge: Vec<serde_json::Value> = explanation
-                    .selection_knowledge
-                    .iter()
-                    .map(|(number, rule)| json!({ "instantiation": number, "rule": rule }))
-                    .collect();
+                let knowledge = knowledge_json(&explanation);
                 self.reply_data(
                     json!({
                         "name": name,
@@ -403,11 +399,7 @@ fn explanation_json(name: &str, kind: &str, explanation: &Explanation) -> serde_
         .iter()
         .map(|set| json!({ "set": set.set, "mapping": mapping_json(&set.mapping), "in_rule": set.in_rule }))
         .collect();
-    let knowledge: Vec<serde_json::Value> = explanation
-        .selection_knowledge
-        .iter()
-        .map(|(number, rule)| json!({ "instantiation": number, "rule": rule }))
-        .collect();
+    let knowledge = knowledge_json(explanation);
     json!({
         "name": name,
         "kind": kind,
@@ -788,4 +780,13 @@ fn explain_setting_changed(setting: &str, on: bool) -> String {
             "{setting} is now {state}\nNote: Tern records {setting}; it writes no report.\n"
         ),
     }
+}
+
+/// The operator selection knowledge of an explanation, as JSON: each firing's number and rule.
+fn knowledge_json(explanation: &Explanation) -> Vec<serde_json::Value> {
+    explanation
+        .selection_knowledge
+        .iter()
+        .map(|(number, rule)| json!({ "instantiation": number, "rule": rule }))
+        .collect()
 }
