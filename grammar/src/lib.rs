@@ -14,6 +14,7 @@ mod ast_spans;
 pub mod codes;
 mod commands;
 pub mod diagnostic;
+mod fast;
 pub mod lexer;
 mod location;
 mod nesting;
@@ -82,6 +83,17 @@ pub fn parse_production(source: &str) -> (Option<Production>, Vec<Diagnostic>) {
 /// its file. The production's span is the body's.
 pub fn parse_production_body(body: &str, base: usize) -> (Option<Production>, Vec<Diagnostic>) {
     parser::parse_production_body(body, base)
+}
+
+/// [`parse_production_body`] with lalrpop's parser alone, without the recursive-descent
+/// reading of well-formed bodies that goes first: for the tests that check both readings
+/// build the same tree and report the same problems.
+#[doc(hidden)]
+pub fn parse_production_body_by_tables(
+    body: &str,
+    base: usize,
+) -> (Option<Production>, Vec<Diagnostic>) {
+    parser::parse_production_body_by_tables(body, base)
 }
 
 /// Parses the text between the braces of an `smem --add {...}` whose body starts at byte

@@ -9,10 +9,11 @@ use lalrpop_util::{ErrorRecovery, ParseError};
 use crate::ast::*;
 use crate::codes;
 use crate::diagnostic::Diagnostic;
+use crate::fast;
 use crate::lexer::{self, Token};
 use crate::nesting;
 use crate::span::Span;
-use crate::syntax::NoLexerError;
+use crate::syntax::{Body, NoLexerError};
 
 lalrpop_util::lalrpop_mod!(
     #[allow(
@@ -39,7 +40,26 @@ type SmemTokens<'t> = std::iter::Map<
 /// Parses the text between the braces of `sp {...}`. `base` is the byte offset of `body` in
 /// its file. The production is `None` when any error was found; its span is the body's until
 /// the caller sets it to the whole `sp` command.
+///
+/// A well-formed body is read by the recursive-descent reader in `fast.rs`; anything it does
+/// not accept goes to lalrpop, which reports the syntax errors.
 pub fn parse_production_body(body: &str, base: usize) -> (Option<Production>, Vec<Diagnostic>) {
+    read_production_body(body, base, true)
+}
+
+/// [`parse_production_body`] with lalrpop alone.
+pub fn parse_production_body_by_tables(
+    body: &str,
+    base: usize,
+) -> (Option<Production>, Vec<Diagnostic>) {
+    read_production_body(body, base, false)
+}
+
+fn read_production_body(
+    body: &str,
+    base: usize,
+    descent_first: bool,
+) -> (Option<Production>, Vec<Diagnostic>) {
     let lexed = lexer::lex(body, base);
     let diagnostics = lexed.diagnostics;
     let body_span = Span::new(base, base + body.len());
@@ -56,6 +76,18 @@ pub fn parse_production_body(body: &str, base: usize) -> (Option<Production>, Ve
     if let Some(too_deep) = nesting::check_depth(&lexed.tokens) {
         return (None, with_depth_error(diagnostics, too_deep));
     }
+    let tokens = if descent_first {
+        match fast::production_body(lexed.tokens, body, base) {
+            Some((read, grammar_diagnostics)) => {
+                let diagnostics = finish_diagnostics(diagnostics, grammar_diagnostics, Vec::new());
+                return (production_of(Some(read), &diagnostics, body_span), diagnostics);
+            }
+            // The reader took the tokens' text: they are lexed again for lalrpop.
+            None => lexer::lex(body, base).tokens,
+        }
+    } else {
+        lexed.tokens
+    };
     let mut recovered = Vec::new();
     let mut grammar_diagnostics = Vec::new();
     let result = grammar::ProductionBodyParser::new().parse(
@@ -63,7 +95,7 @@ pub fn parse_production_body(body: &str, base: usize) -> (Option<Production>, Ve
         &mut grammar_diagnostics,
         body,
         base,
-        lexed.tokens.into_iter().map(Ok),
+        tokens.into_iter().map(Ok),
     );
     // Errors are rare: the tokens they need for their messages are lexed again then.
     let tokens = if recovered.is_empty() && result.is_ok() {
@@ -87,8 +119,17 @@ pub fn parse_production_body(body: &str, base: usize) -> (Option<Production>, Ve
         }
     };
     let diagnostics = finish_diagnostics(diagnostics, grammar_diagnostics, syntax_errors);
+    (production_of(body, &diagnostics, body_span), diagnostics)
+}
+
+/// The production of a body that was read, unless any diagnostic is an error.
+fn production_of(
+    body: Option<Body>,
+    diagnostics: &[Diagnostic],
+    body_span: Span,
+) -> Option<Production> {
     let body = body.filter(|_| !diagnostics.iter().any(Diagnostic::is_error));
-    let production = body.map(|body| {
+    body.map(|body| {
         let mut production = Production {
             name: body.name,
             doc: body.doc,
@@ -99,8 +140,7 @@ pub fn parse_production_body(body: &str, base: usize) -> (Option<Production>, Ve
         };
         name_omitted_identifiers(&mut production);
         production
-    });
-    (production, diagnostics)
+    })
 }
 
 /// Parses the text between the braces of `smem --add {...}`. The objects are empty when any
