@@ -470,10 +470,15 @@ fn classify_run(run: &str, span: Span, lexed: &mut Lexed) -> Token {
         && bytes[1..].iter().all(u8::is_ascii_digit)
     {
         return match run[1..].parse::<u64>() {
-            Ok(number) => Token::Identifier(compact_str::format_compact!(
-                "{}{number}",
-                bytes[0].to_ascii_uppercase() as char
-            )),
+            // The letter in upper case and the number without leading zeros, as `{}{number}`
+            // would print them, without the formatting machinery.
+            Ok(_) => {
+                let digits = run[1..].trim_start_matches('0');
+                let mut text = CompactString::with_capacity(run.len());
+                text.push(bytes[0].to_ascii_uppercase() as char);
+                text.push_str(if digits.is_empty() { "0" } else { digits });
+                Token::Identifier(text)
+            }
             Err(_) => {
                 lexed.diagnostics.push(
                     Diagnostic::error(
