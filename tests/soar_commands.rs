@@ -288,15 +288,31 @@ fn memory_settings_of_soar_are_stored_with_a_warning_where_not_acted_on() {
     );
     let query = ok(&mut session, &memory, "smem --query {(<q> ^name alice -^enemy)}");
     assert!(query.contains("^name alice"), "{query}");
-    let backup = std::env::temp_dir().join(format!("tern-smem-backup-{}.soar", std::process::id()));
-    ok(&mut session, &memory, &format!("smem --backup {}", backup.display()));
-    let text = std::fs::read_to_string(&backup).unwrap();
-    let _ = std::fs::remove_file(&backup);
-    assert!(text.starts_with("smem --add {\n    (@1 ^name bob)\n"), "{text}");
+    // The backup is a copy of the database (SQLite's file), not source: it opens as a
+    // semantic memory database with the same facts and LTI numbers.
+    let backup = std::env::temp_dir().join(format!("tern-smem-backup-{}.db", std::process::id()));
+    std::fs::write(&backup, "an older file that the backup replaces").unwrap();
+    let reply = ok(&mut session, &memory, &format!("smem --backup {}", backup.display()));
+    assert_eq!(reply, format!("SMem| Database backed up to {}\n", backup.display()));
+    let bytes = std::fs::read(&backup).unwrap();
+    assert!(bytes.starts_with(b"SQLite format 3\0"), "the backup is a database file");
+    let original = ok(&mut session, &memory, "print @");
     let (mut fresh, fresh_memory) = new_session();
-    ok(&mut fresh, &fresh_memory, &format!("smem --enable\n{text}"));
+    let open = format!(
+        "smem --set database file\nsmem --set path {}\nsmem --set append on\nsmem --enable",
+        backup.display()
+    );
+    ok(&mut fresh, &fresh_memory, &open);
     let reloaded = ok(&mut fresh, &fresh_memory, "print @");
+    assert_eq!(reloaded, original);
     assert!(reloaded.contains("(@1 ^name bob") && reloaded.contains("^name alice"), "{reloaded}");
+    let query = ok(&mut fresh, &fresh_memory, "smem --query {(<q> ^name alice -^enemy)}");
+    assert!(query.contains("^name alice"), "{query}");
+    drop(fresh);
+    let _ = std::fs::remove_file(&backup);
+    // A path that cannot be written is an error naming it.
+    let error = refused(&mut session, &memory, "smem --backup /no-such-dir/x.db");
+    assert!(error.contains("smem --backup") && error.contains("/no-such-dir/x.db"), "{error}");
 }
 
 #[test]
@@ -406,4 +422,247 @@ fn decide_select_forces_a_proposed_operator_once() {
     assert!(ok(&mut session, &memory, "p <o>").contains("^name first"));
     let error = refused(&mut session, &memory, "select Q99");
     assert!(error.contains("there is no identifier `Q99`"), "{error}");
+}
+
+/// A state no-change substate in which `sub*see` fires once for each of five items, and each
+/// firing after the first learns the same chunk again; `sub*mark` learns a second chunk.
+const LEARNER: &str = "
+sp {top*items
+    (state <s> ^superstate nil)
+-->
+    (<s> ^item a b c d e ^flag f)
+}
+sp {sub*see
+    (state <s> ^superstate <ss>)
+    (<ss> ^item <i>)
+-->
+    (<ss> ^seen yes)
+}
+sp {sub*mark
+    (state <s> ^superstate <ss>)
+    (<ss> ^flag f)
+-->
+    (<ss> ^marked yes)
+}
+";
+
+fn chunk_names(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>) -> Vec<String> {
+    ok(session, memory, "print --chunks").lines().map(str::to_owned).collect()
+}
+
+fn duplicates_ignored(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>) -> u32 {
+    let stats = ok(session, memory, "chunk stats");
+    let row = stats.lines().find(|line| line.starts_with("Duplicates ignored")).unwrap();
+    row.split_whitespace().last().unwrap().parse().unwrap()
+}
+
+#[test]
+fn naming_style_numbered_names_chunks_with_a_counter() {
+    // The rule style, Soar's default, names the rule and the decision.
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\nchunk always\n{LEARNER}\nrun 2"));
+    let names = chunk_names(&mut session, &memory);
+    assert_eq!(names.len(), 2, "{names:?}");
+    assert!(names.iter().all(|name| name.starts_with("chunk*sub*")), "{names:?}");
+    // Soar names the impasse of the match goal's superstate, which the top state has none of.
+    let mut names = names;
+    names.sort();
+    assert_eq!(names, ["chunk*sub*mark*t1-1", "chunk*sub*see*t1-2"]);
+    // The numbered style: chunk1, chunk3 (Soar's counter goes up in twos).
+    let (mut session, memory) = new_session();
+    assert_eq!(
+        ok(&mut session, &memory, "chunk naming-style numbered"),
+        "naming-style is now numbered\n"
+    );
+    assert_eq!(ok(&mut session, &memory, "chunk naming-style"), "naming-style is numbered\n");
+    ok(&mut session, &memory, &format!("watch 0\nchunk always\n{LEARNER}\nrun 2"));
+    let mut names = chunk_names(&mut session, &memory);
+    names.sort();
+    assert_eq!(names, ["chunk1", "chunk3"]);
+    // init-soar starts the count again; the rules already learned keep their names, so the
+    // next free number is taken.
+    ok(&mut session, &memory, "init-soar\nrun 2");
+    let shown = ok(&mut session, &memory, "chunk ?");
+    assert!(shown.lines().any(|l| l.starts_with("naming-style") && l.contains("numbered")));
+}
+
+#[test]
+fn max_dupes_stops_learning_from_a_rule_for_the_decision() {
+    // Soar's default, 3: the second, third and fourth firings of sub*see are duplicates and
+    // the fifth is not tried.
+    let (mut session, memory) = new_session();
+    assert_eq!(ok(&mut session, &memory, "chunk max-dupes"), "max-dupes is 3\n");
+    ok(&mut session, &memory, &format!("watch 0\nchunk always\n{LEARNER}\nrun 2"));
+    assert_eq!(duplicates_ignored(&mut session, &memory), 3);
+    // With 1, the second firing is the only duplicate, and the warning says so.
+    let (mut session, memory) = new_session();
+    assert_eq!(ok(&mut session, &memory, "chunk max-dupes 1"), "max-dupes is now 1\n");
+    ok(&mut session, &memory, &format!("watch 0\nchunk always\n{LEARNER}\nrun 2"));
+    let trace = memory.lock().unwrap().take_text();
+    assert_eq!(duplicates_ignored(&mut session, &memory), 1);
+    assert!(
+        trace.contains("Rule has produced maximum number of duplicate chunks this decision cycle.")
+            && trace.contains("Rule that has reached the max-dupes limit: sub*see"),
+        "{trace}"
+    );
+    // With more than the firings, every later firing is a duplicate.
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\nchunk max-dupes 10\nchunk always\n{LEARNER}"));
+    ok(&mut session, &memory, "run 2");
+    assert_eq!(duplicates_ignored(&mut session, &memory), 4);
+    let error = refused(&mut session, &memory, "chunk max-dupes 0");
+    assert!(error.contains("`0` is not a whole number above 0"), "{error}");
+}
+
+#[test]
+fn chunk_interrupts_stop_the_run_with_soars_reason() {
+    // Without the interrupt, run 3 runs its three decisions.
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\nchunk always\n{LEARNER}"));
+    let reply = ok(&mut session, &memory, "run 3");
+    assert!(reply.contains("3 decision cycles executed"), "{reply}");
+    // interrupt: the run stops in the decision the first chunk is learned in.
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\nchunk always\nchunk interrupt on\n{LEARNER}"));
+    assert_eq!(ok(&mut session, &memory, "chunk interrupt"), "interrupt is on\n");
+    let reply = ok(&mut session, &memory, "run 3");
+    assert!(reply.contains("1 decision cycle executed"), "{reply}");
+    assert!(reply.ends_with("\nSoar learned a new rule.\n"), "{reply}");
+    // explain-interrupt: only a chunk of a rule the explainer watches stops the run.
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\nchunk always\n{LEARNER}"));
+    ok(&mut session, &memory, "chunk explain-interrupt on\nexplain record top*items");
+    let reply = ok(&mut session, &memory, "run 3");
+    assert!(reply.contains("3 decision cycles executed"), "{reply}");
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\nchunk always\n{LEARNER}"));
+    ok(&mut session, &memory, "chunk explain-interrupt on\nexplain record sub*mark");
+    let reply = ok(&mut session, &memory, "run 3");
+    assert!(reply.contains("1 decision cycle executed"), "{reply}");
+    assert!(reply.ends_with("\nSoar learned a new rule from a watched production.\n"), "{reply}");
+    // warning-interrupt: a result that depends on nothing in the superstate makes no rule,
+    // and Soar stops there.
+    let lonely = "
+sp {sub*lonely
+    (state <s> ^superstate <ss>)
+-->
+    (<ss> ^lonely yes)
+}";
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\nchunk always\n{lonely}"));
+    assert!(ok(&mut session, &memory, "run 3").contains("3 decision cycles executed"));
+    let (mut session, memory) = new_session();
+    ok(
+        &mut session,
+        &memory,
+        &format!("watch 0\nchunk always\nchunk warning-interrupt on\n{lonely}"),
+    );
+    let reply = ok(&mut session, &memory, "run 3");
+    assert!(reply.contains("1 decision cycle executed"), "{reply}");
+    assert!(reply.ends_with("\nChunking failure:  Rule learned had no conditions.\n"), "{reply}");
+    let table = ok(&mut session, &memory, "chunk ?");
+    let row = table.lines().find(|l| l.starts_with("warning-interrupt")).unwrap();
+    assert!(row.contains(" on "), "{table}");
+}
+
+const GUMBY: &str = "
+sp {propose*foo
+    (state <s> ^superstate nil)
+-->
+    (<s> ^operator <o> +)
+    (<o> ^name foo)
+}
+sp {gumby*alive
+    (state <s> ^gumby <g> ^operator.name foo)
+    (<g> ^alive t)
+-->
+    (<s> ^ok yes)
+}
+sp {gumby*elsewhere
+    (state <s> ^gumby <g> ^other <h> ^operator.name foo)
+    (<h> ^alive t)
+-->
+    (<s> ^ok no)
+}
+";
+
+#[test]
+fn production_find_follows_the_patterns_links() {
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, GUMBY);
+    // Soar's example: gumby*elsewhere tests `alive` on another object, so it is not found.
+    assert_eq!(
+        ok(&mut session, &memory, "pf (<state> ^gumby <gv> ^operator.name foo)(<gv> ^alive t)"),
+        "gumby*alive\n"
+    );
+    assert_eq!(ok(&mut session, &memory, "pf {(<j> ^alive t)}"), "gumby*alive\ngumby*elsewhere\n");
+    assert_eq!(ok(&mut session, &memory, "pf (<s> ^gumby *)"), "gumby*alive\ngumby*elsewhere\n");
+    assert_eq!(
+        ok(&mut session, &memory, "production find --rhs (<x> ^operator <op> +)(<op> ^name foo)"),
+        "propose*foo\n"
+    );
+    assert_eq!(ok(&mut session, &memory, "pf --rhs (<x> ^ok *)"), "gumby*alive\ngumby*elsewhere\n");
+    assert_eq!(ok(&mut session, &memory, "pf --rhs (<x> ^* no)"), "gumby*elsewhere\n");
+    assert_eq!(
+        ok(&mut session, &memory, "pf --show-bindings (<a> ^gumby <b>)(<b> ^alive t)"),
+        "gumby*alive\n   <a> : <s>\n   <b> : <g>\n"
+    );
+    assert_eq!(ok(&mut session, &memory, "pf (<s> ^nothing here)"), "No productions match.\n");
+    assert_eq!(ok(&mut session, &memory, "pf --chunks (<s> ^gumby *)"), "No productions match.\n");
+    let error = refused(&mut session, &memory, "pf (<s> ^gumby");
+    assert!(error.contains("cannot read the pattern"), "{error}");
+}
+
+/// The operator the top state selected, as its identifier's text.
+fn selected_operator(session: &Session) -> Option<String> {
+    let agent = session.agent();
+    let top = agent.goal_stack().into_iter().next()?;
+    top.operator.map(|operator| agent.symbols().display(operator).to_string())
+}
+
+#[test]
+fn decide_predict_says_what_the_next_decision_selects() {
+    // Before any proposal: no operator (a state no-change).
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\n{TWO_OPERATORS}"));
+    assert_eq!(ok(&mut session, &memory, "decide predict"), "none\n");
+    // Proposed, with first better than second: first, and the decision agrees.
+    ok(&mut session, &memory, "run 1 -p\nrun 1 -p");
+    let predicted = ok(&mut session, &memory, "decide predict").trim_end().to_owned();
+    assert!(predicted.starts_with('O'), "{predicted}");
+    ok(&mut session, &memory, "run 1 -p");
+    assert_eq!(selected_operator(&session).as_deref(), Some(predicted.as_str()));
+    // Two operators and no preference between them: a tie.
+    let tie = "
+sp {propose*a (state <s> ^superstate nil) --> (<s> ^operator <o> +) (<o> ^name a)}
+sp {propose*b (state <s> ^superstate nil) --> (<s> ^operator <o> +) (<o> ^name b)}";
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\n{tie}\nrun 1 -p\nrun 1 -p"));
+    assert_eq!(ok(&mut session, &memory, "decide predict"), "tie\n");
+    // Two required operators: a constraint failure.
+    let required = tie.replace("^operator <o> +)", "^operator <o> !)");
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\n{required}\nrun 1 -p\nrun 1 -p"));
+    assert_eq!(ok(&mut session, &memory, "decide predict"), "constraint\n");
+    // Indifferent operators: the random choice is predicted without being made, so asking
+    // twice gives the same answer, and the decision then selects it.
+    let indifferent: String = (1..=6)
+        .map(|n| {
+            format!(
+                "sp {{propose*op{n} (state <s> ^superstate nil) --> (<s> ^operator <o> + =) (<o> ^name op{n})}}\n"
+            )
+        })
+        .collect();
+    for seed in [1, 7, 42] {
+        let (mut session, memory) = new_session();
+        ok(
+            &mut session,
+            &memory,
+            &format!("watch 0\nsrand {seed}\n{indifferent}run 1 -p\nrun 1 -p"),
+        );
+        let first = ok(&mut session, &memory, "decide predict");
+        assert_eq!(ok(&mut session, &memory, "decide predict"), first);
+        ok(&mut session, &memory, "run 1 -p");
+        assert_eq!(selected_operator(&session), Some(first.trim_end().to_owned()), "seed {seed}");
+    }
 }

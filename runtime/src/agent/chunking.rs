@@ -141,6 +141,7 @@ impl Agent {
             namer,
         } = source;
         let name = production.name.text.clone();
+        self.chunk_named(&name);
         // Watch level 2 shows a rejected rule as it was built, as Soar's does; the agent keeps
         // the tree it adds, so a copy is kept for that, and only when it may be shown.
         let kept = self.watching(2).then(|| production.clone());
@@ -149,6 +150,7 @@ impl Agent {
             Loaded::Added { production, .. } => production,
             Loaded::Duplicate { .. } => {
                 self.stats.chunk_duplicates += 1;
+                self.chunk_was_duplicate(firing);
                 return ChunkOutcome::Duplicate;
             }
             Loaded::Rejected => {
@@ -179,6 +181,7 @@ impl Agent {
         self.stats.chunks_made += 1;
         self.rules_this_decision += 1;
         self.trace_learned(production);
+        self.chunk_learned(firing, production);
         ChunkOutcome::Learned(self.learned_instantiation(production, firing, results, backtrace))
     }
 
@@ -1016,7 +1019,8 @@ impl Agent {
     }
 
     /// `chunk*<rule>*[<impasse>*]t<decision>-<n>`, with `chunkx2` and up for chunks learned
-    /// from chunks' firings; the rule named is the original rule behind them.
+    /// from chunks' firings; the rule named is the original rule behind them. In the numbered
+    /// style (`chunk naming-style numbered`), `chunk<N>` (see `learning_controls`).
     fn chunk_name(&self, firing: InstId) -> (String, u32, String) {
         let inst = self.instantiations.get(firing.0).expect("the firing exists");
         let info = self.productions.info(inst.production);
@@ -1024,6 +1028,9 @@ impl Agent {
         let original = info
             .map(|info| info.original_name.clone().unwrap_or_else(|| info.name.clone()))
             .unwrap_or_else(|| inst.rule.to_string());
+        if let Some(numbered) = self.numbered_chunk_name() {
+            return (numbered, depth + 1, original);
+        }
         let mut name = String::from("chunk");
         if depth > 0 {
             name.push_str(&format!("x{}", depth + 1));
@@ -1079,6 +1086,7 @@ impl Agent {
                 self.match_contents(match_id)
             }
             None => {
+                self.learned_rule_did_not_match(production);
                 let wmes: Vec<Option<MatchedWme>> =
                     backtrace.grounds.iter().copied().map(Some).collect();
                 let level = wmes

@@ -704,6 +704,38 @@ impl Agent {
         }
     }
 
+    /// `decide predict`: what the next decision would choose for the bottom state's operator,
+    /// as Soar's predicts it: `tie`, `conflict`, `constraint` or `none` for an impasse, else
+    /// the operator. Nothing changes: an indifferent choice draws from a copy of the random
+    /// generator, so the decision draws the same number and makes the same choice unless the
+    /// preferences or the generator change first (Soar's prediction holds the same way); an
+    /// operator forced with `decide select` is the prediction when it is proposed.
+    pub fn predict_decision(&mut self) -> String {
+        let Some(goal) = self.goals.last() else { return "none".into() };
+        let slot = goal.operator_slot;
+        if let Some(forced) = self.forced_selection
+            && self.candidate_preference(slot, forced).is_some()
+        {
+            return self.symbols.display(forced).to_string();
+        }
+        let random = self.effects.random.clone();
+        let traced = self.settings.trace.indifferent_selection;
+        self.settings.trace.indifferent_selection = false;
+        let semantics = self.preference_semantics(slot, false);
+        self.settings.trace.indifferent_selection = traced;
+        self.effects.random = random;
+        match semantics.impasse {
+            Some(ImpasseKind::Tie) => "tie".into(),
+            Some(ImpasseKind::Conflict) => "conflict".into(),
+            Some(ImpasseKind::ConstraintFailure) => "constraint".into(),
+            Some(ImpasseKind::NoChange) => "none".into(),
+            None => match semantics.candidates.first() {
+                Some(&winner) => self.symbols.display(winner).to_string(),
+                None => "none".into(),
+            },
+        }
+    }
+
     fn decidable(&self, level: usize) -> bool {
         let goal = &self.goals[level - 1];
         goal.selected.is_none() && goal.context_changed

@@ -20,6 +20,7 @@ mod cycle;
 mod decide;
 mod fire;
 pub mod inspect;
+mod learning_controls;
 pub mod long_term;
 mod memory;
 mod osk;
@@ -45,6 +46,7 @@ use crate::wm::WorkingMemory;
 pub use chunking::{LearningMode, LearningSettings};
 pub use collect::CollectorStats;
 pub use cycle::{RunOutcome, RunUnit, StopReason};
+pub use learning_controls::{LearningControls, NamingStyle};
 pub use productions::{
     ConstraintExplanation, Explanation, FiringExplanation, GroundExplanation, IdentityExplanation,
     IdentityMapping, IdentitySetExplanation, NegationExplanation, ProductionInfo, Productions,
@@ -223,6 +225,9 @@ pub struct Agent {
     pub(crate) productions: Productions,
     pub(crate) settings: Settings,
     pub(crate) learning: LearningSettings,
+    /// `chunk naming-style`, `max-dupes` and the interrupts, and what they count.
+    pub(crate) learning_controls: LearningControls,
+    pub(crate) learning_counters: learning_controls::LearningCounters,
     pub(crate) stats: Stats,
 
     pub(crate) goals: Vec<Goal>,
@@ -332,6 +337,8 @@ impl Agent {
             productions: Productions::default(),
             settings: Settings::default(),
             learning: LearningSettings::default(),
+            learning_controls: LearningControls::default(),
+            learning_counters: learning_controls::LearningCounters::default(),
             stats: Stats::default(),
             goals: Vec::new(),
             slots: Slab::default(),
@@ -540,6 +547,7 @@ impl Agent {
         self.stats = Stats { productions_excised: excised, ..Stats::default() };
         self.productions.reset_counts();
         self.justification_counter = 1;
+        self.reset_learning_counters();
         self.cycle = cycle::CycleState::default();
         self.phase = Phase::Input;
         self.halted = false;

@@ -43,6 +43,9 @@ impl Agent {
         if self.rules_this_decision >= self.learning.max_chunks {
             return;
         }
+        if self.reached_max_dupes(instantiation) {
+            return;
+        }
         let mut learn = self.learns_in(match_goal);
         let goal_allows =
             self.goals.get(match_level as usize - 1).is_none_or(|goal| goal.allow_bottom_up);
@@ -60,10 +63,14 @@ impl Agent {
         if backtrace.grounds.is_empty() {
             // Nothing in the superstate supports the results: they live and die with the
             // substate, and no rule is learned.
+            self.learning_warning("Chunking failure:  Rule learned had no conditions.");
             return;
         }
-        let correctness_risk = backtrace.tested_quiescence
-            || (backtrace.local_negation && !self.learning.allow_local_negations);
+        let refused_negation = backtrace.local_negation && !self.learning.allow_local_negations;
+        if learn && refused_negation {
+            self.learning_warning("Chunking failure:  Problem-solving contained negated reasoning about sub-state structures.");
+        }
+        let correctness_risk = backtrace.tested_quiescence || refused_negation;
         if learn && !correctness_risk {
             match self.build_chunk(instantiation, &results, &mut backtrace) {
                 super::chunking::ChunkOutcome::Learned(chunk) => {

@@ -284,6 +284,17 @@ impl SemanticMemory {
         result
     }
 
+    /// Writes a copy of the database to `path` (`smem --backup`), connecting first if need
+    /// be; what was written is committed (see [`Database::backup_to`]).
+    pub fn backup(&mut self, path: &std::path::Path) -> Result<(), StoreError> {
+        self.connect()?;
+        let database = self.database.as_mut().expect("connected above");
+        let committed = database.commit(true);
+        self.journal.committed(database);
+        committed?;
+        database.backup_to(path)
+    }
+
     /// Removes every memory (`smem --clear`).
     pub fn clear(&mut self) -> Result<(), StoreError> {
         self.max_cycle = 1;

@@ -656,6 +656,44 @@ impl Database {
         }
     }
 
+    /// Writes a copy of the database to `path` (`smem --backup`), a database in the same
+    /// schema that `--set database file` and `--set path` open like this one. What was
+    /// written is committed first; the copy is made with SQLite's `VACUUM INTO` into a file
+    /// beside `path` and renamed over it, so an existing file at `path` is replaced whole or
+    /// not at all. The database's own file is refused as a destination.
+    pub fn backup_to(&mut self, path: &Path) -> Result<(), StoreError> {
+        if let Some((failure, _)) = &self.failure {
+            return Err(failure.clone());
+        }
+        let destination = path.display().to_string();
+        let memory = self.memory;
+        let io_error =
+            |message: String| StoreError::Sqlite { memory, path: destination.clone(), message };
+        if let Location::File(own) = &self.location
+            && let (Ok(own), Ok(target)) = (own.canonicalize(), path.canonicalize())
+            && own == target
+        {
+            return Err(io_error("is the database itself; choose another file".into()));
+        }
+        self.commit(true)?;
+        let mut partial = path.as_os_str().to_owned();
+        partial.push(".tern-partial");
+        let partial = PathBuf::from(partial);
+        if partial.exists() {
+            std::fs::remove_file(&partial).map_err(|error| io_error(error.to_string()))?;
+        }
+        let Some(partial_text) = partial.to_str() else {
+            return Err(io_error("the path is not valid UTF-8".into()));
+        };
+        self.connection
+            .execute("VACUUM INTO ?1", params![partial_text])
+            .map_err(|error| sqlite_error(memory, &destination, error))?;
+        std::fs::rename(&partial, path).map_err(|error| {
+            let _ = std::fs::remove_file(&partial);
+            io_error(error.to_string())
+        })
+    }
+
     /// Runs one write in the decision's savepoint; a failure undoes the decision's writes.
     fn write(
         &mut self,

@@ -4,11 +4,12 @@
 //! the learned rules as source.
 //!
 //! The runtime's chunking acts on the learning mode, `bottom-only`, `max-chunks`,
-//! `allow-local-negations` and `add-osk`; the other settings are Soar's switches for mechanisms Tern always
+//! `allow-local-negations`, `add-osk`, `naming-style`, `max-dupes` and the three interrupts
+//! (`interrupt`, `explain-interrupt`, `warning-interrupt`); the other settings are Soar's switches for mechanisms Tern always
 //! (or never) uses, and are recorded and shown, with a note saying so when one is set.
 
 use tern_compiler::ir::RuleKind;
-use tern_runtime::agent::LearningMode;
+use tern_runtime::agent::{LearningMode, NamingStyle};
 
 use super::spec::Parsed;
 use crate::session::{CommandError, Session};
@@ -16,11 +17,6 @@ use crate::session::{CommandError, Session};
 /// The settings Tern records without its chunking acting on them, and Soar's defaults.
 const RECORDED: &[(&str, &str)] = &[
     ("timers", "off"),
-    ("naming-style", "rule"),
-    ("max-dupes", "3"),
-    ("interrupt", "off"),
-    ("explain-interrupt", "off"),
-    ("warning-interrupt", "off"),
     ("automatically-create-singletons", "on"),
     ("add-ltm-links", "off"),
     ("merge", "on"),
@@ -111,6 +107,42 @@ impl Session {
                 }
                 self.reply(&format!("{name} is now {value}\n"));
             }
+            ("naming-style", None) => {
+                let style = self.agent.learning_controls().naming_style;
+                self.reply(&format!("naming-style is {}\n", style.name()));
+            }
+            ("naming-style", Some(value)) => {
+                self.agent.learning_controls_mut().naming_style = match value {
+                    "numbered" => NamingStyle::Numbered,
+                    _ => NamingStyle::Rule,
+                };
+                self.reply(&format!("naming-style is now {value}\n"));
+            }
+            ("max-dupes", None) => {
+                let max = self.agent.learning_controls().max_dupes;
+                self.reply(&format!("max-dupes is {max}\n"));
+            }
+            ("max-dupes", Some(value)) => {
+                let max = value.parse().ok().filter(|&n: &u32| n > 0).ok_or_else(|| {
+                    parsed.error(format!("`{value}` is not a whole number above 0"))
+                })?;
+                self.agent.learning_controls_mut().max_dupes = max;
+                self.reply(&format!("max-dupes is now {max}\n"));
+            }
+            ("interrupt" | "explain-interrupt" | "warning-interrupt", None) => {
+                let on = self.chunk_interrupt(name);
+                self.reply(&format!("{name} is {}\n", on_off(on)));
+            }
+            ("interrupt" | "explain-interrupt" | "warning-interrupt", Some(value)) => {
+                let controls = self.agent.learning_controls_mut();
+                let on = value == "on";
+                match name {
+                    "interrupt" => controls.interrupt = on,
+                    "explain-interrupt" => controls.explain_interrupt = on,
+                    _ => controls.warning_interrupt = on,
+                }
+                self.reply(&format!("{name} is now {value}\n"));
+            }
             ("max-chunks", None) => {
                 let max = self.agent.learning().max_chunks;
                 self.reply(&format!("max-chunks is {max}\n"));
@@ -124,12 +156,6 @@ impl Session {
             }
             (name, value) => {
                 let default = RECORDED.iter().find(|(n, _)| *n == name).map_or("off", |(_, d)| *d);
-                if name == "max-dupes"
-                    && let Some(value) = value
-                    && value.parse::<u32>().ok().is_none_or(|n| n == 0)
-                {
-                    return Err(parsed.error(format!("`{value}` is not a whole number above 0")));
-                }
                 let key = ("chunk", name.to_owned());
                 match value {
                     None => {
@@ -146,6 +172,16 @@ impl Session {
             }
         }
         Ok(())
+    }
+
+    /// Whether one of the learning interrupts is on.
+    fn chunk_interrupt(&self, name: &str) -> bool {
+        let controls = self.agent.learning_controls();
+        match name {
+            "interrupt" => controls.interrupt,
+            "explain-interrupt" => controls.explain_interrupt,
+            _ => controls.warning_interrupt,
+        }
     }
 
     fn recorded_chunk(&self, name: &str) -> String {
@@ -195,8 +231,8 @@ impl Session {
         row(
             &mut text,
             "naming-style",
-            &self.recorded_chunk("naming-style"),
-            "Numeric names or rule-based names (recorded)",
+            self.agent.learning_controls().naming_style.name(),
+            "Numeric names or rule-based names",
         );
         row(
             &mut text,
@@ -207,12 +243,16 @@ impl Session {
         row(
             &mut text,
             "max-dupes",
-            &self.recorded_chunk("max-dupes"),
-            "Max duplicate chunks (recorded)",
+            &self.agent.learning_controls().max_dupes.to_string(),
+            "Max duplicate chunks (per rule, per phase)",
         );
         text.push_str(&format!("{:-^51}\n", " Debugging "));
-        for name in ["interrupt", "explain-interrupt", "warning-interrupt"] {
-            row(&mut text, name, &self.recorded_chunk(name), "Stop after learning (recorded)");
+        for (name, help) in [
+            ("interrupt", "Stop after learning from any rule"),
+            ("explain-interrupt", "Stop after learning rule watched by explainer"),
+            ("warning-interrupt", "Stop after detecting learning issue"),
+        ] {
+            row(&mut text, name, on_off(self.chunk_interrupt(name)), help);
         }
         text.push_str(&format!("{:-^51}\n", " Fine Tune "));
         row(&mut text, "singleton", "", "Print all WME singletons");

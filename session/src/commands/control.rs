@@ -143,7 +143,11 @@ impl Session {
                 "already-halted"
             }
             StopReason::Interrupted => {
-                text.push_str("\nThe run was interrupted.");
+                // A `chunk` interrupt says why, in Soar's words.
+                match self.agent.take_learning_stop() {
+                    Some(reason) => text.push_str(&format!("\n{reason}")),
+                    None => text.push_str("\nThe run was interrupted."),
+                }
                 "interrupted"
             }
             StopReason::GoalDepth => {
@@ -423,6 +427,11 @@ impl Session {
             }
             Some("set-random-seed") => self.srand(parsed.positional.first().copied()),
             Some("select") => self.select(parsed.positional.first().copied()),
+            Some("predict") => {
+                let prediction = self.agent.predict_decision();
+                self.reply_data(serde_json::json!({ "prediction": prediction }), format!("{prediction}\n"));
+                Ok(())
+            }
             Some(other) => Err(CommandError::NotProvided {
                 name: format!("decide {other}"),
                 instead: "the decision procedure chooses from preferences; write a rule that prefers the operator".into(),

@@ -59,6 +59,8 @@ impl Session {
             }
             ("record", Some(name)) => {
                 self.recorded.insert(("explain-record", name.to_owned()), "on".into());
+                // `chunk explain-interrupt` stops after a chunk learned from a watched rule.
+                self.agent.learning_controls_mut().watch(name);
                 let text = format!(
                     "Will monitor rules learned from {name}; Tern records every learned rule's explanation either way.\n"
                 );

@@ -153,13 +153,12 @@ pub fn smem(agent: &mut Agent, parsed: &Parsed) -> Result<String, CommandError> 
         }
         ("backup", [path]) => {
             agent.smem_connect().map_err(|e| usage(e.to_string()))?;
-            let memories = agent.memories_mut();
-            let printed =
-                memories.smem.print_all(memories.constants).map_err(|e| usage(e.to_string()))?;
-            let lines = backup_text(&printed);
-            std::fs::write(path, &lines)
-                .map_err(|error| usage(format!("smem --backup: cannot write `{path}`: {error}")))?;
-            Ok(format!("Semantic memory written to {path}, as `smem --add` that loads back.\n"))
+            agent
+                .memories_mut()
+                .smem
+                .backup(std::path::Path::new(path))
+                .map_err(|error| usage(format!("smem --backup: {error}")))?;
+            Ok(format!("SMem| Database backed up to {path}\n"))
         }
         ("timers", _) => Ok("Tern keeps no semantic memory timers.\n".into()),
         _ => Err(parsed.error("wrong arguments")),
@@ -271,21 +270,6 @@ fn smem_set(agent: &mut Agent, name: &str, value: &str) -> Result<String, Comman
         return Err(usage(error.to_string()));
     }
     Ok(format!("{name} = {value}\n{note}"))
-}
-
-/// `print @`'s lines as an `smem --add` block that loads back: each LTI keeps its number; the
-/// activations (`[+2.000]`) are left out.
-fn backup_text(printed: &str) -> String {
-    let mut text = String::from("smem --add {\n");
-    for line in printed.lines().filter(|line| line.starts_with("(@")) {
-        let line = match line.rfind(" [") {
-            Some(start) if line.ends_with("])") => format!("{})", &line[..start]),
-            _ => line.to_owned(),
-        };
-        text.push_str(&format!("    {line}\n"));
-    }
-    text.push_str("}\n");
-    text
 }
 
 /// Soar 9.6.3's default of an smem parameter the runtime does not list.

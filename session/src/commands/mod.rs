@@ -14,6 +14,7 @@
 mod chunk;
 mod control;
 mod explain;
+mod find;
 pub(crate) mod memory;
 mod more;
 mod places;

@@ -50,42 +50,6 @@ impl Session {
         }
     }
 
-    /// `production find PATTERN` (`pf`): the rules with a condition (with `--rhs`, an action)
-    /// for each element of the pattern, `(<x> ^attr value)` with `*` or a variable for
-    /// anything. Each element is compared on its attribute and value; the identifiers the
-    /// pattern links are not followed.
-    fn find_productions(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
-        let text = parsed.positional.join(" ");
-        let wanted = find_pattern(&text).map_err(|problem| parsed.error(problem))?;
-        let rhs = parsed.has("rhs");
-        let mut names = Vec::new();
-        for (_, info) in self.agent.productions().in_load_order() {
-            let chunk = matches!(info.kind, RuleKind::Chunk | RuleKind::Justification);
-            if (parsed.has("chunks") && !chunk) || (parsed.has("nochunks") && chunk) {
-                continue;
-            }
-            let source = tern_grammar::print_production(&info.source);
-            let (conditions, actions) = source.split_once("\n    -->\n").unwrap_or((&source, ""));
-            let side = if rhs { actions } else { conditions };
-            let pairs = attribute_pairs(side);
-            if wanted.iter().all(|(attr, value)| {
-                pairs.iter().any(|(a, v)| matches_word(attr, a) && matches_word(value, v))
-            }) {
-                names.push(info.name.clone());
-            }
-        }
-        let mut text = String::new();
-        for name in &names {
-            text.push_str(name);
-            text.push('\n');
-        }
-        if names.is_empty() {
-            text.push_str("No productions match.\n");
-        }
-        self.reply_data(json!({ "productions": names }), text);
-        Ok(())
-    }
-
     /// `multi-attributes [ATTR [N]]` (`production optimize-attribute`): declares that ATTR
     /// has about N values (10 without N), so rules loaded from now on join its conditions
     /// late; with no arguments, lists the declarations as Soar does, most recent first.
@@ -698,37 +662,6 @@ fn selected_kinds(parsed: &Parsed) -> Vec<RuleKind> {
         }
     }
     kinds
-}
-
-/// The (attribute, value) pairs of a `production find` pattern: `(<x> ^a b ^c *)`.
-fn find_pattern(text: &str) -> Result<Vec<(String, String)>, String> {
-    let pairs = attribute_pairs(text);
-    if pairs.is_empty() {
-        return Err("give a pattern such as (<s> ^name *)".into());
-    }
-    Ok(pairs)
-}
-
-/// The `^attr value` pairs of conditions or actions as printed: the word after each `^`, and
-/// the word after it (empty when none).
-fn attribute_pairs(text: &str) -> Vec<(String, String)> {
-    let words: Vec<&str> = text
-        .split(|c: char| c.is_whitespace() || c == '(' || c == ')' || c == '{' || c == '}')
-        .filter(|word| !word.is_empty())
-        .collect();
-    let mut pairs = Vec::new();
-    for (index, word) in words.iter().enumerate() {
-        if let Some(attr) = word.strip_prefix('^').or_else(|| word.strip_prefix("-^")) {
-            let value = words.get(index + 1).filter(|next| !next.starts_with('^')).copied();
-            pairs.push((attr.to_owned(), value.unwrap_or("").to_owned()));
-        }
-    }
-    pairs
-}
-
-/// A pattern word matches anything when it is `*` or a variable.
-fn matches_word(pattern: &str, word: &str) -> bool {
-    pattern == "*" || (pattern.starts_with('<') && pattern.ends_with('>')) || pattern == word
 }
 
 #[cfg(test)]
