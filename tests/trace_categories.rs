@@ -1,5 +1,5 @@
 //! The trace categories beyond the levels (issue 19, part 3): `watch --learning
-//! print|fullprint`, `--epmem`, `--smem` and `--indifferent-selection` make the runtime trace
+//! print|fullprint`, `--epmem`, `--smem`, `--indifferent-selection` and `--backtracing` make the runtime trace
 //! what it does, rendered as Soar renders it; each is off until asked for (learning's names
 //! excepted, which Tern has always shown), and `watch 0` turns them all off. And `epmem --set
 //! phase selection` records and answers in the decision phase instead of the output phase.
@@ -238,4 +238,61 @@ sp {choose*propose*b
     source(&mut session, &memory, agent);
     let quiet = trace_of(&mut session, &memory, "run 1");
     assert!(!quiet.contains("Candidate"), "off by default:\n{quiet}");
+}
+
+/// A state no-change substate in which `sub*see` returns a result built from a superstate
+/// WME and from a substate WME that `sub*note` made.
+const BACKTRACED: &str = "
+sp {top*items
+    (state <s> ^superstate nil)
+-->
+    (<s> ^item a)
+}
+sp {sub*note
+    (state <s> ^superstate <ss>)
+    (<ss> ^item <i>)
+-->
+    (<s> ^noted <i>)
+}
+sp {sub*see
+    (state <s> ^superstate <ss> ^noted <i>)
+-->
+    (<ss> ^seen <i>)
+}
+";
+
+#[test]
+fn backtracing_traces_the_dependency_analysis_as_soar_does() {
+    let (mut session, memory) = new_session();
+    source(&mut session, &memory, BACKTRACED);
+    let quiet = trace_of(&mut session, &memory, "watch 0\nchunk always\nrun 3");
+    assert!(!quiet.contains("BT through"), "{quiet}");
+    let (mut session, memory) = new_session();
+    source(&mut session, &memory, BACKTRACED);
+    let note = reply(&mut session, &memory, "trace --backtracing");
+    assert!(!note.contains("--backtracing"), "no note that it is not traced: {note}");
+    let table = reply(&mut session, &memory, "trace ?");
+    let row = table.lines().find(|l| l.starts_with("Chunking dependency analysis")).unwrap();
+    assert!(row.ends_with(" on     -b"), "{table}");
+    let trace =
+        trace_of(&mut session, &memory, "watch 0\ntrace --backtracing\nchunk always\nrun 3");
+    // The result, the instantiation that made it, then the local it tested, traced to the
+    // rule that made it, whose condition on the superstate is a ground.
+    let result = trace
+        .find("\nFor result preference (S1 ^seen a +) ... BT through instantiation of sub*see\n");
+    let locals = trace.find("\n\n*** Tracing Locals ***\n");
+    let noted = trace.find("^noted a) ... BT through instantiation of sub*note\n");
+    assert!(result.is_some() && locals.is_some() && noted.is_some(), "{trace}");
+    assert!(result < locals && locals < noted, "{trace}");
+    let after_note = &trace[noted.unwrap()..];
+    let grounds = after_note.split("  -->Locals:").next().unwrap();
+    assert!(
+        grounds.contains("  -->Grounds:\n     (") && grounds.contains(": S1 ^item a)\n"),
+        "{trace}"
+    );
+    // The substate's link to its superstate has no rule behind it.
+    assert!(trace.contains("^superstate S1) ...no trace, can't BT"), "{trace}");
+    // watch 0 turns it off.
+    let trace = trace_of(&mut session, &memory, "watch 0\ninit-soar\nrun 3");
+    assert!(!trace.contains("BT through"), "{trace}");
 }

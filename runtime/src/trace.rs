@@ -127,6 +127,8 @@ pub enum TraceEvent {
     Error { rule: Option<String>, message: String },
     /// A warning, such as reaching max-elaborations.
     Warning { message: String },
+    /// One step of chunking's dependency analysis (`trace --backtracing`), as Soar prints it.
+    Backtrace { text: String },
 }
 
 /// How an episodic memory query matched the episode it retrieved.

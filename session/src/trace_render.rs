@@ -332,6 +332,7 @@ pub fn render_text(event: &TraceEvent) -> String {
             None => format!("\n{message}\n"),
         },
         TraceEvent::Warning { message } => format!("\nWarning: {message}\n"),
+        TraceEvent::Backtrace { text } => text.clone(),
     }
 }
 

@@ -28,6 +28,8 @@ use super::Agent;
 use super::state::{ARCHITECTURAL, InstId, MatchedWme, NO_ACTION, PrefId, Trace, WmeOrigin};
 use crate::wm::WmeId;
 
+mod bt_trace;
+
 /// The identity of one field of a condition or action in the explanation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub(crate) enum IdentityKey {
@@ -210,8 +212,10 @@ impl Agent {
         let mut walk = Walk::default();
         for &result in results {
             let instantiation = self.pref(result).instantiation;
+            self.trace_bt_result(result);
             self.backtrace_through(instantiation, mark, grounds_level, &mut walk);
         }
+        self.trace_bt_locals_header();
         loop {
             let Some(local) = walk.locals.pop() else {
                 // The selection knowledge of the substate's operators that were tested.
@@ -226,6 +230,7 @@ impl Agent {
                     None => break,
                 }
             };
+            self.trace_bt_local(&local);
             match local.trace {
                 Trace::Item(acceptable) => {
                     // The architecture's item instantiation: its condition is the
@@ -244,12 +249,14 @@ impl Agent {
                         .get(instantiation.0)
                         .is_some_and(|inst| inst.serial == serial);
                     if !live {
+                        self.trace_bt_no_trace();
                         continue;
                     }
                     self.unify_with_action(&local, instantiation, action, &mut walk);
                     self.backtrace_through(instantiation, mark, grounds_level, &mut walk);
                 }
                 Trace::None => {
+                    self.trace_bt_no_trace();
                     let quiescence_attr = self.symbols.constants.find_symbol("quiescence");
                     let data = local.wme.data;
                     if self.symbols.identifiers.is_goal(data.id)
@@ -429,10 +436,12 @@ impl Agent {
     ) {
         let Some(inst) = self.instantiations.get_mut(instantiation.0) else { return };
         if inst.backtrace_mark == mark {
+            self.trace_bt_instantiation(instantiation, true);
             return;
         }
         inst.backtrace_mark = mark;
         walk.visited.push(instantiation);
+        self.trace_bt_instantiation(instantiation, false);
         let inst = self.instantiations.get(instantiation.0).expect("just marked").clone();
         let production = self.network.get_production(inst.production).cloned();
         // The conditions are visited in the order the rule was written, not the order the
@@ -518,6 +527,7 @@ impl Agent {
                 }
             }
         }
+        self.trace_bt_lists(walk);
     }
 
     /// A condition that tested the selected operator of a substate: the instantiations of the

@@ -95,6 +95,8 @@ pub struct TraceCategories {
     pub epmem: bool,
     pub smem: bool,
     pub indifferent_selection: bool,
+    /// Chunking's dependency analysis (`trace --backtracing`).
+    pub backtracing: bool,
 }
 
 impl Default for TraceCategories {
@@ -105,6 +107,7 @@ impl Default for TraceCategories {
             epmem: false,
             smem: false,
             indifferent_selection: false,
+            backtracing: false,
         }
     }
 }

@@ -280,6 +280,7 @@ impl Session {
                     categories.indifferent_selection = on;
                     self.agent.settings_mut().trace.indifferent_selection = on;
                 }
+                "backtracing" => self.agent.settings_mut().trace.backtracing = on,
                 "nowmes" => {}
                 other => {
                     let value = if on { "on" } else { "off" };
@@ -328,6 +329,7 @@ impl Session {
                 epmem: false,
                 smem: false,
                 indifferent_selection: false,
+                backtracing: false,
             };
         }
         let mut reply = String::new();
@@ -385,7 +387,8 @@ impl Session {
         text.push_str(&format!("{:-^60}\n", " Level 5 "));
         row(&mut text, "Preferences", on_off(categories.preferences), "-r");
         text.push_str(&format!("{:-^60}\n", " Additional Trace Messages "));
-        row(&mut text, "Chunking dependency analysis (not traced)", &recorded("backtracing"), "-b");
+        let backtracing = self.agent.settings().trace.backtracing;
+        row(&mut text, "Chunking dependency analysis", on_off(backtracing), "-b");
         row(&mut text, "Goal dependency set changes (not traced)", &recorded("gds-wmes"), "-G");
         row(&mut text, "Episodic memory recording and queries", on_off(categories.epmem), "-e");
         row(

@@ -401,7 +401,7 @@ pub static COMMANDS: &[CommandSpec] = &[
             trace_category("wmes", 'w', "WME additions and removals (level 4)"),
             trace_category("preferences", 'r', "preferences (level 5)"),
             trace_category("assertions", 'A', "assertions of instantiations (not traced)"),
-            trace_category("backtracing", 'b', "chunking's dependency analysis (not traced)"),
+            trace_category("backtracing", 'b', "chunking's dependency analysis, step by step"),
             trace_category("gds-wmes", 'G', "goal dependency set changes (not traced)"),
             trace_category("epmem", 'e', "episodic memory recording and queries"),
             trace_category(
