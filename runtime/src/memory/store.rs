@@ -661,6 +661,10 @@ impl Database {
     /// written is committed first; the copy is made with SQLite's `VACUUM INTO` into a file
     /// beside `path` and renamed over it, so an existing file at `path` is replaced whole or
     /// not at all. The database's own file is refused as a destination.
+    #[allow(
+        clippy::disallowed_methods,
+        reason = "this module is the runtime's one place that writes database files"
+    )]
     pub fn backup_to(&mut self, path: &Path) -> Result<(), StoreError> {
         if let Some((failure, _)) = &self.failure {
             return Err(failure.clone());
