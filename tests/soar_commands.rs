@@ -528,6 +528,13 @@ fn chunk_interrupts_stop_the_run_with_soars_reason() {
     let reply = ok(&mut session, &memory, "run 3");
     assert!(reply.contains("1 decision cycle executed"), "{reply}");
     assert!(reply.ends_with("\nSoar learned a new rule.\n"), "{reply}");
+    // The run's data carries the reason too.
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\nchunk always\nchunk interrupt on\n{LEARNER}"));
+    session.execute_line("run 3");
+    let data = memory.lock().unwrap().take_replies().pop().unwrap().as_data().cloned().unwrap();
+    assert_eq!(data["stop"], "interrupted");
+    assert_eq!(data["reason"], "Soar learned a new rule.");
     // explain-interrupt: only a chunk of a rule the explainer watches stops the run.
     let (mut session, memory) = new_session();
     ok(&mut session, &memory, &format!("watch 0\nchunk always\n{LEARNER}"));

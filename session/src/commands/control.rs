@@ -133,6 +133,7 @@ impl Session {
             1 => text.push_str(" 1 new rule learned."),
             n => text.push_str(&format!(" {n} new rules learned.")),
         }
+        let mut reason: Option<String> = None;
         let stop = match outcome.stop {
             StopReason::Halted => {
                 text.push_str("\nAn agent halted during the run.");
@@ -144,7 +145,8 @@ impl Session {
             }
             StopReason::Interrupted => {
                 // A `chunk` interrupt says why, in Soar's words.
-                match self.agent.take_learning_stop() {
+                reason = self.agent.take_learning_stop();
+                match &reason {
                     Some(reason) => text.push_str(&format!("\n{reason}")),
                     None => text.push_str("\nThe run was interrupted."),
                 }
@@ -175,6 +177,14 @@ impl Session {
             "learned": outcome.chunks,
             "stop": stop,
         });
+        // A learning interrupt's reason, in Soar's words (`chunk interrupt` and the others).
+        let json = match (json, reason) {
+            (serde_json::Value::Object(mut fields), Some(reason)) => {
+                fields.insert("reason".into(), reason.into());
+                serde_json::Value::Object(fields)
+            }
+            (json, _) => json,
+        };
         self.reply_data(json, text);
     }
 
