@@ -133,6 +133,7 @@ impl Session {
             1 => text.push_str(" 1 new rule learned."),
             n => text.push_str(&format!(" {n} new rules learned.")),
         }
+        let mut reason: Option<String> = None;
         let stop = match outcome.stop {
             StopReason::Halted => {
                 text.push_str("\nAn agent halted during the run.");
@@ -143,7 +144,12 @@ impl Session {
                 "already-halted"
             }
             StopReason::Interrupted => {
-                text.push_str("\nThe run was interrupted.");
+                // A `chunk` interrupt says why, in Soar's words.
+                reason = self.agent.take_learning_stop();
+                match &reason {
+                    Some(reason) => text.push_str(&format!("\n{reason}")),
+                    None => text.push_str("\nThe run was interrupted."),
+                }
                 "interrupted"
             }
             StopReason::GoalDepth => {
@@ -171,6 +177,14 @@ impl Session {
             "learned": outcome.chunks,
             "stop": stop,
         });
+        // A learning interrupt's reason, in Soar's words (`chunk interrupt` and the others).
+        let json = match (json, reason) {
+            (serde_json::Value::Object(mut fields), Some(reason)) => {
+                fields.insert("reason".into(), reason.into());
+                serde_json::Value::Object(fields)
+            }
+            (json, _) => json,
+        };
         self.reply_data(json, text);
     }
 
@@ -276,6 +290,7 @@ impl Session {
                     categories.indifferent_selection = on;
                     self.agent.settings_mut().trace.indifferent_selection = on;
                 }
+                "backtracing" => self.agent.settings_mut().trace.backtracing = on,
                 "nowmes" => {}
                 other => {
                     let value = if on { "on" } else { "off" };
@@ -324,6 +339,7 @@ impl Session {
                 epmem: false,
                 smem: false,
                 indifferent_selection: false,
+                backtracing: false,
             };
         }
         let mut reply = String::new();
@@ -381,7 +397,8 @@ impl Session {
         text.push_str(&format!("{:-^60}\n", " Level 5 "));
         row(&mut text, "Preferences", on_off(categories.preferences), "-r");
         text.push_str(&format!("{:-^60}\n", " Additional Trace Messages "));
-        row(&mut text, "Chunking dependency analysis (not traced)", &recorded("backtracing"), "-b");
+        let backtracing = self.agent.settings().trace.backtracing;
+        row(&mut text, "Chunking dependency analysis", on_off(backtracing), "-b");
         row(&mut text, "Goal dependency set changes (not traced)", &recorded("gds-wmes"), "-G");
         row(&mut text, "Episodic memory recording and queries", on_off(categories.epmem), "-e");
         row(
@@ -423,6 +440,11 @@ impl Session {
             }
             Some("set-random-seed") => self.srand(parsed.positional.first().copied()),
             Some("select") => self.select(parsed.positional.first().copied()),
+            Some("predict") => {
+                let prediction = self.agent.predict_decision();
+                self.reply_data(serde_json::json!({ "prediction": prediction }), format!("{prediction}\n"));
+                Ok(())
+            }
             Some(other) => Err(CommandError::NotProvided {
                 name: format!("decide {other}"),
                 instead: "the decision procedure chooses from preferences; write a rule that prefers the operator".into(),
