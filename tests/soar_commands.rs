@@ -161,9 +161,30 @@ fn chunk_settings_are_a_table_with_their_values() {
     assert!(table.contains("max-chunks") && table.contains(" 7 "), "{table}");
     assert!(table.contains("numbered"), "{table}");
     assert_eq!(ok(&mut session, &memory, "chunk max-chunks"), "max-chunks is 7\n");
-    assert!(ok(&mut session, &memory, "chunk singleton any foo constant").contains("Added"));
+    assert_eq!(
+        ok(&mut session, &memory, "chunk singleton any foo constant"),
+        "Will unify conditions in super-states that match a WME that fits the pattern:  (<any> ^foo <constant>)\n"
+    );
     assert!(ok(&mut session, &memory, "chunk singleton").contains("(<any> ^foo <constant>)"));
-    ok(&mut session, &memory, "chunk singleton -r any foo constant");
+    assert!(
+        ok(&mut session, &memory, "chunk singleton state foo any")
+            .starts_with("Clearing previous singleton for foo.\n")
+    );
+    assert!(ok(&mut session, &memory, "chunk singleton").contains("(<state> ^foo <any>)"));
+    assert!(
+        ok(&mut session, &memory, "chunk singleton -r any foo constant").starts_with("Removed.")
+    );
+    assert!(!ok(&mut session, &memory, "chunk singleton").contains("^foo"));
+    assert!(
+        ok(&mut session, &memory, "chunk singleton -r any superstate any")
+            .contains("cannot remove the architectural singleton for superstate")
+    );
+    assert_eq!(ok(&mut session, &memory, "chunk user-singletons"), "user-singletons is on\n");
+    assert_eq!(
+        ok(&mut session, &memory, "chunk automatically-create-singletons off"),
+        "automatically-create-singletons is now off\n"
+    );
+    assert_eq!(ok(&mut session, &memory, "chunk allow-opaque"), "allow-opaque is on\n");
     let error = refused(&mut session, &memory, "chunk singleton thing foo any");
     assert!(error.contains("`thing` is not a type"), "{error}");
     let error = refused(&mut session, &memory, "chunk bottom-only maybe");

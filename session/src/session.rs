@@ -101,8 +101,6 @@ pub struct Session {
     pub(crate) recorded: std::collections::BTreeMap<(&'static str, String), String>,
     /// The chunk `explain` is discussing (`explain chunk NAME`).
     pub(crate) explain_focus: Option<String>,
-    /// The singleton patterns added with `chunk singleton TYPE ATTR TYPE`.
-    pub(crate) singletons: Vec<[String; 3]>,
     /// The names of the files being sourced, innermost last, to refuse a cycle.
     sourcing: Vec<String>,
     counts: SourceCounts,
@@ -202,7 +200,6 @@ impl SessionBuilder {
             aliases: std::collections::BTreeMap::new(),
             recorded: std::collections::BTreeMap::new(),
             explain_focus: None,
-            singletons: Vec::new(),
             sourcing: Vec::new(),
             counts: SourceCounts::default(),
             lines_executed: 0,

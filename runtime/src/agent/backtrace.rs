@@ -169,6 +169,9 @@ pub(crate) struct Backtrace {
     pub tested_quiescence: bool,
     /// Some negated condition tested only the substate.
     pub local_negation: bool,
+    /// Some backtraced firing tested what semantic or episodic memory retrieved into the
+    /// substate (its architectural instantiation was traced; Soar's `tested_LTM`).
+    pub tested_ltm_recall: bool,
     pub identities: Identities,
     pub constraints: Vec<Constraint>,
     /// The instantiations of operator selection knowledge that were backtraced, in order.
@@ -194,12 +197,18 @@ struct Walk {
     negated: Vec<(InstId, usize)>,
     visited: Vec<InstId>,
     quiescence: bool,
+    tested_ltm_recall: bool,
     identities: Identities,
     constraints: Vec<Constraint>,
     /// Instantiations of a selected operator's selection knowledge, still to backtrace.
     selection_knowledge: Vec<InstId>,
     /// Those already taken from `selection_knowledge`, in order.
     selection_backtraced: Vec<InstId>,
+    /// For a ground's WME (by time tag), the positions of the other grounds on it: the
+    /// conditions that tested it with value identities of their own.
+    twins: FxHashMap<u64, Vec<usize>>,
+    /// How many value identities singletons joined.
+    singleton_joins: u32,
 }
 
 impl Agent {
@@ -285,6 +294,7 @@ impl Agent {
             visited: walk.visited,
             tested_quiescence: walk.quiescence,
             local_negation,
+            tested_ltm_recall: walk.tested_ltm_recall,
             identities: walk.identities,
             constraints: walk.constraints,
             selection_knowledge: walk.selection_backtraced,
@@ -392,30 +402,61 @@ impl Agent {
         self.memory.get(wme.wme).is_some_and(|live| live.timetag == wme.data.timetag)
     }
 
-    /// A ground goes on the grounds once (a second condition on the same WME joins its
-    /// identities with the first); a local goes on the stack to be traced.
+    /// A ground goes on the grounds once a WME and value identity; a local goes on the stack
+    /// to be traced.
+    ///
+    /// A second condition on a ground's WME joins its identifier and attribute identities with
+    /// the first's. Its value identity joins the first's when the WME is a singleton (see
+    /// `singletons`) or its value an identifier (the chunk names identifiers by what they
+    /// are); otherwise the condition is a ground of its own (Soar's manual: EBC keeps both
+    /// conditions), unless its value identity is already one of the WME's, and the chunk
+    /// merges the conditions that come out the same.
     fn place(&mut self, found: Found, grounds_level: u32, walk: &mut Walk) {
-        if self.symbols.identifiers.level(found.wme.data.id) <= grounds_level {
-            match walk.ground_index.get(&found.wme.data.timetag) {
-                Some(&position) => {
-                    let existing = walk.grounds[position].identities;
-                    for (field, (mine, theirs)) in
-                        existing.into_iter().zip(found.identities).enumerate()
-                    {
-                        match (mine, theirs) {
-                            (Some(a), Some(b)) => walk.identities.union(a, b),
-                            (None, _) => walk.grounds[position].identities[field] = theirs,
-                            (Some(_), None) => {}
-                        }
-                    }
-                }
-                None => {
-                    walk.ground_index.insert(found.wme.data.timetag, walk.grounds.len());
-                    walk.grounds.push(found);
-                }
-            }
-        } else {
+        if self.symbols.identifiers.level(found.wme.data.id) > grounds_level {
             walk.locals.push(found);
+            return;
+        }
+        let timetag = found.wme.data.timetag;
+        let Some(&position) = walk.ground_index.get(&timetag) else {
+            walk.ground_index.insert(timetag, walk.grounds.len());
+            walk.grounds.push(found);
+            return;
+        };
+        let existing = walk.grounds[position].identities;
+        for field in [Field::Id, Field::Attr] {
+            match (existing[field as usize], found.identities[field as usize]) {
+                (Some(a), Some(b)) => walk.identities.union(a, b),
+                (None, theirs) => walk.grounds[position].identities[field as usize] = theirs,
+                (Some(_), None) => {}
+            }
+        }
+        let value = Field::Value as usize;
+        match (existing[value], found.identities[value]) {
+            (None, theirs) => walk.grounds[position].identities[value] = theirs,
+            (Some(_), None) => {}
+            (Some(a), Some(b)) => {
+                let data = found.wme.data;
+                if data.value.is_identifier() || self.is_singleton(&data) {
+                    if walk.identities.find(a) != walk.identities.find(b) {
+                        walk.singleton_joins += 1;
+                    }
+                    walk.identities.union(a, b);
+                    return;
+                }
+                let root = walk.identities.find(b);
+                let twins = walk.twins.entry(timetag).or_default();
+                let mut seen = walk.grounds[position].identities[value]
+                    .into_iter()
+                    .chain(twins.iter().filter_map(|&twin| walk.grounds[twin].identities[value]));
+                if seen.any(|node| walk.identities.find(node) == root) {
+                    return;
+                }
+                let mut twin = found;
+                twin.identities[Field::Id as usize] = walk.grounds[position].identities[0];
+                twin.identities[Field::Attr as usize] = walk.grounds[position].identities[1];
+                twins.push(walk.grounds.len());
+                walk.grounds.push(twin);
+            }
         }
     }
 
@@ -432,6 +473,9 @@ impl Agent {
             return;
         }
         inst.backtrace_mark = mark;
+        if inst.production == ARCHITECTURAL {
+            walk.tested_ltm_recall = true;
+        }
         walk.visited.push(instantiation);
         let inst = self.instantiations.get(instantiation.0).expect("just marked").clone();
         let production = self.network.get_production(inst.production).cloned();

@@ -62,6 +62,17 @@ pub struct LearningSettings {
     /// `chunk add-osk`: backtrace through every preference that selected a substate's
     /// operator, not only its require and prohibit preferences (see `osk`).
     pub add_osk: bool,
+    /// `chunk automatically-create-singletons`: a WME made with a string attribute that has
+    /// no singleton pattern gives it `(<any> ^ATTR <any>)` (see `singletons`).
+    pub automatically_create_singletons: bool,
+    /// `chunk user-singletons`: the singleton patterns join identities (off: only a selected
+    /// operator does).
+    pub user_singletons: bool,
+    /// `chunk allow-opaque`: keep chunks whose explanation used what semantic or episodic
+    /// memory retrieved in the substate (off: a justification is learned instead).
+    pub allow_opaque: bool,
+    /// The singleton patterns (`chunk singleton`).
+    pub(crate) singletons: super::singletons::Singletons,
 }
 
 impl Default for LearningSettings {
@@ -72,6 +83,10 @@ impl Default for LearningSettings {
             max_chunks: 50,
             allow_local_negations: true,
             add_osk: true,
+            automatically_create_singletons: true,
+            user_singletons: true,
+            allow_opaque: true,
+            singletons: Default::default(),
         }
     }
 }
@@ -534,8 +549,15 @@ impl Agent {
         let mut blocks: Vec<(Term, ast::ConditionBlock)> = Vec::new();
         // What `explain` shows: the condition each ground became.
         let mut ground_conditions: Vec<String> = Vec::with_capacity(rows.len());
+        // Soar's "Merging Redundant Conditions": conditions whose three elements came out the
+        // same (the same identity sets or constants) are one condition.
+        let mut placed: Vec<(&[Term; 3], bool)> = Vec::with_capacity(rows.len());
         for (index, row) in rows.iter().enumerate() {
             let ground = backtrace.grounds[index].data;
+            let merged = placed.contains(&(row, ground.acceptable));
+            if !merged {
+                placed.push((row, ground.acceptable));
+            }
             let with_extra = |term: &Term, tests: &[ast::Test]| -> ast::Test {
                 let base = self.term_test(term.clone());
                 if tests.is_empty() {
@@ -563,6 +585,9 @@ impl Agent {
                     span: Span::SYNTHETIC,
                 },
             )));
+            if merged {
+                continue;
+            }
             if let Some((_, block)) = blocks.iter_mut().find(|(id, _)| *id == row[0]) {
                 block.attributes.push(attribute);
                 if !extra[index][0].is_empty() {
@@ -1061,6 +1086,7 @@ impl Agent {
             let mut timetags: Vec<u64> =
                 backtrace.grounds.iter().map(|ground| ground.data.timetag).collect();
             timetags.sort_unstable();
+            timetags.dedup();
             timetags
         };
         let match_id =
@@ -1079,8 +1105,12 @@ impl Agent {
                 self.match_contents(match_id)
             }
             None => {
-                let wmes: Vec<Option<MatchedWme>> =
-                    backtrace.grounds.iter().copied().map(Some).collect();
+                let mut wmes: Vec<Option<MatchedWme>> = Vec::new();
+                for ground in &backtrace.grounds {
+                    if !wmes.iter().flatten().any(|seen| seen.data.timetag == ground.data.timetag) {
+                        wmes.push(Some(*ground));
+                    }
+                }
                 let level = wmes
                     .iter()
                     .flatten()

@@ -54,6 +54,7 @@ impl Agent {
         origin: WmeOrigin,
     ) -> WmeId {
         let wme = self.memory.add(id, attr, value, acceptable);
+        self.note_singleton_attribute(attr);
         if self.wme_info.len() <= wme.index() {
             self.wme_info.resize(wme.index() + 1, None);
         }

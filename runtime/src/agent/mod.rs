@@ -26,6 +26,7 @@ mod osk;
 mod preferences;
 mod productions;
 mod results;
+mod singletons;
 pub mod state;
 mod watch;
 
@@ -49,6 +50,7 @@ pub use productions::{
     ConstraintExplanation, Explanation, FiringExplanation, GroundExplanation, IdentityExplanation,
     IdentityMapping, IdentitySetExplanation, NegationExplanation, ProductionInfo, Productions,
 };
+pub use singletons::{SingletonChange, SingletonPattern, SingletonType};
 use state::{Goal, InstId, Instantiation, Preference, Slab, Slot, SlotId, WmeInfo};
 
 /// How indifferent candidates are chosen (`decide indifferent-selection`).
@@ -175,6 +177,15 @@ pub struct Stats {
     /// Learned rules not added because they were duplicates of loaded ones (Soar's `chunk
     /// stats`: "Ignored duplicate of existing rule").
     pub chunk_duplicates: u64,
+    /// Learned rules whose explanation tested a negation of the substate alone, and those
+    /// that tested what a memory retrieved into the substate (`chunk stats`' "Potential
+    /// Correctness Issues Detected"), by the kind of rule learned.
+    pub chunks_local_negation: u64,
+    pub justifications_local_negation: u64,
+    pub chunks_ltm_recall: u64,
+    pub justifications_ltm_recall: u64,
+    /// Results learned from as justifications because the explanation tested `^quiescence t`.
+    pub skipped_quiescence: u64,
     /// Productions removed: excised, replaced by a rule of the same name, or (justifications)
     /// gone with their instantiations.
     pub productions_excised: u64,
@@ -370,6 +381,7 @@ impl Agent {
             cmd_function,
             forced_selection: None,
         };
+        agent.initial_singletons();
         agent.create_top_state();
         agent
     }

@@ -62,9 +62,30 @@ impl Agent {
             // substate, and no rule is learned.
             return;
         }
+        // Soar's correctness filters: a chunk that may be wrong is learned as a
+        // justification instead (Soar prints nothing; `chunk stats` counts it).
         let correctness_risk = backtrace.tested_quiescence
-            || (backtrace.local_negation && !self.learning.allow_local_negations);
-        if learn && !correctness_risk {
+            || (backtrace.local_negation && !self.learning.allow_local_negations)
+            || (backtrace.tested_ltm_recall && !self.learning.allow_opaque);
+        let as_chunk = learn && !correctness_risk;
+        if backtrace.local_negation {
+            if as_chunk {
+                self.stats.chunks_local_negation += 1;
+            } else {
+                self.stats.justifications_local_negation += 1;
+            }
+        }
+        if backtrace.tested_ltm_recall {
+            if as_chunk {
+                self.stats.chunks_ltm_recall += 1;
+            } else {
+                self.stats.justifications_ltm_recall += 1;
+            }
+        }
+        if learn && backtrace.tested_quiescence {
+            self.stats.skipped_quiescence += 1;
+        }
+        if as_chunk {
             match self.build_chunk(instantiation, &results, &mut backtrace) {
                 super::chunking::ChunkOutcome::Learned(chunk) => {
                     newly.push(chunk);
@@ -245,8 +266,15 @@ impl Agent {
     ) -> ast::Production {
         let mut blocks: Vec<ast::ConditionBlock> = Vec::new();
         let mut goal_marked: Vec<Symbol> = Vec::new();
+        let mut tested: Vec<u64> = Vec::new();
         for ground in &backtrace.grounds {
             let data = ground.data;
+            // Conditions on one WME are one condition of a justification, which tests every
+            // value as it is.
+            if tested.contains(&data.timetag) {
+                continue;
+            }
+            tested.push(data.timetag);
             let value_test = ast::ValueTest {
                 value: ast::Value::Test(self.symbol_test(data.value)),
                 acceptable: data.acceptable,

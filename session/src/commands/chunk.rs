@@ -4,11 +4,12 @@
 //! the learned rules as source.
 //!
 //! The runtime's chunking acts on the learning mode, `bottom-only`, `max-chunks`,
-//! `allow-local-negations` and `add-osk`; the other settings are Soar's switches for mechanisms Tern always
+//! `allow-local-negations`, `add-osk`, `allow-opaque`, the singleton patterns,
+//! `automatically-create-singletons` and `user-singletons`; the other settings are Soar's switches for mechanisms Tern always
 //! (or never) uses, and are recorded and shown, with a note saying so when one is set.
 
 use tern_compiler::ir::RuleKind;
-use tern_runtime::agent::LearningMode;
+use tern_runtime::agent::{LearningMode, SingletonChange, SingletonType};
 
 use super::spec::Parsed;
 use crate::session::{CommandError, Session};
@@ -21,33 +22,13 @@ const RECORDED: &[(&str, &str)] = &[
     ("interrupt", "off"),
     ("explain-interrupt", "off"),
     ("warning-interrupt", "off"),
-    ("automatically-create-singletons", "on"),
     ("add-ltm-links", "off"),
     ("merge", "on"),
     ("lhs-repair", "on"),
     ("rhs-repair", "on"),
-    ("user-singletons", "on"),
-    ("allow-opaque", "on"),
     ("allow-missing-osk", "on"),
     ("allow-uncertain-operators", "on"),
 ];
-
-/// Soar's singleton patterns for a new agent (`chunk singleton` lists them as user-defined).
-const DEFAULT_SINGLETONS: &[[&str; 3]] = &[
-    ["any", "superstate", "any"],
-    ["any", "io", "any"],
-    ["any", "type", "any"],
-    ["any", "input-link", "any"],
-    ["any", "output-link", "any"],
-    ["any", "reward-link", "any"],
-    ["any", "epmem", "any"],
-    ["any", "command", "any"],
-    ["any", "result", "any"],
-    ["any", "present-id", "any"],
-    ["any", "smem", "any"],
-];
-
-const SINGLETON_TYPES: &[&str] = &["any", "constant", "identifier", "operator", "state"];
 
 fn on_off(value: bool) -> &'static str {
     if value { "on" } else { "off" }
@@ -110,6 +91,9 @@ impl Session {
                     _ => settings.allow_local_negations = on,
                 }
                 self.reply(&format!("{name} is now {value}\n"));
+            }
+            ("automatically-create-singletons" | "user-singletons" | "allow-opaque", value) => {
+                self.singleton_setting(name, value)
             }
             ("max-chunks", None) => {
                 let max = self.agent.learning().max_chunks;
@@ -226,15 +210,21 @@ impl Session {
         row(
             &mut text,
             "automatically-create-singletons",
-            &self.recorded_chunk("automatically-create-singletons"),
-            "(recorded)",
+            on_off(settings.automatically_create_singletons),
+            "Make singletons of string attributes",
         );
         text.push_str(&format!("{:-^51}\n", " EBC Mechanisms "));
         row(&mut text, "add-ltm-links", &self.recorded_chunk("add-ltm-links"), "(recorded)");
         row(&mut text, "add-osk", on_off(settings.add_osk), "Include operator selection knowledge");
-        for name in ["merge", "lhs-repair", "rhs-repair", "user-singletons"] {
+        for name in ["merge", "lhs-repair", "rhs-repair"] {
             row(&mut text, name, &self.recorded_chunk(name), "(recorded)");
         }
+        row(
+            &mut text,
+            "user-singletons",
+            on_off(settings.user_singletons),
+            "Use domain-specific singletons",
+        );
         text.push_str(&format!("{:-^51}\n", " Correctness Guarantee Filters "));
         row(
             &mut text,
@@ -242,7 +232,13 @@ impl Session {
             on_off(settings.allow_local_negations),
             "...used local negative reasoning",
         );
-        for name in ["allow-opaque", "allow-missing-osk", "allow-uncertain-operators"] {
+        row(
+            &mut text,
+            "allow-opaque",
+            on_off(settings.allow_opaque),
+            "...used knowledge from a LTM recall",
+        );
+        for name in ["allow-missing-osk", "allow-uncertain-operators"] {
             row(&mut text, name, &self.recorded_chunk(name), "(recorded)");
         }
         text.push_str(&format!("{}\n", "-".repeat(51)));
@@ -273,10 +269,49 @@ impl Session {
             "Justifications in production memory",
             productions.count_of(RuleKind::Justification).to_string(),
         );
+        // The correctness filters' counts, in the words of Soar's manual ("Chunking
+        // Statistics").
+        text.push_str(&format!("{:-^55}\n", " Potential Correctness Issues Detected "));
+        for (name, count) in [
+            ("Chunk used negated reasoning about substate", stats.chunks_local_negation),
+            ("Chunk tested knowledge retrieved from long-term memory", stats.chunks_ltm_recall),
+            (
+                "Justification used negated reasoning about substate",
+                stats.justifications_local_negation,
+            ),
+            (
+                "Justification tested knowledge retrieved from long-term memory",
+                stats.justifications_ltm_recall,
+            ),
+            ("Skipped because problem-solving tested ^quiescence true", stats.skipped_quiescence),
+        ] {
+            row(&mut text, name, count.to_string());
+        }
         text
     }
 
-    /// `chunk singleton`: the patterns; with `TYPE ATTR TYPE`, add one (`-r`: remove it).
+    /// `automatically-create-singletons`, `user-singletons` and `allow-opaque`: shown, or set.
+    fn singleton_setting(&mut self, name: &str, value: Option<&str>) {
+        let settings = self.agent.learning_mut();
+        let setting = match name {
+            "automatically-create-singletons" => &mut settings.automatically_create_singletons,
+            "user-singletons" => &mut settings.user_singletons,
+            _ => &mut settings.allow_opaque,
+        };
+        match value {
+            None => {
+                let on = *setting;
+                self.reply(&format!("{name} is {}\n", on_off(on)));
+            }
+            Some(value) => {
+                *setting = value == "on";
+                self.reply(&format!("{name} is now {value}\n"));
+            }
+        }
+    }
+
+    /// `chunk singleton`: the patterns; with `TYPE ATTR TYPE`, the attribute's pattern becomes
+    /// that one (`-r`: it has none), as Soar words it.
     fn singleton(&mut self, parsed: &Parsed) -> Result<(), CommandError> {
         match parsed.positional.as_slice() {
             [] => {
@@ -297,9 +332,8 @@ impl Session {
                     text.push('\n');
                 }
                 text.push_str("   ---------- user-defined ----------\n");
-                let defaults = DEFAULT_SINGLETONS.iter().map(|p| p.map(str::to_owned));
-                for [id, attr, value] in defaults.chain(self.singletons.iter().cloned()) {
-                    text.push_str(&format!("   (<{id}> ^{attr} <{value}>)\n"));
+                for (id, attr, value) in self.agent.singleton_patterns() {
+                    text.push_str(&format!("   (<{}> ^{attr} <{}>)\n", id.name(), value.name()));
                 }
                 text.push_str(
                     "\n\nTo add a new pattern:    chunk singleton    <type> attribute <type>\n",
@@ -310,33 +344,46 @@ impl Session {
                 text.push_str(
                     "   Valid types:          [ any | constant | identifier | operator | state ]\n",
                 );
-                text.push_str("Note: Tern unifies the conditions that test one WME whatever the attribute, as if every attribute were a singleton.\n");
                 self.reply(&text);
                 Ok(())
             }
             [id, attr, value] => {
-                for kind in [id, value] {
-                    if !SINGLETON_TYPES.contains(kind) {
-                        return Err(parsed.error(format!(
-                            "`{kind}` is not a type; valid: {}",
-                            SINGLETON_TYPES.join(", ")
-                        )));
-                    }
-                }
-                let pattern = [(*id).to_owned(), (*attr).to_owned(), (*value).to_owned()];
-                if parsed.has("remove") {
-                    let before = self.singletons.len();
-                    self.singletons.retain(|known| *known != pattern);
-                    if self.singletons.len() == before {
-                        return Err(parsed.error("no such user-defined pattern"));
-                    }
-                    self.reply(&format!("Removed singleton pattern (<{id}> ^{attr} <{value}>).\n"));
+                let kind = |text: &str| {
+                    SingletonType::parse(text).ok_or_else(|| {
+                        parsed.error(format!(
+                            "`{text}` is not a type; valid: {}",
+                            SingletonType::NAMES.join(", ")
+                        ))
+                    })
+                };
+                let (id_type, value_type) = (kind(id)?, kind(value)?);
+                let pattern = format!("(<{}> ^{attr} <{}>)", id_type.name(), value_type.name());
+                let change = if parsed.has("remove") {
+                    self.agent.remove_singleton(attr)
                 } else {
-                    if !self.singletons.contains(&pattern) {
-                        self.singletons.push(pattern);
+                    self.agent.add_singleton(id_type, attr, value_type)
+                };
+                let reply = match change {
+                    SingletonChange::Added { replaced } => format!(
+                        "{}Will unify conditions in super-states that match a WME that fits the pattern:  {pattern}\n",
+                        if replaced {
+                            format!("Clearing previous singleton for {attr}.\n")
+                        } else {
+                            String::new()
+                        }
+                    ),
+                    SingletonChange::Removed => format!(
+                        "Removed. Will no longer unify conditions in super-states that match a WME\n         that fits the pattern:  {pattern}\n"
+                    ),
+                    SingletonChange::NotFound => {
+                        format!("Could not find pattern {pattern}.  Did not remove.\n")
                     }
-                    self.reply(&format!("Added singleton pattern (<{id}> ^{attr} <{value}>).\n"));
-                }
+                    SingletonChange::Architectural => format!(
+                        "Tern cannot {} the architectural singleton for {attr}.  Ignoring.\n",
+                        if parsed.has("remove") { "remove" } else { "override" }
+                    ),
+                };
+                self.reply(&reply);
                 Ok(())
             }
             _ => Err(parsed.error("give no pattern, or TYPE ATTR TYPE")),
