@@ -977,7 +977,7 @@ impl Agent {
 }
 
 /// What a variable of a learned rule's condition is written as.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub(crate) enum Term {
     Symbol(Symbol),
     Variable(String),

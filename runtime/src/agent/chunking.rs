@@ -551,13 +551,10 @@ impl Agent {
         let mut ground_conditions: Vec<String> = Vec::with_capacity(rows.len());
         // Soar's "Merging Redundant Conditions": conditions whose three elements came out the
         // same (the same identity sets or constants) are one condition.
-        let mut placed: Vec<(&[Term; 3], bool)> = Vec::with_capacity(rows.len());
+        let mut placed: rustc_hash::FxHashSet<(&[Term; 3], bool)> = Default::default();
         for (index, row) in rows.iter().enumerate() {
             let ground = backtrace.grounds[index].data;
-            let merged = placed.contains(&(row, ground.acceptable));
-            if !merged {
-                placed.push((row, ground.acceptable));
-            }
+            let merged = !placed.insert((row, ground.acceptable));
             let with_extra = |term: &Term, tests: &[ast::Test]| -> ast::Test {
                 let base = self.term_test(term.clone());
                 if tests.is_empty() {

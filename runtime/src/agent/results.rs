@@ -266,15 +266,14 @@ impl Agent {
     ) -> ast::Production {
         let mut blocks: Vec<ast::ConditionBlock> = Vec::new();
         let mut goal_marked: Vec<Symbol> = Vec::new();
-        let mut tested: Vec<u64> = Vec::new();
+        let mut tested: rustc_hash::FxHashSet<u64> = Default::default();
         for ground in &backtrace.grounds {
             let data = ground.data;
             // Conditions on one WME are one condition of a justification, which tests every
             // value as it is.
-            if tested.contains(&data.timetag) {
+            if !tested.insert(data.timetag) {
                 continue;
             }
-            tested.push(data.timetag);
             let value_test = ast::ValueTest {
                 value: ast::Value::Test(self.symbol_test(data.value)),
                 acceptable: data.acceptable,

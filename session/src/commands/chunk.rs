@@ -5,8 +5,9 @@
 //!
 //! The runtime's chunking acts on the learning mode, `bottom-only`, `max-chunks`,
 //! `allow-local-negations`, `add-osk`, `allow-opaque`, the singleton patterns,
-//! `automatically-create-singletons` and `user-singletons`; the other settings are Soar's switches for mechanisms Tern always
-//! (or never) uses, and are recorded and shown, with a note saying so when one is set.
+//! `automatically-create-singletons` and `user-singletons`; the other settings are Soar's
+//! switches for mechanisms Tern always (or never) uses, and are recorded and shown, with a
+//! note saying so when one is set.
 
 use tern_compiler::ir::RuleKind;
 use tern_runtime::agent::{LearningMode, SingletonChange, SingletonType};
