@@ -269,3 +269,29 @@ impl Agent {
             })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pattern(attr: Symbol) -> SingletonPattern {
+        SingletonPattern { id: SingletonType::Any, attr, value: SingletonType::Constant }
+    }
+
+    #[test]
+    fn removing_a_pattern_keeps_the_others_found_by_their_attribute() {
+        let (a, b, c) = (Symbol::identifier(1), Symbol::identifier(2), Symbol::identifier(3));
+        let mut singletons = Singletons::default();
+        for attr in [a, b, c] {
+            assert!(!singletons.set(pattern(attr)), "a new attribute adds a pattern");
+        }
+        assert!(singletons.set(SingletonPattern { id: SingletonType::State, ..pattern(b) }));
+        assert_eq!(singletons.of_attr(b).map(|p| p.id), Some(SingletonType::State));
+        assert!(singletons.remove(b));
+        assert!(!singletons.remove(b), "a pattern is removed once");
+        assert_eq!(singletons.of_attr(c), Some(pattern(c)));
+        assert_eq!(singletons.of_attr(a), Some(pattern(a)));
+        assert_eq!(singletons.of_attr(b), None);
+        assert_eq!(singletons.patterns(), &[pattern(a), pattern(c)]);
+    }
+}
