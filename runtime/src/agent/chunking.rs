@@ -191,7 +191,7 @@ impl Agent {
         if let Some(info) = self.productions.info_mut(production) {
             info.naming_depth = depth;
             info.original_name = Some(original);
-            info.explanation = Some(explanation);
+            info.explanation = Some(Box::new(explanation));
         }
         self.stats.chunks_made += 1;
         self.rules_this_decision += 1;

@@ -23,8 +23,9 @@ pub struct ProductionInfo {
     pub naming_depth: u32,
     /// For a learned rule, the user rule its learning started from.
     pub original_name: Option<String>,
-    /// For a learned rule, how it was learned (`explain`).
-    pub explanation: Option<Explanation>,
+    /// For a learned rule, how it was learned (`explain`). Boxed: a session may hold hundreds
+    /// of thousands of user rules, which have none.
+    pub explanation: Option<Box<Explanation>>,
     /// The rule's `equivalence::shape`, under which the agent files it to find duplicates.
     pub shape: u64,
     /// The name once more, shared by every instantiation of the rule (so that a firing

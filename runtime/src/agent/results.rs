@@ -245,7 +245,7 @@ impl Agent {
             backtrace.negations.iter().map(super::chunking::condition_text).collect();
         let explanation = self.explanation_of(backtrace, &conditions, &negations, None);
         if let Some(info) = self.productions.info_mut(production_id) {
-            info.explanation = Some(explanation);
+            info.explanation = Some(Box::new(explanation));
         }
         Some(self.learned_instantiation(production_id, firing, results, backtrace))
     }

@@ -325,7 +325,7 @@ impl Session {
             .by_name(name)
             .and_then(|id| productions.info(id))
             .ok_or_else(|| CommandError::Usage(format!("explain: no production named `{name}`")))?;
-        info.explanation.clone().ok_or_else(|| {
+        info.explanation.as_deref().cloned().ok_or_else(|| {
             CommandError::Usage(format!(
                 "explain: `{name}` is a {} rule; only chunks and justifications are explained",
                 kind_name(info.kind)
@@ -344,7 +344,7 @@ impl Session {
         let explanation = productions
             .by_name(&name)
             .and_then(|id| productions.info(id))
-            .and_then(|info| info.explanation.clone())
+            .and_then(|info| info.explanation.as_deref().cloned())
             .ok_or_else(|| CommandError::Usage(format!("explain: `{name}` is no longer loaded")))?;
         Ok((name, explanation))
     }
