@@ -88,9 +88,11 @@ fn facts() -> (SemanticMemory, ConstantTable, Vec<Query>) {
 }
 
 fn smem_query(c: &mut Criterion) {
-    let (mut smem, constants, queries) = facts();
     let mut group = c.benchmark_group("smem");
+    // Each benchmark makes its facts inside its closure, which criterion calls only when the
+    // benchmark is chosen, so a filter for one benchmark does not pay for the others' setup.
     group.bench_function("query 2,000 cues over 10,000 facts", |b| {
+        let (smem, constants, queries) = facts();
         b.iter(|| {
             for query in &queries {
                 let found = smem.query(query, &constants, 1).expect("the query runs");
@@ -100,6 +102,7 @@ fn smem_query(c: &mut Criterion) {
     });
     // The same with the winner's activation written back, as an agent's query does.
     group.bench_function("query and activate 2,000 cues", |b| {
+        let (mut smem, constants, queries) = facts();
         b.iter(|| {
             for query in &queries {
                 if let Some(&lti) = smem.query(query, &constants, 1).unwrap().first() {
@@ -229,16 +232,20 @@ fn episodes() -> (EpisodicMemory, ConstantTable, Vec<Cue>) {
 }
 
 fn epmem_query(c: &mut Criterion) {
-    let (epmem, mut constants, cues) = episodes();
+    // The episodes are recorded by the first benchmark chosen, and only if one is.
+    let mut recorded: Option<(EpisodicMemory, ConstantTable, Vec<Cue>)> = None;
     let mut group = c.benchmark_group("epmem");
     group.bench_function("query a counter value over 100,000 episodes", |b| {
-        b.iter(|| black_box(epmem.query(&cues[0], &Bounds::default(), &constants).unwrap()))
+        let (epmem, constants, cues) = recorded.get_or_insert_with(episodes);
+        b.iter(|| black_box(epmem.query(&cues[0], &Bounds::default(), constants).unwrap()))
     });
     group.bench_function("query an object and the clock over 100,000 episodes", |b| {
-        b.iter(|| black_box(epmem.query(&cues[1], &Bounds::default(), &constants).unwrap()))
+        let (epmem, constants, cues) = recorded.get_or_insert_with(episodes);
+        b.iter(|| black_box(epmem.query(&cues[1], &Bounds::default(), constants).unwrap()))
     });
     group.bench_function("rebuild one episode of 100,000", |b| {
-        b.iter(|| black_box(epmem.episode(54_321, &mut constants).unwrap()))
+        let (epmem, constants, _) = recorded.get_or_insert_with(episodes);
+        b.iter(|| black_box(epmem.episode(54_321, constants).unwrap()))
     });
     group.finish();
 }
@@ -390,7 +397,6 @@ fn size_from_env<T: std::str::FromStr>(name: &str, default: T) -> T {
 
 fn smem_open(c: &mut Criterion) {
     let count = size_from_env("TERN_BENCH_SMEM_FACTS", 100_000);
-    let path = facts_file(count);
     let mut constants = ConstantTable::new();
     let (type_, person, name) =
         (constants.symbol("type"), constants.symbol("person"), constants.symbol("name"));
@@ -404,6 +410,7 @@ fn smem_open(c: &mut Criterion) {
     };
     let mut group = c.benchmark_group("smem");
     group.bench_function(format!("open, query and retrieve over {count} facts"), |b| {
+        let path = facts_file(count);
         b.iter(|| {
             let mut smem = on_file(&path);
             smem.connect().expect("the file database opens");
@@ -467,7 +474,6 @@ fn fill_episodes(partial: &std::path::Path, count: u64) {
 
 fn epmem_open(c: &mut Criterion) {
     let count = size_from_env("TERN_BENCH_EPMEM_EPISODES", 100_000u64);
-    let path = episodes_file(count);
     let mut constants = ConstantTable::new();
     let [note, n] = ["note", "n"].map(|name| constants.symbol(name));
     let wanted = constants.integer((count / 2) as i64);
@@ -482,6 +488,7 @@ fn epmem_open(c: &mut Criterion) {
     };
     let mut group = c.benchmark_group("epmem");
     group.bench_function(format!("open, query and rebuild over {count} episodes"), |b| {
+        let path = episodes_file(count);
         b.iter(|| {
             let mut epmem = epmem_on_file(&path);
             epmem.connect().expect("the file database opens");

@@ -744,3 +744,87 @@ fn a_full_episodic_database_stops_the_run_with_the_episode_undone_whole() {
     agent.epmem_connect().unwrap();
     assert_eq!(agent.epmem().time(), time - 1);
 }
+
+/// Three episodes of a counter that changes and an object that stays: the object's elements
+/// keep one open interval, which a memory database is given only when it closes. Gives the
+/// episodes printed, and the constants, which the memory's reads must name symbols with.
+fn record_three(
+    epmem: &mut tern_runtime::memory::epmem::EpisodicMemory,
+    constants: &mut tern_compiler::symbols::ConstantTable,
+) -> Vec<String> {
+    use tern_compiler::symbols::Symbol;
+    use tern_runtime::memory::epmem::{EpisodeWme, WmValue};
+    let (root, object) = (Symbol::identifier(0), Symbol::identifier(1));
+    let [count, thing, colour, red] =
+        ["count", "thing", "colour", "red"].map(|t| constants.symbol(t));
+    for episode in 1..=3i64 {
+        let value = constants.integer(episode);
+        let wmes = [
+            EpisodeWme { parent: root, attr: count, value: WmValue::Constant(value) },
+            EpisodeWme {
+                parent: root,
+                attr: thing,
+                value: WmValue::Identifier { id: object, lti: None },
+            },
+            EpisodeWme { parent: object, attr: colour, value: WmValue::Constant(red) },
+        ];
+        epmem.record(root, &wmes, &constants).unwrap();
+        epmem.commit().unwrap();
+    }
+    (1..=3).map(|episode| epmem.print_episode(episode, constants)).collect()
+}
+
+#[test]
+fn open_intervals_not_yet_written_are_read_by_retrievals_and_queries() {
+    use tern_compiler::symbols::ConstantTable;
+    use tern_runtime::memory::epmem::{Bounds, Cue, CueLiteral, CueTarget, EpisodicMemory};
+    let mut epmem = EpisodicMemory::new();
+    epmem.connect().unwrap();
+    let mut constants = ConstantTable::new();
+    let printed = record_three(&mut epmem, &mut constants);
+    for (index, text) in printed.iter().enumerate() {
+        let episode = index + 1;
+        assert!(text.contains(&format!("(<id0> ^count {episode} ^thing <id1>)")), "{text}");
+        assert!(text.contains("(<id1> ^colour red)"), "{text}");
+    }
+    // The newest episode with the red thing and the counter at 2 is episode 2; the thing
+    // alone, the newest episode.
+    let [thing, colour, red, count] =
+        ["thing", "colour", "red", "count"].map(|t| constants.symbol(t));
+    let two = constants.integer(2);
+    let literal = |parent, attr, target| CueLiteral { parent, attr, target, negative: false };
+    let red_thing =
+        vec![literal(0, thing, CueTarget::Id(1)), literal(1, colour, CueTarget::Constant(red))];
+    let mut literals = red_thing.clone();
+    literals.push(literal(0, count, CueTarget::Constant(two)));
+    let cue = Cue { id_count: 2, roots: vec![0], literals };
+    let found = epmem.query(&cue, &Bounds::default(), &constants).unwrap().unwrap();
+    assert_eq!((found.episode, found.graph_match), (2, Some(true)));
+    let cue = Cue { id_count: 2, roots: vec![0], literals: red_thing };
+    let found = epmem.query(&cue, &Bounds::default(), &constants).unwrap().unwrap();
+    assert_eq!(found.episode, 3);
+}
+
+#[test]
+fn a_lazy_file_database_dropped_without_closing_keeps_its_open_intervals() {
+    use tern_runtime::memory::epmem::EpisodicMemory;
+    let file = TempDatabase::new("lazy-epmem-drop");
+    let on_file = || {
+        let mut epmem = EpisodicMemory::new();
+        epmem.settings.database = DatabaseChoice::File;
+        epmem.settings.path = file.path();
+        epmem.settings.lazy_commit = true;
+        epmem
+    };
+    let mut epmem = on_file();
+    epmem.connect().unwrap();
+    let mut constants = tern_compiler::symbols::ConstantTable::new();
+    let printed = record_three(&mut epmem, &mut constants);
+    drop(epmem);
+    let mut epmem = on_file();
+    epmem.connect().unwrap();
+    assert_eq!(epmem.time(), 4);
+    let again: Vec<String> =
+        (1..=3).map(|episode| epmem.print_episode(episode, &constants)).collect();
+    assert_eq!(again, printed);
+}

@@ -10,9 +10,18 @@
 //! The episodes live in the memory's [`Database`] and are read where they lie: opening a
 //! database reads three counters, a query reads the elements on the cue's paths and their
 //! intervals, and a retrieval reads the elements of one episode (through the intervals'
-//! indexes, see [`Database::epmem_present`]). SQLite's page cache is the only cache. What
-//! the memory keeps in itself is bounded by working memory: the elements of the last
-//! episode recorded (their intervals are still open) and which identifier is which node.
+//! indexes, see [`Database::epmem_present`]). SQLite's page cache is the only cache of
+//! episodes. What the memory keeps in itself is bounded: the elements of the last episode
+//! recorded (their intervals are open), which identifier is which node, and the elements it
+//! made or found since the database opened, at most [`MAX_KNOWN`] of them. That last map
+//! spares recording a lookup for each new WME: when the database opened with no element, it
+//! is whole (until it fills and starts afresh), so an element not in it is new and recording
+//! reads nothing from the database. An open interval is written when it closes, whole, in one
+//! row; a file database is also given the open ones before each commit (so a killed run
+//! leaves every committed episode in the file), and until then reads take them from the
+//! memory. So recording an episode into a memory database costs a few inserts: the new
+//! elements and the intervals that closed.
+//!
 //! A database whose write or commit fails undoes the decision's writes while the agent still
 //! holds them, as the failure's message says: the memory keeps its writes since the last
 //! commit in a journal and, on a failure, copies the database into an in-memory one with the
@@ -249,7 +258,17 @@ struct OpenElement {
     start: u64,
     /// The last episode it was seen in while recording.
     stamp: u64,
+    /// Whether the open interval is in the database (a row whose end is NULL). An interval is
+    /// written when it closes, whole, in one row; a file database is also given the open ones
+    /// before each commit, so that a killed run leaves them in the file (see
+    /// [`EpisodicMemory::commit`]). Until then, reads take it from here.
+    written: bool,
 }
+
+/// At most this many elements are kept in [`EpisodicMemory::known`] (about 64 bytes each);
+/// past it the map starts afresh and recording asks the database for elements it does not
+/// know.
+const MAX_KNOWN: usize = 1 << 17;
 
 /// An element as the recording knows it: (parent node, attribute, target).
 type ElementKey = (u64, Symbol, Target);
@@ -263,24 +282,43 @@ type Leaf = (bool, Vec<Vec<u64>>);
 /// One write to the database, as the journal keeps it.
 #[derive(Debug, Clone)]
 enum Change {
-    Node { node: u64, lti: Option<u64> },
-    Element { element: u64, parent: u64, attr: Stored, target: StoredTarget },
-    Close { element: u64, start: u64, end: u64 },
-    Episode { episode: u64, opened: Vec<u64>, closed: Vec<(u64, u64)>, time: u64, next_node: u64 },
+    Node {
+        node: u64,
+        lti: Option<u64>,
+    },
+    /// New elements: (element, parent, attribute, target).
+    Elements {
+        elements: Vec<(u64, u64, Stored, StoredTarget)>,
+    },
+    Close {
+        element: u64,
+        start: u64,
+        end: u64,
+    },
+    /// A whole interval, written when it closes (or, with no end, an open one given to a file
+    /// database before a commit).
+    Intervals {
+        intervals: Vec<(u64, u64, Option<u64>)>,
+    },
+    Episode {
+        episode: u64,
+        closed: Vec<(u64, u64)>,
+        time: u64,
+        next_node: u64,
+    },
 }
 
 impl Replay for Change {
     fn apply(&self, database: &mut Database) -> Result<(), StoreError> {
         match self {
             Change::Node { node, lti } => database.epmem_add_node(*node, *lti),
-            Change::Element { element, parent, attr, target } => {
-                database.epmem_add_element(*element, *parent, attr, target)
-            }
+            Change::Elements { elements } => database.epmem_add_elements(elements),
             Change::Close { element, start, end } => {
                 database.epmem_close_interval(*element, *start, *end)
             }
-            Change::Episode { episode, opened, closed, time, next_node } => {
-                database.epmem_episode(*episode, opened, closed, *time, *next_node)
+            Change::Intervals { intervals } => database.epmem_put_intervals(intervals),
+            Change::Episode { episode, closed, time, next_node } => {
+                database.epmem_episode(*episode, closed, *time, *next_node)
             }
         }
     }
@@ -315,6 +353,15 @@ pub struct EpisodicMemory {
     next_element: u64,
     /// The elements of the last episode recorded.
     open: FxHashMap<ElementKey, OpenElement>,
+    /// Elements made or found since the database opened (at most [`MAX_KNOWN`]), so that
+    /// recording asks the database only for those it has not met.
+    known: FxHashMap<ElementKey, u64>,
+    /// Whether `known` holds every element of the database: it opened with none and the map
+    /// never started afresh. Then an element not in it is new, and `children` is whole.
+    complete: bool,
+    /// The child nodes of the edges `(parent, attribute)` in `known`, in increasing order
+    /// (kept while `complete`).
+    children: FxHashMap<(u64, Symbol), Vec<u64>>,
     /// Working-memory identifiers and their nodes, with the episode they were last seen in.
     bindings: FxHashMap<Symbol, (u64, u64)>,
     bound_nodes: FxHashMap<u64, Symbol>,
@@ -323,6 +370,16 @@ pub struct EpisodicMemory {
     journal: Journal<Change>,
     /// The newest output-link time tag seen by the `output` trigger.
     pub last_output_timetag: u64,
+}
+
+impl Drop for EpisodicMemory {
+    /// A file database is given the open intervals before it closes (and commits, as a
+    /// database does when it closes), so that a memory dropped without
+    /// [`EpisodicMemory::disconnect`] leaves every episode in the file. A failure here has
+    /// nowhere to go, as in [`Database`]'s own drop.
+    fn drop(&mut self) {
+        let _ = self.write_open_intervals(true);
+    }
 }
 
 impl Default for EpisodicMemory {
@@ -340,6 +397,9 @@ impl EpisodicMemory {
             next_node: 1,
             next_element: 1,
             open: FxHashMap::default(),
+            known: FxHashMap::default(),
+            complete: true,
+            children: FxHashMap::default(),
             bindings: FxHashMap::default(),
             bound_nodes: FxHashMap::default(),
             database: None,
@@ -381,9 +441,11 @@ impl EpisodicMemory {
         }
     }
 
+    /// Forgets everything but the settings (with no database open, so nothing is written).
     fn clear_contents(&mut self) {
         let settings = std::mem::take(&mut self.settings);
-        *self = EpisodicMemory { settings, ..EpisodicMemory::new() };
+        *self = EpisodicMemory::new();
+        self.settings = settings;
     }
 
     /// Opens the database the settings name, if none is open. Nothing is read into memory but
@@ -413,6 +475,7 @@ impl EpisodicMemory {
         self.time = time.unwrap_or(1);
         self.next_node = next_node;
         self.next_element = next_element;
+        self.complete = next_element == 1;
         database.epmem_end_open_intervals(self.time - 1)?;
         database.commit(true)?;
         self.database = Some(database);
@@ -420,15 +483,44 @@ impl EpisodicMemory {
     }
 
     pub fn disconnect(&mut self) -> Result<(), StoreError> {
+        let written = self.write_open_intervals(true);
         self.journal.clear();
         if let Some(mut database) = self.database.take() {
             database.commit(true)?;
         }
-        Ok(())
+        written
+    }
+
+    /// Gives a file database the open intervals it does not hold yet, before a commit that
+    /// makes them last (`closing`: the one when the memory closes); a memory database, which
+    /// nothing outlives, gets each interval only when it closes.
+    fn write_open_intervals(&mut self, closing: bool) -> Result<(), StoreError> {
+        let Some(database) = self.database.as_ref() else { return Ok(()) };
+        let lasting =
+            matches!(database.location(), Location::File(_)) && (closing || !database.lazy_commit);
+        if !lasting {
+            return Ok(());
+        }
+        let mut intervals: Vec<(u64, u64, Option<u64>)> = self
+            .open
+            .values()
+            .filter(|open| !open.written)
+            .map(|open| (open.element, open.start, None))
+            .collect();
+        if intervals.is_empty() {
+            return Ok(());
+        }
+        intervals.sort_unstable();
+        for open in self.open.values_mut() {
+            open.written = true;
+        }
+        self.write(Change::Intervals { intervals })
     }
 
     /// Forgets every episode and closes the database (`epmem --init` of a memory database).
     pub fn reset(&mut self) {
+        // (A file database opened before the setting changed keeps its episodes.)
+        let _ = self.write_open_intervals(true);
         self.database = None;
         self.clear_contents();
     }
@@ -444,11 +536,15 @@ impl EpisodicMemory {
         self.database.as_mut().map_or(Ok(()), |database| database.limit_growth(extra_pages))
     }
 
+    /// Ends the decision's writes (and commits them, as the database's commit policy says).
+    /// A file database is given the open intervals first, so that what it commits holds
+    /// every episode recorded (see [`OpenElement::written`]).
     pub fn commit(&mut self) -> Result<(), StoreError> {
-        let Some(database) = self.database.as_mut() else { return Ok(()) };
+        let written = self.write_open_intervals(false);
+        let Some(database) = self.database.as_mut() else { return written };
         let result = database.commit(false);
         self.journal.committed(database);
-        result
+        written.and(result)
     }
 
     /// The database reads go to: the held copy after a failure, else the database itself.
@@ -492,11 +588,14 @@ impl EpisodicMemory {
     /// Calls `visit` with every constant the memory holds (for the symbol collector): those
     /// of the last episode's elements. The rest are in the database, as values.
     pub fn visit_symbols(&self, visit: &mut dyn FnMut(Symbol)) {
-        for &(_, attr, target) in self.open.keys() {
+        for &(_, attr, target) in self.open.keys().chain(self.known.keys()) {
             visit(attr);
             if let Target::Constant(value) = target {
                 visit(value);
             }
+        }
+        for &(_, attr) in self.children.keys() {
+            visit(attr);
         }
     }
 
@@ -518,10 +617,19 @@ impl EpisodicMemory {
         let last = self.time - 1;
         let mut open: Vec<OpenElement> = self.open.drain().map(|(_, open)| open).collect();
         open.sort_unstable_by_key(|open| open.element);
+        let mut finished = Vec::new();
         for open in open {
-            if last >= open.start {
-                self.write(Change::Close { element: open.element, start: open.start, end: last })?;
+            if last < open.start {
+                continue;
             }
+            if open.written {
+                self.write(Change::Close { element: open.element, start: open.start, end: last })?;
+            } else {
+                finished.push((open.element, open.start, Some(last)));
+            }
+        }
+        if !finished.is_empty() {
+            self.write(Change::Intervals { intervals: finished })?;
         }
         Ok(())
     }
@@ -530,29 +638,53 @@ impl EpisodicMemory {
     // Recording
     // -----------------------------------------------------------------------------------------
 
-    /// The element `(parent, attr, target)`: found in the database, or made (a failure to
-    /// write it is noted in `failure`; the element is made all the same).
+    /// The element `(parent, attr, target)`: known, found in the database, or made (and
+    /// added to `made`, which the episode writes in one go).
     fn element(
         &mut self,
         parent: u64,
         attr: Symbol,
         target: Target,
         constants: &ConstantTable,
-        failure: &mut Option<StoreError>,
+        made: &mut Vec<(u64, u64, Stored, StoredTarget)>,
     ) -> Result<u64, StoreError> {
-        let attr = to_stored(constants, attr);
-        let target = stored_target(constants, target);
-        if let Some(view) = self.view()
-            && let Some(element) = view.epmem_find_element(parent, &attr, &target)?
+        let key = (parent, attr, target);
+        if let Some(&element) = self.known.get(&key) {
+            return Ok(element);
+        }
+        let stored_attr = to_stored(constants, attr);
+        let stored = stored_target(constants, target);
+        if !self.complete
+            && let Some(view) = self.view()
+            && let Some(element) = view.epmem_find_element(parent, &stored_attr, &stored)?
         {
+            self.know(key, element);
             return Ok(element);
         }
         let element = self.next_element;
         self.next_element += 1;
-        if let Err(error) = self.write(Change::Element { element, parent, attr, target }) {
-            failure.get_or_insert(error);
-        }
+        self.know(key, element);
+        made.push((element, parent, stored_attr, stored));
         Ok(element)
+    }
+
+    /// Notes an element made or found; past [`MAX_KNOWN`] the map starts afresh and is no
+    /// longer whole.
+    fn know(&mut self, key: ElementKey, element: u64) {
+        if self.known.len() >= MAX_KNOWN {
+            self.known.clear();
+            self.children.clear();
+            self.complete = false;
+        }
+        self.known.insert(key, element);
+        if self.complete
+            && let (parent, attr, Target::Node(child)) = key
+        {
+            let children = self.children.entry((parent, attr)).or_default();
+            if let Err(position) = children.binary_search(&child) {
+                children.insert(position, child);
+            }
+        }
     }
 
     /// Records the next episode from the top state's WMEs and returns its number. A write
@@ -592,8 +724,8 @@ impl EpisodicMemory {
         }
         // Nodes for new identifiers, and the elements of this episode: those of the last
         // episode stay open, the others open an interval.
-        let mut opened: Vec<u64> = Vec::new();
         let mut failure: Option<StoreError> = None;
+        let mut made = Vec::new();
         for wme in wmes {
             let Some(&(parent, _)) = self.bindings.get(&wme.parent) else { continue };
             let target = match wme.value {
@@ -623,28 +755,43 @@ impl EpisodicMemory {
                 open.stamp = time;
                 continue;
             }
-            let element = self.element(parent, wme.attr, target, constants, &mut failure)?;
-            self.open.insert(key, OpenElement { element, start: time, stamp: time });
-            opened.push(element);
+            let element = self.element(parent, wme.attr, target, constants, &mut made)?;
+            let open = OpenElement { element, start: time, stamp: time, written: false };
+            self.open.insert(key, open);
         }
+        // The intervals that ended with the episode before: updated if the database holds
+        // them open, else written whole.
         let mut closed: Vec<(u64, u64)> = Vec::new();
+        let mut finished: Vec<(u64, u64, Option<u64>)> = Vec::new();
+        let end = time - 1;
         self.open.retain(|_, open| {
             let present = open.stamp == time;
             if !present {
-                closed.push((open.element, open.start));
+                if open.written {
+                    closed.push((open.element, open.start));
+                } else {
+                    finished.push((open.element, open.start, Some(end)));
+                }
             }
             present
         });
         closed.sort_unstable();
+        finished.sort_unstable();
+        // A write that fails does not stop the recording (see above).
+        if !made.is_empty()
+            && let Err(error) = self.write(Change::Elements { elements: made })
+        {
+            failure.get_or_insert(error);
+        }
+        if !finished.is_empty()
+            && let Err(error) = self.write(Change::Intervals { intervals: finished })
+        {
+            failure.get_or_insert(error);
+        }
         self.time = time + 1;
         let (time_after, next_node) = (self.time, self.next_node);
-        let written = self.write(Change::Episode {
-            episode: time,
-            opened,
-            closed,
-            time: time_after,
-            next_node,
-        });
+        let written =
+            self.write(Change::Episode { episode: time, closed, time: time_after, next_node });
         match failure {
             Some(error) => Err(error),
             None => written.map(|()| time),
@@ -659,8 +806,13 @@ impl EpisodicMemory {
         attr: Symbol,
         constants: &ConstantTable,
     ) -> Result<u64, StoreError> {
-        if let Some(view) = self.view() {
-            let bound = &self.bound_nodes;
+        let bound = &self.bound_nodes;
+        if self.complete {
+            let children = self.children.get(&(parent, attr)).map_or(&[][..], Vec::as_slice);
+            if let Some(&node) = children.iter().find(|&node| !bound.contains_key(node)) {
+                return Ok(node);
+            }
+        } else if let Some(view) = self.view() {
             let attr = to_stored(constants, attr);
             if let Some(node) = view.epmem_free_child(parent, &attr, |n| bound.contains_key(&n))? {
                 return Ok(node);
@@ -681,12 +833,16 @@ impl EpisodicMemory {
 
     /// The elements of an episode reached from the top state, breadth first, in the order
     /// the database gives them (element order).
-    fn reached(&self, episode: u64) -> Result<Vec<PresentElement>, StoreError> {
+    fn reached(
+        &self,
+        episode: u64,
+        constants: &ConstantTable,
+    ) -> Result<Vec<PresentElement>, StoreError> {
         let Some(view) = self.view() else { return Ok(Vec::new()) };
         if !self.is_valid_episode(episode) {
             return Ok(Vec::new());
         }
-        let present = view.epmem_present(episode)?;
+        let present = self.present(view, episode, constants)?;
         let mut by_parent: FxHashMap<u64, Vec<usize>> = FxHashMap::default();
         for (index, element) in present.iter().enumerate() {
             by_parent.entry(element.parent).or_default().push(index);
@@ -709,6 +865,49 @@ impl EpisodicMemory {
         Ok(reached.into_iter().filter_map(|index| present[index].take()).collect())
     }
 
+    /// Every element of episode `episode`, in element order: those the database holds, and
+    /// the open ones it is not given yet (see [`OpenElement::written`]).
+    fn present(
+        &self,
+        view: &Database,
+        episode: u64,
+        constants: &ConstantTable,
+    ) -> Result<Vec<PresentElement>, StoreError> {
+        let mut present = view.epmem_present(episode)?;
+        let before = present.len();
+        for (&(parent, attr, target), open) in &self.open {
+            if open.written || open.start > episode {
+                continue;
+            }
+            let lti = match target {
+                Target::Node(child) => view.epmem_node_lti(child)?,
+                Target::Constant(_) => None,
+            };
+            present.push(PresentElement {
+                element: open.element,
+                parent,
+                attr: to_stored(constants, attr),
+                target: stored_target(constants, target),
+                lti,
+                start: open.start,
+                end: None,
+            });
+        }
+        if present.len() > before {
+            present.sort_by_key(|element| element.element);
+        }
+        Ok(present)
+    }
+
+    /// The start of each open interval the database is not given yet, by element.
+    fn unwritten_starts(&self) -> FxHashMap<u64, u64> {
+        self.open
+            .values()
+            .filter(|open| !open.written)
+            .map(|open| (open.element, open.start))
+            .collect()
+    }
+
     /// The contents of an episode. The constants it holds are interned in `constants` as
     /// collectable (working memory keeps those it is given).
     pub fn episode(
@@ -718,7 +917,7 @@ impl EpisodicMemory {
     ) -> Result<EpisodeContents, StoreError> {
         let mut contents = EpisodeContents::default();
         let mut edges: Vec<(u64, u64, u64, Symbol)> = Vec::new();
-        for element in self.reached(episode)? {
+        for element in self.reached(episode, constants)? {
             let attr = intern(constants, &element.attr);
             match element.target {
                 StoredTarget::Node(child) => {
@@ -742,12 +941,13 @@ impl EpisodicMemory {
     }
 
     /// `epmem --print N`: a header, then one line per node with something under it. The text
-    /// comes from the database's values, so the constant table is not needed.
-    pub fn print_episode(&self, episode: u64, _constants: &ConstantTable) -> String {
+    /// comes from the database's values, and for the open intervals the database is not
+    /// given yet, from `constants` (the table the episodes were recorded with).
+    pub fn print_episode(&self, episode: u64, constants: &ConstantTable) -> String {
         if !self.is_valid_episode(episode) {
             return String::new();
         }
-        let reached = match self.reached(episode) {
+        let reached = match self.reached(episode, constants) {
             Ok(reached) => reached,
             Err(error) => return format!("{error}\n"),
         };
@@ -908,6 +1108,7 @@ impl EpisodicMemory {
         // walks back (one timeline an element; a path names elements by timeline).
         let mut timelines: Vec<Timeline> = Vec::new();
         let mut timeline_of: FxHashMap<u64, usize> = FxHashMap::default();
+        let unwritten = self.unwritten_starts();
         let leaves: Vec<(bool, Vec<Vec<usize>>)> = leaves
             .into_iter()
             .map(|(negative, paths)| {
@@ -917,7 +1118,8 @@ impl EpisodicMemory {
                         path.into_iter()
                             .map(|element| {
                                 *timeline_of.entry(element).or_insert_with(|| {
-                                    timelines.push(Timeline::new(element));
+                                    let open = unwritten.get(&element).copied();
+                                    timelines.push(Timeline::new(element, open));
                                     timelines.len() - 1
                                 })
                             })
@@ -989,7 +1191,10 @@ impl EpisodicMemory {
             let mut mapping = Vec::new();
             if self.settings.graph_match {
                 graph_match = Some(false);
-                if perfect && let Some(found) = self.graph_match(view, cue, &literals, candidate)? {
+                if perfect
+                    && let Some(found) =
+                        self.graph_match(view, cue, &literals, candidate, constants)?
+                {
                     graph_match = Some(true);
                     mapping = found;
                 }
@@ -1029,6 +1234,7 @@ impl EpisodicMemory {
         cue: &Cue,
         literals: &[StoredLiteral],
         episode: u64,
+        constants: &ConstantTable,
     ) -> Result<Option<Vec<(usize, u64)>>, StoreError> {
         let literals: Vec<StoredLiteral> =
             literals.iter().filter(|l| !l.negative).cloned().collect();
@@ -1047,7 +1253,7 @@ impl EpisodicMemory {
         }
         // The episode's elements by parent; candidates for a cue identifier in the order
         // their intervals end (the open ones last), then by element.
-        let mut present = view.epmem_present(episode)?;
+        let mut present = self.present(view, episode, constants)?;
         present.sort_by_key(|e| (e.end.unwrap_or(OPEN), e.start, e.element));
         let mut by_parent: FxHashMap<u64, Vec<PresentElement>> = FxHashMap::default();
         for element in present {
@@ -1080,8 +1286,11 @@ struct Timeline {
 }
 
 impl Timeline {
-    fn new(element: u64) -> Timeline {
-        Timeline { element, loaded: Vec::new(), complete: false }
+    /// An element's timeline; `open` is the start of its open interval when the database is
+    /// not given it yet (it is the newest, so the pages read from the database come after).
+    fn new(element: u64, open: Option<u64>) -> Timeline {
+        let loaded = open.map(|start| vec![(start, OPEN)]).unwrap_or_default();
+        Timeline { element, loaded, complete: false }
     }
 
     /// The interval that began last at or before episode `time`, if any. The search asks for

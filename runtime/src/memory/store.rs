@@ -36,11 +36,16 @@
 //!
 //! # Failures
 //!
-//! Each decision's writes are a savepoint inside the open transaction, released into it at the
-//! decision's commit. When a write or a commit fails, the savepoint (or, after a failed
-//! commit, the transaction) is rolled back, so a decision is never partly written, and the
-//! database refuses every write from then on ([`Database::failure`]): the memory above it
-//! still holds what was undone, and only opening the database anew makes the two agree.
+//! A decision is never partly written. A file database that commits every decision has one
+//! decision in its transaction, which a failure rolls back. A lazy file database gathers the
+//! decisions of a run in its transaction, so each decision's writes are a savepoint in it,
+//! released into it at the decision's commit and rolled back alone when one of them fails.
+//! A memory database gathers [`MEMORY_COMMIT_WINDOW`] decisions without savepoints (a
+//! savepoint copies every page the decision changes, which is most of what recording an
+//! episode costs): a failure rolls back its transaction, every decision since its last
+//! commit, and says how many. Either way the database refuses every write from then on
+//! ([`Database::failure`]): the memory above it still holds what was undone, and only
+//! opening the database anew makes the two agree.
 
 use std::path::{Path, PathBuf};
 
@@ -48,6 +53,7 @@ use std::fmt::Write as _;
 
 use rusqlite::types::Value;
 use rusqlite::{Connection, ErrorCode, OpenFlags, params};
+use rustc_hash::FxHashSet;
 
 use super::smem::MathTest;
 
@@ -293,9 +299,13 @@ pub struct Database {
     memory: MemoryKind,
     location: Location,
     in_transaction: bool,
-    /// Whether the current decision's savepoint is open: a decision's writes are undone whole
-    /// when one of them fails.
+    /// Whether the current decision's writes are open (in a savepoint of their own when the
+    /// transaction gathers decisions that must outlive a failure, see
+    /// [`Database::decision_savepoint`]): a decision's writes are undone whole when one of
+    /// them fails.
     in_decision: bool,
+    /// Whether the open decision has a savepoint.
+    in_savepoint: bool,
     /// Decisions released into the open transaction and not yet committed (an in-memory or
     /// lazy database gathers several).
     decisions_pending: u32,
@@ -346,6 +356,28 @@ CREATE INDEX IF NOT EXISTS epmem_intervals_long ON epmem_intervals (start)
     WHERE end IS NULL OR end - start >= 64;
 ";
 
+/// How many rows episodic memory writes with one statement ([`Database::epmem_add_elements`],
+/// [`Database::epmem_put_intervals`]). Those statements say `OR IGNORE`: a statement that could
+/// stop half-way (`OR REPLACE`, or the default `ABORT` of a multi-row insert) makes SQLite
+/// keep a journal of every page it changes, so that it can be undone alone, which cost as
+/// much as the writes themselves. No row of theirs is ever there already: elements and
+/// intervals get new keys, and after a failure they are replayed onto a copy that lacks them.
+const ROWS_A_STATEMENT: usize = 16;
+
+/// `insert` followed by `rows` groups of `columns` parameters: `(?, ?), (?, ?)`.
+fn rows_sql(insert: &str, columns: usize, rows: usize) -> String {
+    let mut sql = String::with_capacity(insert.len() + rows * (columns * 3 + 4));
+    sql.push_str(insert);
+    for row in 0..rows {
+        sql.push_str(if row == 0 { "(" } else { ", (" });
+        for column in 0..columns {
+            sql.push_str(if column == 0 { "?" } else { ", ?" });
+        }
+        sql.push(')');
+    }
+    sql
+}
+
 /// How many intervals of an element [`Database::epmem_intervals_before`] reads at a time.
 pub const EPMEM_INTERVAL_PAGE: usize = 64;
 
@@ -379,6 +411,7 @@ impl Database {
             location,
             in_transaction: false,
             in_decision: false,
+            in_savepoint: false,
             decisions_pending: 0,
             failure: None,
             pending_commits: 0,
@@ -544,15 +577,29 @@ impl Database {
         self.in_transaction
     }
 
+    /// Whether a decision's writes get a savepoint of their own: only in a lazy file
+    /// database, whose transaction gathers the decisions of a whole run, which a failed
+    /// decision must not undo. A file database that commits every decision has one
+    /// decision in its transaction; a memory database (nothing outlives it) gives up its
+    /// whole transaction, the decisions since its last commit, when a write fails, and says
+    /// how many ([`Database::failure`]), as the memory still holds them all. A savepoint
+    /// costs a copy of every page the decision changes, most of a decision's writes.
+    fn decision_savepoint(&self) -> bool {
+        self.lazy_commit && self.location != Location::Memory
+    }
+
     /// Starts a transaction if none is open, and in it the decision's savepoint if none is
-    /// open; every write goes through both.
+    /// open and the database wants one; every write goes through both.
     fn begin(&mut self) -> rusqlite::Result<()> {
         if !self.in_transaction {
             self.connection.prepare_cached("BEGIN")?.execute([])?;
             self.in_transaction = true;
         }
         if !self.in_decision {
-            self.connection.prepare_cached("SAVEPOINT tern_decision")?.execute([])?;
+            if self.decision_savepoint() {
+                self.connection.prepare_cached("SAVEPOINT tern_decision")?.execute([])?;
+                self.in_savepoint = true;
+            }
             self.in_decision = true;
         }
         Ok(())
@@ -572,7 +619,7 @@ impl Database {
         let error = self.error(error);
         let mut undone = 1;
         if !self.connection.is_autocommit() {
-            let partial = self.in_decision
+            let partial = self.in_savepoint
                 && self
                     .connection
                     .execute_batch("ROLLBACK TO tern_decision; RELEASE tern_decision")
@@ -589,6 +636,7 @@ impl Database {
             self.pending_commits = 0;
         }
         self.in_decision = false;
+        self.in_savepoint = false;
         // The counters belong to the decisions just undone; the last committed ones stay.
         self.pending_epmem_counters = None;
         if self.failure.is_none() {
@@ -614,18 +662,25 @@ impl Database {
     pub fn commit(&mut self, force: bool) -> Result<(), StoreError> {
         // The decision's writes, with episodic memory's counters, join the transaction whole.
         if self.in_decision {
-            let counters = self.pending_epmem_counters.take();
+            // A memory database is never opened again, so its counters are written only when
+            // it is told to commit (as it closes), not with every decision.
+            let lasting = force || self.location != Location::Memory;
+            let counters = self.pending_epmem_counters.take().filter(|_| lasting);
             let released = counters
                 .map_or(Ok(()), |(time, next_node)| {
                     Self::write_epmem_counters(&self.connection, time, next_node)
                 })
                 .and_then(|()| {
-                    self.connection.prepare_cached("RELEASE tern_decision")?.execute([])
+                    if self.in_savepoint {
+                        self.connection.prepare_cached("RELEASE tern_decision")?.execute([])?;
+                    }
+                    Ok(())
                 });
             if let Err(error) = released {
                 return Err(self.fail(error));
             }
             self.in_decision = false;
+            self.in_savepoint = false;
             self.decisions_pending += 1;
         }
         if !self.in_transaction || (self.lazy_commit && !force) {
@@ -848,40 +903,86 @@ impl Database {
     /// and are not prohibited; ordered by the math query's maxima and minima, then by
     /// activation, then by sequence (the most recently stored first).
     ///
-    /// The query is driven by the element with the fewest rows (counted up to
-    /// [`QUERY_SAMPLE`] through the `smem_augmentations_by_value` index); the other elements
+    /// The query is driven by the element with the fewest rows (counted through the
+    /// `smem_augmentations_by_value` index, see [`Database::smem_driver`]); the other elements
     /// are checked per candidate through the primary key, which holds an LTI's few rows
-    /// together. An element no row has fails the query at once.
+    /// together. An element no row has fails the query at once. One statement gives the
+    /// candidates that pass every test with their ordering keys; each LTI is kept once and
+    /// the best `limit` are chosen here, which spares SQLite the two temporary b-trees a
+    /// `DISTINCT ... ORDER BY` builds for every query.
     pub fn smem_query(&self, query: &StoredQuery, limit: usize) -> Result<Vec<u64>, StoreError> {
         self.smem_query_inner(query, limit).map_err(|error| self.error(error))
     }
 
-    /// How many rows have the cue element, counted up to [`QUERY_SAMPLE`] (the 64 of the
-    /// text: SQLite plans with a bound LIMIT's value, and would prepare the statement anew
-    /// at every count), through the index by value. One statement for each shape of element
-    /// (with a value or without), prepared once.
-    fn smem_sample_count(&self, element: &StoredCue) -> rusqlite::Result<i64> {
+    /// How many rows have the cue element, counted up to 2 or (`wide`) [`QUERY_SAMPLE`],
+    /// through the index by value. The limit is written into the text: SQLite plans with a
+    /// bound LIMIT's value, and would prepare the statement anew at every count. One
+    /// statement for each shape of element (with a value or without) and each limit,
+    /// prepared once.
+    fn smem_sample_count(&self, element: &StoredCue, wide: bool) -> rusqlite::Result<i64> {
         const _: () = assert!(QUERY_SAMPLE == 64);
         let (attr_kind, attr) = element.attr.encode();
         match &element.value {
-            None => self
-                .connection
-                .prepare_cached(
+            None => {
+                let sql = if wide {
                     "SELECT count(*) FROM (SELECT 1 FROM smem_augmentations
-                     WHERE attr_kind = ?1 AND attr = ?2 LIMIT 64)",
-                )?
-                .query_row(params![attr_kind, attr], |row| row.get(0)),
+                     WHERE attr_kind = ?1 AND attr = ?2 LIMIT 64)"
+                } else {
+                    "SELECT count(*) FROM (SELECT 1 FROM smem_augmentations
+                     WHERE attr_kind = ?1 AND attr = ?2 LIMIT 2)"
+                };
+                self.connection
+                    .prepare_cached(sql)?
+                    .query_row(params![attr_kind, attr], |row| row.get(0))
+            }
             Some(value) => {
                 let (value_kind, value) = value.encode();
+                let sql = if wide {
+                    "SELECT count(*) FROM (SELECT 1 FROM smem_augmentations
+                     WHERE attr_kind = ?1 AND attr = ?2 AND value_kind = ?3 AND value = ?4
+                     LIMIT 64)"
+                } else {
+                    "SELECT count(*) FROM (SELECT 1 FROM smem_augmentations
+                     WHERE attr_kind = ?1 AND attr = ?2 AND value_kind = ?3 AND value = ?4
+                     LIMIT 2)"
+                };
                 self.connection
-                    .prepare_cached(
-                        "SELECT count(*) FROM (SELECT 1 FROM smem_augmentations
-                         WHERE attr_kind = ?1 AND attr = ?2 AND value_kind = ?3 AND value = ?4
-                         LIMIT 64)",
-                    )?
+                    .prepare_cached(sql)?
                     .query_row(params![attr_kind, attr, value_kind, value], |row| row.get(0))
             }
         }
+    }
+
+    /// The element of `required` that drives a query (the one with the fewest rows), or
+    /// `None` when one of them has no row, so nothing can match. Elements with a value are
+    /// counted first, as they are the likelier to be rare. Each is counted up to two rows
+    /// first: an element with one row cannot be beaten, so counting stops there, and a cue
+    /// such as a name and a type costs two short counts. Only when every element has at
+    /// least two rows are they counted up to [`QUERY_SAMPLE`] to choose among them. (Which
+    /// element drives changes the work, not the answer.)
+    fn smem_driver(&self, required: &[StoredCue]) -> rusqlite::Result<Option<usize>> {
+        let mut counting: Vec<usize> = (0..required.len()).collect();
+        counting.sort_by_key(|&index| required[index].value.is_none());
+        for &index in &counting {
+            match self.smem_sample_count(&required[index], false)? {
+                0 => return Ok(None),
+                1 => return Ok(Some(index)),
+                _ => {}
+            }
+        }
+        if counting.len() == 1 {
+            return Ok(Some(counting[0]));
+        }
+        let mut driver = counting[0];
+        let mut fewest = i64::MAX;
+        for index in counting {
+            let count = self.smem_sample_count(&required[index], true)?;
+            if count < fewest {
+                fewest = count;
+                driver = index;
+            }
+        }
+        Ok(Some(driver))
     }
 
     fn smem_query_inner(&self, query: &StoredQuery, limit: usize) -> rusqlite::Result<Vec<u64>> {
@@ -892,39 +993,18 @@ impl Database {
         if required.is_empty() || limit == 0 {
             return Ok(Vec::new());
         }
-        // Elements with a value are counted first, as they are the likelier to be rare; an
-        // element with one row cannot be beaten, so counting stops there (the others are
-        // still tested, per candidate, by the query).
-        let mut counting: Vec<usize> = (0..required.len()).collect();
-        counting.sort_by_key(|&index| required[index].value.is_none());
-        let mut driver = counting[0];
-        let mut fewest = i64::MAX;
-        for index in counting {
-            let element = &required[index];
-            let count = self.smem_sample_count(element)?;
-            if count == 0 {
-                return Ok(Vec::new());
-            }
-            if count < fewest {
-                fewest = count;
-                driver = index;
-            }
-            if count == 1 {
-                break;
-            }
-        }
+        let Some(driver) = self.smem_driver(&required)? else { return Ok(Vec::new()) };
         let mut values: Vec<Value> = Vec::new();
-        let mut select = String::from("SELECT DISTINCT d.lti, l.activation, l.sequence");
-        let mut order = String::new();
-        let mut keys = 0;
+        let mut select = String::from("SELECT d.lti, l.activation, l.sequence");
+        // Whether each ordering key (a `^max` or `^min`) is largest first.
+        let mut descending: Vec<bool> = Vec::new();
         for (attr, test) in &query.math {
-            let (aggregate, bound, direction) = match test {
-                MathTest::Max => ("max", f64::MIN, "DESC"),
-                MathTest::Min => ("min", f64::MAX, "ASC"),
+            let (aggregate, bound) = match test {
+                MathTest::Max => ("max", f64::MIN),
+                MathTest::Min => ("min", f64::MAX),
                 _ => continue,
             };
-            let key = format!("key{keys}");
-            keys += 1;
+            descending.push(matches!(test, MathTest::Max));
             let element = StoredCue { attr: attr.clone(), value: None };
             let test = cue_test("+k", &element, &mut values);
             // The bound is where Tern's fold of the values starts, so that (as before) an
@@ -933,12 +1013,11 @@ impl Database {
             let _ = write!(
                 select,
                 ", {aggregate}(coalesce((SELECT {aggregate}(CAST(k.value AS REAL)) \
-                 FROM smem_augmentations k WHERE k.lti = d.lti AND {test} AND {}), ?), ?) AS {key}",
+                 FROM smem_augmentations k WHERE k.lti = d.lti AND {test} AND {}), ?), ?)",
                 numeric("k")
             );
             values.push(Value::Real(bound));
             values.push(Value::Real(bound));
-            let _ = write!(order, " {key} {direction},");
         }
         let mut sql = format!(
             "{select} FROM smem_augmentations d CROSS JOIN smem_ltis l ON l.lti = d.lti WHERE {}",
@@ -997,14 +1076,29 @@ impl Database {
             }
             sql.push(')');
         }
-        // The limit is written into the text: SQLite plans with a bound LIMIT's value, so it
-        // would prepare the statement anew at every query.
-        let limit = limit.min(i64::MAX as usize);
-        let _ = write!(sql, " ORDER BY{order} l.activation DESC, l.sequence DESC LIMIT {limit}");
         let mut statement = self.connection.prepare_cached(&sql)?;
-        let rows =
-            statement.query_map(rusqlite::params_from_iter(&values), |row| row.get::<_, i64>(0))?;
-        rows.map(|lti| lti.map(|lti| lti as u64)).collect()
+        let mut rows = statement.query(rusqlite::params_from_iter(&values))?;
+        // The candidates, each LTI once (an LTI has as many rows of the driver as it has
+        // values for a driver without one, or copies of the augmentation).
+        let mut seen: FxHashSet<i64> = FxHashSet::default();
+        let mut candidates: Vec<Candidate> = Vec::new();
+        while let Some(row) = rows.next()? {
+            let lti: i64 = row.get(0)?;
+            if !seen.insert(lti) {
+                continue;
+            }
+            let mut keys = Vec::with_capacity(descending.len());
+            for index in 0..descending.len() {
+                keys.push(row.get::<_, f64>(3 + index)?);
+            }
+            candidates.push(Candidate {
+                lti,
+                activation: row.get(1)?,
+                sequence: row.get(2)?,
+                keys,
+            });
+        }
+        Ok(best_candidates(candidates, &descending, limit))
     }
 
     /// Writes an LTI's activation and sequence (making the LTI if it is new).
@@ -1425,24 +1519,35 @@ impl Database {
         attr: &Stored,
         target: &StoredTarget,
     ) -> Result<(), StoreError> {
+        self.epmem_add_elements(&[(element, parent, attr.clone(), target.clone())])
+    }
+
+    /// Writes new elements (element, parent, attribute, target), a row a statement: a
+    /// multi-row insert into `epmem_elements` makes SQLite journal the pages it changes (see
+    /// [`ROWS_A_STATEMENT`]), which costs more than the statements it saves.
+    pub fn epmem_add_elements(
+        &mut self,
+        elements: &[(u64, u64, Stored, StoredTarget)],
+    ) -> Result<(), StoreError> {
         self.write(|connection| {
-            let (attr_kind, attr) = attr.encode();
-            let (child, value_kind, value) = target.encode();
-            connection
-                .prepare_cached(
-                    "INSERT OR REPLACE INTO epmem_elements
-                     (element, parent, attr_kind, attr, child, value_kind, value)
-                     VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
-                )?
-                .execute(params![
-                    element as i64,
-                    parent as i64,
+            let mut insert = connection.prepare_cached(
+                "INSERT OR IGNORE INTO epmem_elements
+                 (element, parent, attr_kind, attr, child, value_kind, value)
+                 VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+            )?;
+            for (element, parent, attr, target) in elements {
+                let (attr_kind, attr) = attr.encode();
+                let (child, value_kind, value) = target.encode();
+                insert.execute(params![
+                    *element as i64,
+                    *parent as i64,
                     attr_kind,
                     attr,
                     child,
                     value_kind,
                     value
                 ])?;
+            }
             Ok(())
         })
     }
@@ -1464,26 +1569,18 @@ impl Database {
         })
     }
 
-    /// Writes one episode's changes: the intervals that begin with it and those that ended with
-    /// the episode before (element and start); the counters (the next episode, the next node)
-    /// go with the next commit. Each statement is prepared once and run for every row.
+    /// Writes one episode's changes: the intervals the database holds open that ended with the
+    /// episode before (element and start); the counters (the next episode, the next node) go
+    /// with the next commit. The intervals that begin with the episode are written when they
+    /// close, or before a file database commits ([`Database::epmem_put_intervals`]).
     pub fn epmem_episode(
         &mut self,
         episode: u64,
-        opened: &[u64],
         closed: &[(u64, u64)],
         time: u64,
         next_node: u64,
     ) -> Result<(), StoreError> {
         self.write(|connection| {
-            if !opened.is_empty() {
-                let mut insert = connection.prepare_cached(
-                    "INSERT OR REPLACE INTO epmem_intervals (element, start, end) VALUES (?1, ?2, NULL)",
-                )?;
-                for &element in opened {
-                    insert.execute(params![element as i64, episode as i64])?;
-                }
-            }
             if !closed.is_empty() {
                 let mut update = connection.prepare_cached(
                     "UPDATE epmem_intervals SET end = ?3 WHERE element = ?1 AND start = ?2",
@@ -1498,6 +1595,33 @@ impl Database {
         // The counters change with every episode but only matter once committed.
         self.pending_epmem_counters = Some((time, next_node));
         Ok(())
+    }
+
+    /// Writes intervals (element, start, end) as they are, `None` ending an open one: up to
+    /// [`ROWS_A_STATEMENT`] rows a statement, one statement prepared for each number of
+    /// rows.
+    pub fn epmem_put_intervals(
+        &mut self,
+        intervals: &[(u64, u64, Option<u64>)],
+    ) -> Result<(), StoreError> {
+        self.write(|connection| {
+            for chunk in intervals.chunks(ROWS_A_STATEMENT) {
+                let sql = rows_sql(
+                    "INSERT OR IGNORE INTO epmem_intervals (element, start, end) VALUES ",
+                    3,
+                    chunk.len(),
+                );
+                let mut statement = connection.prepare_cached(&sql)?;
+                for (index, &(element, start, end)) in chunk.iter().enumerate() {
+                    let at = index * 3;
+                    statement.raw_bind_parameter(at + 1, element as i64)?;
+                    statement.raw_bind_parameter(at + 2, start as i64)?;
+                    statement.raw_bind_parameter(at + 3, end.map(|end| end as i64))?;
+                }
+                statement.raw_execute()?;
+            }
+            Ok(())
+        })
     }
 
     fn write_epmem_counters(
@@ -1532,6 +1656,48 @@ impl Drop for Database {
         // nowhere to go: the next open sees the last commit that went through.
         let _ = self.commit(true);
     }
+}
+
+/// An LTI that passes every test of a cue query, with what orders it among the others.
+#[derive(Debug)]
+struct Candidate {
+    lti: i64,
+    activation: f64,
+    sequence: i64,
+    /// The values of the `^max` and `^min` tests, in the query's order.
+    keys: Vec<f64>,
+}
+
+/// Orders two candidates as a query ranks them (the better first): by each key (largest
+/// first for `^max`, smallest for `^min`), then the higher activation, then the later
+/// sequence. Floats compare as SQLite compares REALs (`-0.0` equals `0.0`); a NaN, which no
+/// key or activation holds, would count as equal.
+fn rank(a: &Candidate, b: &Candidate, descending: &[bool]) -> std::cmp::Ordering {
+    use std::cmp::Ordering;
+    let floats = |x: f64, y: f64| x.partial_cmp(&y).unwrap_or(Ordering::Equal);
+    for (index, &down) in descending.iter().enumerate() {
+        let order = floats(a.keys[index], b.keys[index]);
+        let order = if down { order.reverse() } else { order };
+        if order != Ordering::Equal {
+            return order;
+        }
+    }
+    floats(b.activation, a.activation).then(b.sequence.cmp(&a.sequence))
+}
+
+/// The best `limit` candidates, best first; among equals, the one found first.
+fn best_candidates(mut candidates: Vec<Candidate>, descending: &[bool], limit: usize) -> Vec<u64> {
+    if limit == 1 {
+        let mut best: Option<&Candidate> = None;
+        for candidate in &candidates {
+            if best.is_none_or(|best| rank(candidate, best, descending).is_lt()) {
+                best = Some(candidate);
+            }
+        }
+        return best.map(|best| best.lti as u64).into_iter().collect();
+    }
+    candidates.sort_by(|a, b| rank(a, b, descending));
+    candidates.into_iter().take(limit).map(|candidate| candidate.lti as u64).collect()
 }
 
 /// How many rows of a query's element are counted, at most, to choose the element that
@@ -1694,9 +1860,10 @@ mod tests {
                 &StoredTarget::Constant(Stored::Int(3)),
             )
             .unwrap();
-        database.epmem_episode(1, &[1, 2], &[], 2, 3).unwrap();
-        database.epmem_episode(5, &[], &[(2, 1)], 6, 3).unwrap();
-        database.commit(false).unwrap();
+        database.epmem_put_intervals(&[(1, 1, None), (2, 1, None)]).unwrap();
+        database.epmem_episode(1, &[], 2, 3).unwrap();
+        database.epmem_episode(5, &[(2, 1)], 6, 3).unwrap();
+        database.commit(true).unwrap();
         let snapshot = database.load_epmem().unwrap();
         assert_eq!(snapshot.time, Some(6));
         assert_eq!(snapshot.next_node, Some(3));
@@ -1818,7 +1985,13 @@ mod tests {
 
     #[test]
     fn a_failed_write_undoes_the_decision_and_refuses_the_next() {
-        let mut database = Database::open(MemoryKind::Semantic, Location::Memory).unwrap();
+        let path =
+            std::env::temp_dir().join(format!("tern-{}-failed-write.db", std::process::id()));
+        remove(&path);
+        let mut database =
+            Database::open(MemoryKind::Semantic, Location::File(path.clone())).unwrap();
+        // A lazy file database gathers the decisions of a run: each is a savepoint of its own.
+        database.lazy_commit = true;
         database.smem_put_lti(1, 0.0, 1).unwrap();
         database.commit(false).unwrap();
         database.smem_put_lti(2, 0.0, 2).unwrap();
@@ -1831,6 +2004,28 @@ mod tests {
         database.commit(true).unwrap();
         // The decision before is kept; the failed one's LTI 2 is undone, and so is the table's
         // drop, which was one of its writes.
+        let ltis: Vec<u64> = database.load_smem().unwrap().ltis.iter().map(|l| l.lti).collect();
+        drop(database);
+        remove(&path);
+        assert_eq!(ltis, [1]);
+    }
+
+    #[test]
+    fn a_failed_write_to_a_memory_database_undoes_the_decisions_since_its_commit() {
+        let mut database = Database::open(MemoryKind::Semantic, Location::Memory).unwrap();
+        database.smem_put_lti(1, 0.0, 1).unwrap();
+        database.commit(true).unwrap();
+        database.smem_put_lti(2, 0.0, 2).unwrap();
+        database.commit(false).unwrap();
+        database.smem_put_lti(3, 0.0, 3).unwrap();
+        database.connection.execute_batch("DROP TABLE smem_augmentations").unwrap();
+        let pairs = [(Stored::Str("x".into()), Stored::Int(1))];
+        let error = database.smem_write_augmentations(3, 0, &pairs, false).unwrap_err();
+        assert!(error.to_string().contains("no such table: smem_augmentations"), "{error}");
+        // The decision of LTI 2, released but not committed, is undone with the failed one.
+        assert_eq!(database.failure().map(|(_, undone)| undone), Some(2));
+        assert_eq!(database.smem_put_lti(4, 0.0, 4), Err(error));
+        database.commit(true).unwrap();
         let ltis: Vec<u64> = database.load_smem().unwrap().ltis.iter().map(|l| l.lti).collect();
         assert_eq!(ltis, [1]);
     }
