@@ -17,7 +17,9 @@
 //!   the episode found and closing it. Opening reads three counters, so this stays in
 //!   milliseconds however many episodes the file holds.
 //!
-//! The other benchmarks use in-memory SQLite databases, as by default.
+//! The other benchmarks use in-memory SQLite databases, as by default. Each benchmark makes
+//! its data only when it is chosen, so a filter (`-- epmem/agent`) pays for its own setup
+//! alone.
 
 use std::hint::black_box;
 

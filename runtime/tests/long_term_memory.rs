@@ -768,7 +768,7 @@ fn record_three(
             },
             EpisodeWme { parent: object, attr: colour, value: WmValue::Constant(red) },
         ];
-        epmem.record(root, &wmes, &constants).unwrap();
+        epmem.record(root, &wmes, constants).unwrap();
         epmem.commit().unwrap();
     }
     (1..=3).map(|episode| epmem.print_episode(episode, constants)).collect()

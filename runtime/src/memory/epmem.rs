@@ -1088,7 +1088,8 @@ impl EpisodicMemory {
     }
 
     /// Finds the best episode for a cue. The cue's constants are looked up in the database as
-    /// `constants` names them.
+    /// `constants` names them (the table the episodes were recorded with, which also names
+    /// the open intervals the database is not given yet).
     pub fn query(
         &self,
         cue: &Cue,
