@@ -81,14 +81,49 @@ impl Slot {
     }
 }
 
+/// The heads of one index's lists, by key: an identifier's by its index (no hashing on the
+/// hot paths, where keys are identifiers), a constant's in a hash map.
+#[derive(Debug, Default)]
+struct Heads {
+    by_identifier: Vec<u32>,
+    by_constant: FxHashMap<Symbol, u32>,
+}
+
+impl Heads {
+    fn get(&self, key: Symbol) -> u32 {
+        match key.identifier_index() {
+            Some(index) => self.by_identifier.get(index as usize).copied().unwrap_or(NONE),
+            None => self.by_constant.get(&key).copied().unwrap_or(NONE),
+        }
+    }
+
+    /// Makes `head` the head of `key`'s list (`NONE`: the list is empty) and returns the old.
+    fn replace(&mut self, key: Symbol, head: u32) -> u32 {
+        match key.identifier_index() {
+            Some(index) => {
+                let index = index as usize;
+                if self.by_identifier.len() <= index {
+                    if head == NONE {
+                        return NONE;
+                    }
+                    self.by_identifier.resize(index + 1, NONE);
+                }
+                std::mem::replace(&mut self.by_identifier[index], head)
+            }
+            None if head == NONE => self.by_constant.remove(&key).unwrap_or(NONE),
+            None => self.by_constant.insert(key, head).unwrap_or(NONE),
+        }
+    }
+}
+
 /// The WMEs and their indexes.
 #[derive(Debug, Default)]
 pub struct WorkingMemory {
     slots: Vec<Slot>,
     free: Vec<WmeId>,
-    by_id: FxHashMap<Symbol, u32>,
-    by_attr: FxHashMap<Symbol, u32>,
-    by_value: FxHashMap<Symbol, u32>,
+    by_id: Heads,
+    by_attr: Heads,
+    by_value: Heads,
     next_timetag: u64,
     len: usize,
 }
@@ -132,7 +167,7 @@ impl WorkingMemory {
         wme_id
     }
 
-    fn heads(&mut self, list: List) -> &mut FxHashMap<Symbol, u32> {
+    fn heads(&mut self, list: List) -> &mut Heads {
         match list {
             List::Id => &mut self.by_id,
             List::Attr => &mut self.by_attr,
@@ -142,7 +177,7 @@ impl WorkingMemory {
 
     /// Puts a slot at the front of the list of `key`.
     fn push_front(&mut self, list: List, key: Symbol, slot: u32) {
-        let head = self.heads(list).insert(key, slot).unwrap_or(NONE);
+        let head = self.heads(list).replace(key, slot);
         *self.slots[slot as usize].links(list).0 = head;
         if head != NONE {
             *self.slots[head as usize].links(list).1 = slot;
@@ -156,11 +191,7 @@ impl WorkingMemory {
             (*next, *prev)
         };
         if prev == NONE {
-            if next == NONE {
-                self.heads(list).remove(&key);
-            } else {
-                self.heads(list).insert(key, next);
-            }
+            self.heads(list).replace(key, next);
         } else {
             *self.slots[prev as usize].links(list).0 = next;
         }
@@ -219,29 +250,17 @@ impl WorkingMemory {
 
     /// The WMEs whose identifier is `id`, newest first.
     pub fn of_id(&self, id: Symbol) -> ListIter<'_> {
-        ListIter {
-            memory: self,
-            next: self.by_id.get(&id).copied().unwrap_or(NONE),
-            list: List::Id,
-        }
+        ListIter { memory: self, next: self.by_id.get(id), list: List::Id }
     }
 
     /// The WMEs whose attribute is `attr`, newest first.
     pub fn with_attr(&self, attr: Symbol) -> ListIter<'_> {
-        ListIter {
-            memory: self,
-            next: self.by_attr.get(&attr).copied().unwrap_or(NONE),
-            list: List::Attr,
-        }
+        ListIter { memory: self, next: self.by_attr.get(attr), list: List::Attr }
     }
 
     /// The WMEs whose value is the identifier `id` (its parents' links to it), newest first.
     pub fn with_value(&self, id: Symbol) -> ListIter<'_> {
-        ListIter {
-            memory: self,
-            next: self.by_value.get(&id).copied().unwrap_or(NONE),
-            list: List::Value,
-        }
+        ListIter { memory: self, next: self.by_value.get(id), list: List::Value }
     }
 
     /// Forgets everything and restarts the time tags.

@@ -11,7 +11,7 @@ use smallvec::SmallVec;
 use tern_compiler::ir::PreferenceKind;
 use tern_compiler::symbols::Symbol;
 
-use super::state::{Goal, Impasse, ImpasseKind, PrefId, SlotId, StateLinks, WmeOrigin, kind_index};
+use super::state::{Goal, Impasse, ImpasseKind, PrefId, SlotId, StateLinks, WmeOrigin};
 use super::{Agent, IoLinks, SelectionPolicy};
 use crate::trace::{Decision, TraceEvent};
 use crate::wm::WmeId;
@@ -455,13 +455,7 @@ impl Agent {
         if !record.only_added || record.added.is_empty() || record.added.len() > WIDE_SLOT {
             return false;
         }
-        let acceptable = kind_index(PreferenceKind::Acceptable);
-        let only_acceptable = record
-            .preferences
-            .iter()
-            .enumerate()
-            .all(|(kind, list)| kind == acceptable || list.is_empty());
-        if !only_acceptable {
+        if !record.preferences.only_acceptable() {
             return false;
         }
         let mut added = record.added.clone();

@@ -11,7 +11,6 @@
 //! identifier that nothing links to any more (directly, or through a cycle of links that no
 //! state reaches) is garbage: its WMEs and the preferences for them go.
 
-use rustc_hash::FxHashSet;
 use smallvec::SmallVec;
 use tern_compiler::symbols::Symbol;
 
@@ -27,8 +26,9 @@ use crate::wm::WmeId;
 pub(crate) struct Buffer {
     pub adds: Vec<WmeId>,
     pub removes: Vec<WmeId>,
-    /// WMEs already on `removes`.
-    pub removing: FxHashSet<WmeId>,
+    /// By WME index: whether the WME is already on `removes` (cleared as `removes` is
+    /// handed to the matcher, so it is all false between batches).
+    pub removing: Vec<bool>,
     /// Identifiers that lost a link in this batch.
     pub unlinked: Vec<Symbol>,
     /// Garbage collection: which identifiers (by index) a walk has visited.
@@ -41,6 +41,10 @@ pub(crate) struct Buffer {
     pub match_levels: std::cell::RefCell<Vec<Option<WmeId>>>,
     /// The instantiations of a wave (see `preference_phase`).
     pub newly: Vec<super::state::InstId>,
+    /// The matcher's news, in lists that keep their room from one batch to the next.
+    created: Vec<crate::rete::MatchId>,
+    cancelled: Vec<crate::rete::MatchId>,
+    retractions: Vec<crate::rete::Retraction>,
 }
 
 impl Agent {
@@ -75,7 +79,11 @@ impl Agent {
 
     /// Takes a WME out of working memory with the next batch.
     pub(crate) fn remove_wme(&mut self, wme: WmeId) {
-        if !self.buffer.removing.insert(wme) {
+        let index = wme.index();
+        if self.buffer.removing.len() <= index {
+            self.buffer.removing.resize(index + 1, false);
+        }
+        if std::mem::replace(&mut self.buffer.removing[index], true) {
             return;
         }
         let value = self.memory.wme(wme).value;
@@ -87,7 +95,7 @@ impl Agent {
     }
 
     pub(crate) fn is_being_removed(&self, wme: WmeId) -> bool {
-        self.buffer.removing.contains(&wme)
+        self.buffer.removing.get(wme.index()).copied().unwrap_or(false)
     }
 
     pub(crate) fn link_count(&self, id: Symbol) -> u32 {
@@ -119,7 +127,9 @@ impl Agent {
         self.collect_garbage();
         let mut adds = std::mem::take(&mut self.buffer.adds);
         let mut removes = std::mem::take(&mut self.buffer.removes);
-        self.buffer.removing.clear();
+        for &wme in &removes {
+            self.buffer.removing[wme.index()] = false;
+        }
         // Additions first, then removals, each newest first.
         for &wme in adds.iter().rev() {
             let context =
@@ -195,15 +205,25 @@ impl Agent {
 
     /// Files the matcher's new matches and retractions.
     pub(crate) fn sync_matcher(&mut self) {
-        for match_id in self.matcher.take_cancelled() {
+        let mut cancelled = std::mem::take(&mut self.buffer.cancelled);
+        self.matcher.swap_cancelled(&mut cancelled);
+        for &match_id in &cancelled {
             self.drop_pending(match_id);
         }
-        for match_id in self.matcher.take_created() {
+        self.buffer.cancelled = cancelled;
+        let mut created = std::mem::take(&mut self.buffer.created);
+        created.clear();
+        self.matcher.take_created_into(&mut created);
+        for &match_id in &created {
             self.file_new_match(match_id);
         }
-        for retraction in self.matcher.take_retractions() {
+        self.buffer.created = created;
+        let mut retractions = std::mem::take(&mut self.buffer.retractions);
+        self.matcher.swap_retractions(&mut retractions);
+        for retraction in &retractions {
             self.file_retraction(super::state::InstId(retraction.payload));
         }
+        self.buffer.retractions = retractions;
     }
 
     // -----------------------------------------------------------------------------------------

@@ -228,7 +228,7 @@ pub struct Agent {
     pub(crate) goals: Vec<Goal>,
     pub(crate) slots: Slab<Slot>,
     pub(crate) slot_index: FxHashMap<(Symbol, Symbol), SlotId>,
-    pub(crate) slots_of_id: FxHashMap<Symbol, smallvec::SmallVec<[SlotId; 4]>>,
+    pub(crate) slots_of_id: state::SlotsOfId,
     /// Loaded productions by `equivalence::shape`, to find duplicates.
     pub(crate) shapes: FxHashMap<u64, smallvec::SmallVec<[ProductionId; 1]>>,
     pub(crate) changed_slots: Vec<SlotId>,
@@ -243,7 +243,7 @@ pub struct Agent {
     /// Instantiations whose goal is gone; retracted in the next wave.
     pub(crate) nil_goal_retractions: Vec<InstId>,
     /// Where each new match waits: (goal level, persistent).
-    pub(crate) pending_index: FxHashMap<u32, (u32, bool)>,
+    pub(crate) pending_index: state::PendingIndex,
     pub(crate) buffer: memory::Buffer,
     pub(crate) sequence: u64,
     /// The next justification's number (they go up in twos, as Soar's do).
@@ -336,7 +336,7 @@ impl Agent {
             goals: Vec::new(),
             slots: Slab::default(),
             slot_index: FxHashMap::default(),
-            slots_of_id: FxHashMap::default(),
+            slots_of_id: state::SlotsOfId::default(),
             shapes: FxHashMap::default(),
             changed_slots: Vec::new(),
             removing_together: false,
@@ -345,7 +345,7 @@ impl Agent {
             instantiations: Slab::default(),
             wme_info: Vec::new(),
             nil_goal_retractions: Vec::new(),
-            pending_index: FxHashMap::default(),
+            pending_index: state::PendingIndex::default(),
             buffer: memory::Buffer::default(),
             sequence: 0,
             justification_counter: 1,

@@ -21,7 +21,7 @@ impl Agent {
         let context = self.symbols.identifiers.is_goal(id) && attr == self.operator;
         let slot = SlotId(self.slots.insert(Slot::new(id, attr, context)));
         self.slot_index.insert((id, attr), slot);
-        self.slots_of_id.entry(id).or_default().push(slot);
+        self.slots_of_id.push(id, slot);
         slot
     }
 
@@ -58,7 +58,7 @@ impl Agent {
         record.in_memory = true;
         let instantiation = record.instantiation;
         let level = record.level;
-        self.slot_mut(slot).preferences[kind_index(kind)].push(preference);
+        self.slot_mut(slot).preferences.push(kind_index(kind), preference);
         if let Some(inst) = self.instantiations.get_mut(instantiation.0) {
             inst.live_preferences += 1;
         }
@@ -177,9 +177,11 @@ impl Agent {
         for &slot in &self.stale_slots {
             let Some(record) = self.slots.get_mut(slot.0) else { continue };
             let kinds = std::mem::take(&mut record.stale);
-            for (index, list) in record.preferences.iter_mut().enumerate() {
+            for index in 0..super::state::PREFERENCE_KINDS {
                 if kinds & (1 << index) != 0 {
-                    list.retain(|p| preferences.get(p.0).is_some_and(|record| record.in_memory));
+                    record.preferences.retain(index, |p| {
+                        preferences.get(p.0).is_some_and(|record| record.in_memory)
+                    });
                 }
             }
         }

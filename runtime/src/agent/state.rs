@@ -209,6 +209,58 @@ pub fn kind_index(kind: PreferenceKind) -> usize {
     }
 }
 
+/// A slot's preferences by kind, oldest first within a kind. Most slots hold only acceptable
+/// preferences, so that list is inline and the other ten kinds share one allocation, made when
+/// the slot first gets one of them: a slot is small to make, move and drop.
+#[derive(Debug, Clone, Default)]
+pub struct KindLists {
+    acceptable: SmallVec<[PrefId; 2]>,
+    others: Option<Box<[SmallVec<[PrefId; 2]>; PREFERENCE_KINDS - 1]>>,
+}
+
+impl KindLists {
+    /// The list of the kind at `index` (see `kind_index`).
+    pub fn get(&self, index: usize) -> &[PrefId] {
+        match index {
+            0 => &self.acceptable,
+            _ => self.others.as_ref().map_or(&[], |others| others[index - 1].as_slice()),
+        }
+    }
+
+    fn get_mut(&mut self, index: usize) -> &mut SmallVec<[PrefId; 2]> {
+        match index {
+            0 => &mut self.acceptable,
+            _ => &mut self.others.get_or_insert_with(Box::default)[index - 1],
+        }
+    }
+
+    pub fn push(&mut self, index: usize, preference: PrefId) {
+        self.get_mut(index).push(preference);
+    }
+
+    /// Keeps the preferences of the kind at `index` that `keep` says to keep.
+    pub fn retain(&mut self, index: usize, keep: impl FnMut(&mut PrefId) -> bool) {
+        if index == 0 || self.others.is_some() {
+            self.get_mut(index).retain(keep);
+        }
+    }
+
+    /// Every kind's list, in kind order.
+    pub fn iter(&self) -> impl Iterator<Item = &[PrefId]> + '_ {
+        std::iter::once(self.acceptable.as_slice())
+            .chain(self.others.iter().flat_map(|others| others.iter().map(|list| list.as_slice())))
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.acceptable.is_empty() && self.only_acceptable()
+    }
+
+    /// Whether every preference is an acceptable one.
+    pub fn only_acceptable(&self) -> bool {
+        self.others.as_ref().is_none_or(|others| others.iter().all(|list| list.is_empty()))
+    }
+}
+
 /// The preferences and WMEs of one (identifier, attribute).
 #[derive(Debug, Clone)]
 pub struct Slot {
@@ -216,10 +268,8 @@ pub struct Slot {
     pub attr: Symbol,
     /// `(state ^operator ...)`: decided only in the decision phase.
     pub context: bool,
-    /// Preferences by kind, oldest first. Most slots hold one or two preferences of a kind,
-    /// and an inline list of two takes no more room than an empty `Vec`, so a new slot
-    /// allocates nothing.
-    pub preferences: [SmallVec<[PrefId; 2]>; PREFERENCE_KINDS],
+    /// Preferences by kind, oldest first.
+    pub preferences: KindLists,
     /// The slot's WMEs (values that won), oldest first, with the preference behind each.
     pub wmes: SmallVec<[(WmeId, PrefId); 2]>,
     /// Context slots: the acceptable-preference WMEs `(S ^operator X +)`.
@@ -245,7 +295,7 @@ impl Slot {
             id,
             attr,
             context,
-            preferences: Default::default(),
+            preferences: KindLists::default(),
             wmes: SmallVec::new(),
             acceptable_wmes: SmallVec::new(),
             changed: false,
@@ -258,11 +308,96 @@ impl Slot {
     }
 
     pub fn of_kind(&self, kind: PreferenceKind) -> &[PrefId] {
-        &self.preferences[kind_index(kind)]
+        self.preferences.get(kind_index(kind))
     }
 
     pub fn has_preferences(&self) -> bool {
-        self.preferences.iter().any(|list| !list.is_empty())
+        !self.preferences.is_empty()
+    }
+}
+
+/// The slots of each identifier, in the order they were made: a list per identifier, found by
+/// the identifier's index rather than by hashing it (every preference's slot is an
+/// identifier's; a constant's, which no rule can make, would go in `by_constant`).
+#[derive(Debug, Default)]
+pub struct SlotsOfId {
+    by_identifier: Vec<SmallVec<[SlotId; 4]>>,
+    by_constant: rustc_hash::FxHashMap<Symbol, SmallVec<[SlotId; 4]>>,
+}
+
+impl SlotsOfId {
+    /// The slots of `id`, `None` when it has none.
+    pub fn get(&self, id: &Symbol) -> Option<&SmallVec<[SlotId; 4]>> {
+        let list = match id.identifier_index() {
+            Some(index) => self.by_identifier.get(index as usize)?,
+            None => self.by_constant.get(id)?,
+        };
+        (!list.is_empty()).then_some(list)
+    }
+
+    pub fn get_mut(&mut self, id: &Symbol) -> Option<&mut SmallVec<[SlotId; 4]>> {
+        match id.identifier_index() {
+            Some(index) => self.by_identifier.get_mut(index as usize),
+            None => self.by_constant.get_mut(id),
+        }
+    }
+
+    pub fn push(&mut self, id: Symbol, slot: SlotId) {
+        match id.identifier_index() {
+            Some(index) => {
+                let index = index as usize;
+                if self.by_identifier.len() <= index {
+                    self.by_identifier.resize_with(index + 1, SmallVec::new);
+                }
+                self.by_identifier[index].push(slot);
+            }
+            None => self.by_constant.entry(id).or_default().push(slot),
+        }
+    }
+
+    /// Forgets the slots of `id`.
+    pub fn remove(&mut self, id: &Symbol) {
+        match id.identifier_index() {
+            Some(index) => {
+                if let Some(list) = self.by_identifier.get_mut(index as usize) {
+                    *list = SmallVec::new();
+                }
+            }
+            None => {
+                self.by_constant.remove(id);
+            }
+        }
+    }
+
+    pub fn clear(&mut self) {
+        self.by_identifier.clear();
+        self.by_constant.clear();
+    }
+}
+
+/// Where each new match waits for its firing: (goal level, persistent), by match id (the
+/// matcher's ids are small and reused, so a list indexed by them stays as long as the most
+/// matches there have been at once).
+#[derive(Debug, Default)]
+pub struct PendingIndex {
+    entries: Vec<Option<(u32, bool)>>,
+}
+
+impl PendingIndex {
+    pub fn insert(&mut self, match_id: u32, entry: (u32, bool)) {
+        let index = match_id as usize;
+        if self.entries.len() <= index {
+            self.entries.resize(index + 1, None);
+        }
+        self.entries[index] = Some(entry);
+    }
+
+    pub fn remove(&mut self, match_id: &u32) -> Option<(u32, bool)> {
+        self.entries.get_mut(*match_id as usize).and_then(Option::take)
+    }
+
+    pub fn clear(&mut self) {
+        self.entries.clear();
     }
 }
 

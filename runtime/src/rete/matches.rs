@@ -87,6 +87,32 @@ impl Matcher {
         list
     }
 
+    /// `take_created` into a list the caller keeps (appended to), so that filing matches
+    /// allocates nothing.
+    pub fn take_created_into(&mut self, out: &mut Vec<MatchId>) {
+        for index in 0..self.created.len() {
+            let id = self.created[index];
+            if id != NONE {
+                self.matches[id as usize].filed = true;
+                out.push(MatchId(id));
+            }
+        }
+        self.created.clear();
+    }
+
+    /// `take_cancelled` by exchange: `spare` (emptied) becomes the matcher's list, and the
+    /// cancelled matches come back in it, so that neither list is allocated afresh.
+    pub fn swap_cancelled(&mut self, spare: &mut Vec<MatchId>) {
+        spare.clear();
+        std::mem::swap(&mut self.cancelled, spare);
+    }
+
+    /// `take_retractions` by exchange, as `swap_cancelled`.
+    pub fn swap_retractions(&mut self, spare: &mut Vec<Retraction>) {
+        spare.clear();
+        std::mem::swap(&mut self.retractions, spare);
+    }
+
     /// Filed matches that went away without firing since the last call.
     pub fn take_cancelled(&mut self) -> Vec<MatchId> {
         std::mem::take(&mut self.cancelled)

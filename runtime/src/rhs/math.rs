@@ -27,7 +27,12 @@ pub(super) fn register(functions: &mut RhsFunctions) {
 }
 
 /// The arguments as numbers, or the error Soar prints for the first that is not one.
-fn numbers(call: &RhsCall<'_>, args: &[Symbol], name: &str) -> Result<Vec<Number>, String> {
+/// The numbers of a call's arguments; inline, since a call has few (`(+ <v> 1)`).
+fn numbers(
+    call: &RhsCall<'_>,
+    args: &[Symbol],
+    name: &str,
+) -> Result<smallvec::SmallVec<[Number; 4]>, String> {
     args.iter()
         .map(|&arg| {
             call.symbols.number(arg).ok_or_else(|| {
