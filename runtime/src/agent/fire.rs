@@ -175,15 +175,25 @@ impl Agent {
         &self,
         match_id: MatchId,
     ) -> (Vec<Option<MatchedWme>>, Symbol, u32) {
+        let mut wmes = Vec::new();
+        let (goal, level) = self.match_contents_into(match_id, &mut wmes);
+        (wmes, goal, level)
+    }
+
+    /// `match_contents` into a list the caller has (emptied first).
+    fn match_contents_into(
+        &self,
+        match_id: MatchId,
+        wmes: &mut Vec<Option<MatchedWme>>,
+    ) -> (Symbol, u32) {
         let mut levels = self.buffer.match_levels.borrow_mut();
         self.matcher.match_wmes(match_id, &mut levels);
-        let wmes: Vec<Option<MatchedWme>> = levels
-            .iter()
-            .map(|wme| wme.map(|wme| MatchedWme { wme, data: *self.memory.wme(wme) }))
-            .collect();
+        wmes.clear();
+        wmes.extend(
+            levels.iter().map(|wme| wme.map(|wme| MatchedWme { wme, data: *self.memory.wme(wme) })),
+        );
         drop(levels);
-        let (goal, level) = self.deepest_goal(&wmes);
-        (wmes, goal, level)
+        self.deepest_goal(wmes)
     }
 
     /// The deepest state among the identifiers of a match's WMEs, and its level.
@@ -222,14 +232,19 @@ impl Agent {
     /// preference memory).
     pub(crate) fn fire(&mut self, match_id: MatchId, o_supported_wave: bool) -> InstId {
         let production = self.matcher.match_production(match_id);
-        let (wmes, match_goal, match_level) = self.match_contents(match_id);
+        // The lists an instantiation keeps come from those of freed ones (see
+        // `Buffer::recycle_instantiation_lists`).
+        let mut wmes = self.buffer.spare_wmes.pop().unwrap_or_default();
+        let (match_goal, match_level) = self.match_contents_into(match_id, &mut wmes);
         let traces =
             if match_level >= 2 { self.compute_traces(&wmes, match_level) } else { Vec::new() };
         self.instantiation_serial += 1;
         let serial = self.instantiation_serial;
         let compiled = self.network.production(production);
         let rule = &compiled.rule;
-        let mut bindings = vec![None; rule.variables.len()];
+        let mut bindings = self.buffer.spare_bindings.pop().unwrap_or_default();
+        bindings.clear();
+        bindings.resize(rule.variables.len(), None);
         for (index, binding) in bindings.iter_mut().enumerate() {
             if let Some(location) = compiled.bindings[index]
                 && let Some(Some(matched)) = wmes.get(usize::from(location.level) - 1)

@@ -31,6 +31,9 @@ pub(crate) struct Buffer {
     pub removing: Vec<bool>,
     /// Identifiers that lost a link in this batch.
     pub unlinked: Vec<Symbol>,
+    /// An empty list with room, swapped with `unlinked` as garbage collection works through
+    /// it (always empty between collections).
+    unlinked_spare: Vec<Symbol>,
     /// Garbage collection: which identifiers (by index) a walk has visited.
     reached: Vec<bool>,
     /// Garbage collection: identifiers still to visit.
@@ -41,10 +44,33 @@ pub(crate) struct Buffer {
     pub match_levels: std::cell::RefCell<Vec<Option<WmeId>>>,
     /// The instantiations of a wave (see `preference_phase`).
     pub newly: Vec<super::state::InstId>,
+    /// The lists of matched WMEs and bindings of freed instantiations, for the next firings
+    /// (at most `SPARE_LISTS` of each, so that they hold little memory).
+    pub spare_wmes: Vec<Vec<Option<super::state::MatchedWme>>>,
+    pub spare_bindings: Vec<Vec<Option<Symbol>>>,
     /// The matcher's news, in lists that keep their room from one batch to the next.
     created: Vec<crate::rete::MatchId>,
     cancelled: Vec<crate::rete::MatchId>,
     retractions: Vec<crate::rete::Retraction>,
+}
+
+/// The most lists of each kind `Buffer` keeps for reuse.
+const SPARE_LISTS: usize = 16;
+
+impl Buffer {
+    /// Keeps a freed instantiation's lists for a later firing, while there are few kept.
+    pub(crate) fn recycle_instantiation_lists(
+        &mut self,
+        wmes: Vec<Option<super::state::MatchedWme>>,
+        bindings: Vec<Option<Symbol>>,
+    ) {
+        if self.spare_wmes.len() < SPARE_LISTS && wmes.capacity() > 0 {
+            self.spare_wmes.push(wmes);
+        }
+        if self.spare_bindings.len() < SPARE_LISTS && bindings.capacity() > 0 {
+            self.spare_bindings.push(bindings);
+        }
+    }
 }
 
 impl Agent {
@@ -238,13 +264,15 @@ impl Agent {
     /// the identifiers that changed, not the whole of working memory. Removing a garbage
     /// object unlinks its children, which the next round looks at.
     fn collect_garbage(&mut self) {
+        // The two lists trade places each round, so neither is allocated afresh.
+        let mut unlinked = std::mem::take(&mut self.buffer.unlinked_spare);
         loop {
-            let unlinked = std::mem::take(&mut self.buffer.unlinked);
+            std::mem::swap(&mut unlinked, &mut self.buffer.unlinked);
             if unlinked.is_empty() {
-                return;
+                break;
             }
             let mut garbage: SmallVec<[Symbol; 8]> = SmallVec::new();
-            for id in unlinked {
+            for &id in &unlinked {
                 if self.symbols.identifiers.is_goal(id) || self.is_io_link(id) {
                     continue;
                 }
@@ -252,12 +280,14 @@ impl Agent {
                     garbage.push(id);
                 }
             }
+            unlinked.clear();
             garbage.sort();
             garbage.dedup();
             for id in garbage {
                 self.remove_object(id);
             }
         }
+        self.buffer.unlinked_spare = unlinked;
     }
 
     fn is_io_link(&self, id: Symbol) -> bool {
@@ -320,15 +350,20 @@ impl Agent {
 
     /// Removes every WME of an object and the preferences of its slots.
     fn remove_object(&mut self, id: Symbol) {
-        let wmes: Vec<WmeId> = self.memory.of_id(id).collect();
+        // Most objects are small: the lists below are inline.
+        let wmes: SmallVec<[WmeId; 8]> = self.memory.of_id(id).collect();
         for wme in wmes {
             if !self.is_being_removed(wme) {
                 self.remove_wme(wme);
             }
         }
-        let slots: Vec<_> = self.slots_of_id.get(&id).map(|list| list.to_vec()).unwrap_or_default();
+        let slots: SmallVec<[super::state::SlotId; 4]> = self
+            .slots_of_id
+            .get(&id)
+            .map(|list| list.iter().copied().collect())
+            .unwrap_or_default();
         for slot in slots {
-            let preferences: Vec<_> = self
+            let preferences: SmallVec<[super::state::PrefId; 4]> = self
                 .slots
                 .get(slot.0)
                 .map(|s| s.preferences.iter().flatten().copied().collect())

@@ -260,6 +260,7 @@ impl Agent {
                 }
             }
             self.on_instantiation_freed(inst.production);
+            self.buffer.recycle_instantiation_lists(inst.wmes, inst.bindings);
         }
     }
 

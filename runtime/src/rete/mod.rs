@@ -900,10 +900,10 @@ impl Matcher {
         self.link_token_into_node(token, node);
         let list = self.nodes[node as usize].index_keys;
         if list != NONE {
-            let keys: SmallVec<[Location; 2]> =
-                self.index_key_lists[list as usize].iter().map(|(location, _)| *location).collect();
             let level = self.nodes[node as usize].level;
-            for location in keys {
+            // Indexing a token leaves the node's key list as it is.
+            for index in 0..self.index_key_lists[list as usize].len() {
+                let location = self.index_key_lists[list as usize][index].0;
                 let value = self.value_in_own_token(context, token, location, level);
                 self.insert_token_in_bucket(token, TokenKey { node, location, value });
             }

@@ -33,13 +33,19 @@ fn numbers(
     args: &[Symbol],
     name: &str,
 ) -> Result<smallvec::SmallVec<[Number; 4]>, String> {
-    args.iter()
-        .map(|&arg| {
-            call.symbols.number(arg).ok_or_else(|| {
-                format!("Error: non-number ({}) passed to {name} function", call.display(arg))
-            })
-        })
-        .collect()
+    let mut values = smallvec::SmallVec::new();
+    for &arg in args {
+        match call.symbols.number(arg) {
+            Some(value) => values.push(value),
+            None => {
+                return Err(format!(
+                    "Error: non-number ({}) passed to {name} function",
+                    call.display(arg)
+                ));
+            }
+        }
+    }
+    Ok(values)
 }
 
 fn number(call: &mut RhsCall<'_>, number: Number) -> Outcome {
