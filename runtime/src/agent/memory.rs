@@ -11,7 +11,6 @@
 //! identifier that nothing links to any more (directly, or through a cycle of links that no
 //! state reaches) is garbage: its WMEs and the preferences for them go.
 
-use rustc_hash::FxHashSet;
 use smallvec::SmallVec;
 use tern_compiler::symbols::Symbol;
 
@@ -27,10 +26,14 @@ use crate::wm::WmeId;
 pub(crate) struct Buffer {
     pub adds: Vec<WmeId>,
     pub removes: Vec<WmeId>,
-    /// WMEs already on `removes`.
-    pub removing: FxHashSet<WmeId>,
+    /// By WME index: whether the WME is already on `removes` (cleared as `removes` is
+    /// handed to the matcher, so it is all false between batches).
+    pub removing: Vec<bool>,
     /// Identifiers that lost a link in this batch.
     pub unlinked: Vec<Symbol>,
+    /// An empty list with room, swapped with `unlinked` as garbage collection works through
+    /// it (always empty between collections).
+    unlinked_spare: Vec<Symbol>,
     /// Garbage collection: which identifiers (by index) a walk has visited.
     reached: Vec<bool>,
     /// Garbage collection: identifiers still to visit.
@@ -41,6 +44,33 @@ pub(crate) struct Buffer {
     pub match_levels: std::cell::RefCell<Vec<Option<WmeId>>>,
     /// The instantiations of a wave (see `preference_phase`).
     pub newly: Vec<super::state::InstId>,
+    /// The lists of matched WMEs and bindings of freed instantiations, for the next firings
+    /// (at most `SPARE_LISTS` of each, so that they hold little memory).
+    pub spare_wmes: Vec<Vec<Option<super::state::MatchedWme>>>,
+    pub spare_bindings: Vec<Vec<Option<Symbol>>>,
+    /// The matcher's news, in lists that keep their room from one batch to the next.
+    created: Vec<crate::rete::MatchId>,
+    cancelled: Vec<crate::rete::MatchId>,
+    retractions: Vec<crate::rete::Retraction>,
+}
+
+/// The most lists of each kind `Buffer` keeps for reuse.
+const SPARE_LISTS: usize = 16;
+
+impl Buffer {
+    /// Keeps a freed instantiation's lists for a later firing, while there are few kept.
+    pub(crate) fn recycle_instantiation_lists(
+        &mut self,
+        wmes: Vec<Option<super::state::MatchedWme>>,
+        bindings: Vec<Option<Symbol>>,
+    ) {
+        if self.spare_wmes.len() < SPARE_LISTS && wmes.capacity() > 0 {
+            self.spare_wmes.push(wmes);
+        }
+        if self.spare_bindings.len() < SPARE_LISTS && bindings.capacity() > 0 {
+            self.spare_bindings.push(bindings);
+        }
+    }
 }
 
 impl Agent {
@@ -76,7 +106,11 @@ impl Agent {
 
     /// Takes a WME out of working memory with the next batch.
     pub(crate) fn remove_wme(&mut self, wme: WmeId) {
-        if !self.buffer.removing.insert(wme) {
+        let index = wme.index();
+        if self.buffer.removing.len() <= index {
+            self.buffer.removing.resize(index + 1, false);
+        }
+        if std::mem::replace(&mut self.buffer.removing[index], true) {
             return;
         }
         let value = self.memory.wme(wme).value;
@@ -88,7 +122,7 @@ impl Agent {
     }
 
     pub(crate) fn is_being_removed(&self, wme: WmeId) -> bool {
-        self.buffer.removing.contains(&wme)
+        self.buffer.removing.get(wme.index()).copied().unwrap_or(false)
     }
 
     pub(crate) fn link_count(&self, id: Symbol) -> u32 {
@@ -120,7 +154,9 @@ impl Agent {
         self.collect_garbage();
         let mut adds = std::mem::take(&mut self.buffer.adds);
         let mut removes = std::mem::take(&mut self.buffer.removes);
-        self.buffer.removing.clear();
+        for &wme in &removes {
+            self.buffer.removing[wme.index()] = false;
+        }
         // Additions first, then removals, each newest first.
         for &wme in adds.iter().rev() {
             let context =
@@ -196,15 +232,25 @@ impl Agent {
 
     /// Files the matcher's new matches and retractions.
     pub(crate) fn sync_matcher(&mut self) {
-        for match_id in self.matcher.take_cancelled() {
+        let mut cancelled = std::mem::take(&mut self.buffer.cancelled);
+        self.matcher.swap_cancelled(&mut cancelled);
+        for &match_id in &cancelled {
             self.drop_pending(match_id);
         }
-        for match_id in self.matcher.take_created() {
+        self.buffer.cancelled = cancelled;
+        let mut created = std::mem::take(&mut self.buffer.created);
+        created.clear();
+        self.matcher.take_created_into(&mut created);
+        for &match_id in &created {
             self.file_new_match(match_id);
         }
-        for retraction in self.matcher.take_retractions() {
+        self.buffer.created = created;
+        let mut retractions = std::mem::take(&mut self.buffer.retractions);
+        self.matcher.swap_retractions(&mut retractions);
+        for retraction in &retractions {
             self.file_retraction(super::state::InstId(retraction.payload));
         }
+        self.buffer.retractions = retractions;
     }
 
     // -----------------------------------------------------------------------------------------
@@ -219,13 +265,15 @@ impl Agent {
     /// the identifiers that changed, not the whole of working memory. Removing a garbage
     /// object unlinks its children, which the next round looks at.
     fn collect_garbage(&mut self) {
+        // The two lists trade places each round, so neither is allocated afresh.
+        let mut unlinked = std::mem::take(&mut self.buffer.unlinked_spare);
         loop {
-            let unlinked = std::mem::take(&mut self.buffer.unlinked);
+            std::mem::swap(&mut unlinked, &mut self.buffer.unlinked);
             if unlinked.is_empty() {
-                return;
+                break;
             }
             let mut garbage: SmallVec<[Symbol; 8]> = SmallVec::new();
-            for id in unlinked {
+            for &id in &unlinked {
                 if self.symbols.identifiers.is_goal(id) || self.is_io_link(id) {
                     continue;
                 }
@@ -233,12 +281,14 @@ impl Agent {
                     garbage.push(id);
                 }
             }
+            unlinked.clear();
             garbage.sort();
             garbage.dedup();
             for id in garbage {
                 self.remove_object(id);
             }
         }
+        self.buffer.unlinked_spare = unlinked;
     }
 
     fn is_io_link(&self, id: Symbol) -> bool {
@@ -301,15 +351,20 @@ impl Agent {
 
     /// Removes every WME of an object and the preferences of its slots.
     fn remove_object(&mut self, id: Symbol) {
-        let wmes: Vec<WmeId> = self.memory.of_id(id).collect();
+        // Most objects are small: the lists below are inline.
+        let wmes: SmallVec<[WmeId; 8]> = self.memory.of_id(id).collect();
         for wme in wmes {
             if !self.is_being_removed(wme) {
                 self.remove_wme(wme);
             }
         }
-        let slots: Vec<_> = self.slots_of_id.get(&id).map(|list| list.to_vec()).unwrap_or_default();
+        let slots: SmallVec<[super::state::SlotId; 4]> = self
+            .slots_of_id
+            .get(&id)
+            .map(|list| list.iter().copied().collect())
+            .unwrap_or_default();
         for slot in slots {
-            let preferences: Vec<_> = self
+            let preferences: SmallVec<[super::state::PrefId; 4]> = self
                 .slots
                 .get(slot.0)
                 .map(|s| s.preferences.iter().flatten().copied().collect())

@@ -27,14 +27,25 @@ pub(super) fn register(functions: &mut RhsFunctions) {
 }
 
 /// The arguments as numbers, or the error Soar prints for the first that is not one.
-fn numbers(call: &RhsCall<'_>, args: &[Symbol], name: &str) -> Result<Vec<Number>, String> {
-    args.iter()
-        .map(|&arg| {
-            call.symbols.number(arg).ok_or_else(|| {
-                format!("Error: non-number ({}) passed to {name} function", call.display(arg))
-            })
-        })
-        .collect()
+/// The numbers of a call's arguments; inline, since a call has few (`(+ <v> 1)`).
+fn numbers(
+    call: &RhsCall<'_>,
+    args: &[Symbol],
+    name: &str,
+) -> Result<smallvec::SmallVec<[Number; 4]>, String> {
+    let mut values = smallvec::SmallVec::new();
+    for &arg in args {
+        match call.symbols.number(arg) {
+            Some(value) => values.push(value),
+            None => {
+                return Err(format!(
+                    "Error: non-number ({}) passed to {name} function",
+                    call.display(arg)
+                ));
+            }
+        }
+    }
+    Ok(values)
 }
 
 fn number(call: &mut RhsCall<'_>, number: Number) -> Outcome {
