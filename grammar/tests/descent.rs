@@ -14,6 +14,10 @@ use std::path::{Path, PathBuf};
 use proptest::prelude::*;
 use tern_grammar::ast::Item;
 
+#[path = "support/fragments.rs"]
+mod fragments;
+use fragments::FRAGMENTS;
+
 /// Both readings of `body`, which starts at byte `base` of its file, as text.
 fn readings(body: &str, base: usize) -> (String, String) {
     let descent = tern_grammar::parse_production_body(body, base);
@@ -124,59 +128,10 @@ fn broken_productions_read_the_same_both_ways() {
     assert!(cases > 1000, "{cases} broken bodies");
 }
 
-const FRAGMENTS: &[&str] = &[
-    "(",
-    ")",
-    "{",
-    "}",
-    "^",
-    "-->",
-    "-",
-    "+",
-    "!",
-    "~",
-    "=",
-    "<>",
-    "<",
-    ">",
-    "<=",
-    ">=",
-    "<=>",
-    "<<",
-    ">>",
-    "&",
-    ",",
-    ".",
-    "@",
-    "@+",
-    "@-",
-    "!@",
-    "<s>",
-    "<o>",
-    "state",
-    "impasse",
-    "e1",
-    "name",
-    "operator",
-    "5",
-    "-1",
-    "1.5",
-    "|a b|",
-    "\"doc\"",
-    ":o-support",
-    ":bogus",
-    "(write",
-    "(crlf)",
-    "(+",
-    "<s>",
-    "^name",
-    "(state <s>",
-    "(<s>",
-    "^operator <o> +",
-];
-
 fn body_soup() -> impl Strategy<Value = String> {
-    let fragment = prop::sample::select(FRAGMENTS);
+    // The fragments of the other property tests, with more of the shapes a rule is made of.
+    let shapes = &["(state <s>", "(<s>", "^name", "^operator <o> +", "(+", "(<s> ^a <x>)", "-->"];
+    let fragment = prop::sample::select([FRAGMENTS, &shapes[..]].concat());
     let name = prop::sample::select(&["soup", "soup \"doc\"", "soup :o-support", "<v>", "7"][..]);
     (name, prop::collection::vec(fragment, 0..40))
         .prop_map(|(name, parts)| format!("{name} {}", parts.join(" ")))

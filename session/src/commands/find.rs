@@ -190,31 +190,8 @@ fn pattern_elements(rule: &Rule, rhs: bool, wildcard: Option<Symbol>) -> Vec<Ele
             RhsValue::Call(_) => Wanted::Anything,
         }
     };
-    if rhs {
-        return rule
-            .actions
-            .iter()
-            .filter_map(|action| match action {
-                Action::Make(make) => Some(Element::Action {
-                    preference: make.preference,
-                    fields: [wanted_rhs(&make.id), wanted_rhs(&make.attr), wanted_rhs(&make.value)],
-                    referent: make.referent.as_ref().map(wanted_rhs),
-                }),
-                Action::Call(_) => None,
-            })
-            .collect();
-    }
-    let mut triples = Vec::new();
-    flatten(&rule.conditions, false, &mut triples);
-    triples
-        .into_iter()
-        .filter(|(triple, _)| !is_probe(triple.variable_in(tern_compiler::ir::Field::Id)))
-        .map(|(triple, negated)| Element::Condition {
-            negated,
-            acceptable: triple.acceptable,
-            fields: [wanted(&triple.id), wanted(&triple.attr), wanted(&triple.value)],
-        })
-        .collect()
+    let keep = |triple: &Triple| !is_probe(triple.variable_in(tern_compiler::ir::Field::Id));
+    elements(rule, rhs, wanted, wanted_rhs, keep)
 }
 
 /// A rule's elements: its conditions, those of conjunctive negations as negated ones (or its
@@ -239,6 +216,18 @@ fn rule_elements(rule: &Rule, rhs: bool) -> Vec<Element<Option<Term>>> {
         RhsValue::Constant(symbol) => Some(Term::Constant(*symbol)),
         RhsValue::Call(_) => None,
     };
+    elements(rule, rhs, term, term_rhs, |_| true)
+}
+
+/// A rule's conditions that `keep` takes, those of conjunctive negations as negated ones (or
+/// its actions), each field read by `of_tests` (or `of_value`).
+fn elements<T>(
+    rule: &Rule,
+    rhs: bool,
+    of_tests: impl Fn(&[FieldTest]) -> T,
+    of_value: impl Fn(&RhsValue) -> T,
+    keep: impl Fn(&Triple) -> bool,
+) -> Vec<Element<T>> {
     if rhs {
         return rule
             .actions
@@ -246,8 +235,8 @@ fn rule_elements(rule: &Rule, rhs: bool) -> Vec<Element<Option<Term>>> {
             .filter_map(|action| match action {
                 Action::Make(make) => Some(Element::Action {
                     preference: make.preference,
-                    fields: [term_rhs(&make.id), term_rhs(&make.attr), term_rhs(&make.value)],
-                    referent: make.referent.as_ref().map(term_rhs),
+                    fields: [of_value(&make.id), of_value(&make.attr), of_value(&make.value)],
+                    referent: make.referent.as_ref().map(&of_value),
                 }),
                 Action::Call(_) => None,
             })
@@ -257,10 +246,11 @@ fn rule_elements(rule: &Rule, rhs: bool) -> Vec<Element<Option<Term>>> {
     flatten(&rule.conditions, false, &mut triples);
     triples
         .into_iter()
+        .filter(|(triple, _)| keep(triple))
         .map(|(triple, negated)| Element::Condition {
             negated,
             acceptable: triple.acceptable,
-            fields: [term(&triple.id), term(&triple.attr), term(&triple.value)],
+            fields: [of_tests(&triple.id), of_tests(&triple.attr), of_tests(&triple.value)],
         })
         .collect()
 }
