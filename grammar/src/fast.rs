@@ -351,12 +351,7 @@ impl Reader<'_> {
     /// `Constant` (with `keywords`) or `ConstantNotKeyword`.
     fn constant(&mut self, keywords: bool) -> Read<Constant> {
         let start = self.start();
-        let allowed = match self.peek()? {
-            Token::Symbol(_) | Token::Identifier(_) | Token::Integer(_) | Token::Float(_) => true,
-            Token::State | Token::Impasse => keywords,
-            _ => false,
-        };
-        if !allowed {
+        if !is_constant(self.peek()?, keywords) {
             return None;
         }
         let value = match self.take()? {
@@ -476,18 +471,24 @@ fn tight<T>(mut list: Vec<T>) -> Vec<T> {
 
 /// Whether `token` can start a test: `Test` with `keywords`, `IdTest` without.
 fn starts_test(token: &Token, keywords: bool) -> bool {
+    is_constant(token, keywords)
+        || relation(token).is_some()
+        || matches!(
+            token,
+            Token::Variable(_)
+                | Token::UnaryAt
+                | Token::UnaryNotAt
+                | Token::LessLess
+                | Token::LBrace
+        )
+}
+
+/// Whether `token` is a constant: `Constant` with `keywords`, `ConstantNotKeyword` without.
+fn is_constant(token: &Token, keywords: bool) -> bool {
     match token {
+        Token::Symbol(_) | Token::Identifier(_) | Token::Integer(_) | Token::Float(_) => true,
         Token::State | Token::Impasse => keywords,
-        Token::Variable(_)
-        | Token::Symbol(_)
-        | Token::Identifier(_)
-        | Token::Integer(_)
-        | Token::Float(_)
-        | Token::UnaryAt
-        | Token::UnaryNotAt
-        | Token::LessLess
-        | Token::LBrace => true,
-        _ => relation(token).is_some(),
+        _ => false,
     }
 }
 
@@ -507,17 +508,7 @@ fn relation(token: &Token) -> Option<Relation> {
 }
 
 fn starts_rhs_value(token: &Token) -> bool {
-    matches!(
-        token,
-        Token::Variable(_)
-            | Token::LParen
-            | Token::Symbol(_)
-            | Token::Identifier(_)
-            | Token::Integer(_)
-            | Token::Float(_)
-            | Token::State
-            | Token::Impasse
-    )
+    is_constant(token, true) || matches!(token, Token::Variable(_) | Token::LParen)
 }
 
 /// `PreferenceToken`.

@@ -74,21 +74,14 @@ impl Matcher {
     /// Matches created since the last call that still exist, oldest first; they count as
     /// filed from now on.
     pub fn take_created(&mut self) -> Vec<MatchId> {
-        // The log keeps its buffer, so the next matches are logged without allocating.
         let mut list = Vec::with_capacity(self.created.len());
-        for index in 0..self.created.len() {
-            let id = self.created[index];
-            if id != NONE {
-                self.matches[id as usize].filed = true;
-                list.push(MatchId(id));
-            }
-        }
-        self.created.clear();
+        self.take_created_into(&mut list);
         list
     }
 
     /// `take_created` into a list the caller keeps (appended to), so that filing matches
-    /// allocates nothing.
+    /// allocates nothing. The log keeps its buffer, so the next matches are logged without
+    /// allocating.
     pub fn take_created_into(&mut self, out: &mut Vec<MatchId>) {
         for index in 0..self.created.len() {
             let id = self.created[index];

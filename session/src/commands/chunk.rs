@@ -27,6 +27,25 @@ const RECORDED: &[(&str, &str)] = &[
     ("allow-uncertain-operators", "on"),
 ];
 
+/// The on/off settings chunking acts on, each a flag of the learning settings or controls.
+const SWITCHES: &[&str] = &[
+    "bottom-only",
+    "add-osk",
+    "allow-local-negations",
+    "interrupt",
+    "explain-interrupt",
+    "warning-interrupt",
+];
+
+/// A setting's value that must be a whole number above 0 (`max-chunks`, `max-dupes`).
+fn whole_above_zero(parsed: &Parsed, value: &str) -> Result<u32, CommandError> {
+    value
+        .parse()
+        .ok()
+        .filter(|&n: &u32| n > 0)
+        .ok_or_else(|| parsed.error(format!("`{value}` is not a whole number above 0")))
+}
+
 fn on_off(value: bool) -> &'static str {
     if value { "on" } else { "off" }
 }
@@ -70,22 +89,21 @@ impl Session {
             ("?", _) => self.reply(&self.chunk_table()),
             ("stats", _) => self.reply(&self.chunk_stats()),
             ("singleton", _) => self.singleton(parsed)?,
-            ("bottom-only" | "allow-local-negations" | "add-osk", None) => {
-                let settings = self.agent.learning();
-                let on = match name {
-                    "bottom-only" => settings.bottom_only,
-                    "add-osk" => settings.add_osk,
-                    _ => settings.allow_local_negations,
-                };
+            (name, None) if SWITCHES.contains(&name) => {
+                let on = self.chunk_switch(name);
                 self.reply(&format!("{name} is {}\n", on_off(on)));
             }
-            ("bottom-only" | "allow-local-negations" | "add-osk", Some(value)) => {
-                let settings = self.agent.learning_mut();
+            (name, Some(value)) if SWITCHES.contains(&name) => {
                 let on = value == "on";
                 match name {
-                    "bottom-only" => settings.bottom_only = on,
-                    "add-osk" => settings.add_osk = on,
-                    _ => settings.allow_local_negations = on,
+                    "bottom-only" => self.agent.learning_mut().bottom_only = on,
+                    "add-osk" => self.agent.learning_mut().add_osk = on,
+                    "allow-local-negations" => self.agent.learning_mut().allow_local_negations = on,
+                    "interrupt" => self.agent.learning_controls_mut().interrupt = on,
+                    "explain-interrupt" => {
+                        self.agent.learning_controls_mut().explain_interrupt = on
+                    }
+                    _ => self.agent.learning_controls_mut().warning_interrupt = on,
                 }
                 self.reply(&format!("{name} is now {value}\n"));
             }
@@ -105,25 +123,9 @@ impl Session {
                 self.reply(&format!("max-dupes is {max}\n"));
             }
             ("max-dupes", Some(value)) => {
-                let max = value.parse().ok().filter(|&n: &u32| n > 0).ok_or_else(|| {
-                    parsed.error(format!("`{value}` is not a whole number above 0"))
-                })?;
+                let max = whole_above_zero(parsed, value)?;
                 self.agent.learning_controls_mut().max_dupes = max;
                 self.reply(&format!("max-dupes is now {max}\n"));
-            }
-            ("interrupt" | "explain-interrupt" | "warning-interrupt", None) => {
-                let on = self.chunk_interrupt(name);
-                self.reply(&format!("{name} is {}\n", on_off(on)));
-            }
-            ("interrupt" | "explain-interrupt" | "warning-interrupt", Some(value)) => {
-                let controls = self.agent.learning_controls_mut();
-                let on = value == "on";
-                match name {
-                    "interrupt" => controls.interrupt = on,
-                    "explain-interrupt" => controls.explain_interrupt = on,
-                    _ => controls.warning_interrupt = on,
-                }
-                self.reply(&format!("{name} is now {value}\n"));
             }
             ("automatically-create-singletons" | "user-singletons" | "allow-opaque", value) => {
                 self.singleton_setting(name, value)
@@ -133,36 +135,33 @@ impl Session {
                 self.reply(&format!("max-chunks is {max}\n"));
             }
             ("max-chunks", Some(value)) => {
-                let max = value.parse().ok().filter(|&n: &u32| n > 0).ok_or_else(|| {
-                    parsed.error(format!("`{value}` is not a whole number above 0"))
-                })?;
+                let max = whole_above_zero(parsed, value)?;
                 self.agent.learning_mut().max_chunks = max;
                 self.reply(&format!("max-chunks is now {max}\n"));
             }
-            (name, value) => {
-                let default = RECORDED.iter().find(|(n, _)| *n == name).map_or("off", |(_, d)| *d);
-                let key = ("chunk", name.to_owned());
-                match value {
-                    None => {
-                        let current = self.recorded.get(&key).map_or(default, String::as_str);
-                        self.reply(&format!("{name} is {current}\n"));
-                    }
-                    Some(value) => {
-                        self.recorded.insert(key, value.to_owned());
-                        self.reply(&format!(
+            (name, value) => match value {
+                None => {
+                    let current = self.recorded_chunk(name);
+                    self.reply(&format!("{name} is {current}\n"));
+                }
+                Some(value) => {
+                    self.recorded.insert(("chunk", name.to_owned()), value.to_owned());
+                    self.reply(&format!(
                             "{name} is now {value}\nNote: Tern records {name}; its chunking does not act on it (docs/LANGUAGE.md, Chunking).\n"
                         ));
-                    }
                 }
-            }
+            },
         }
         Ok(())
     }
 
-    /// Whether one of the learning interrupts is on.
-    fn chunk_interrupt(&self, name: &str) -> bool {
-        let controls = self.agent.learning_controls();
+    /// Whether one of the on/off settings of [`SWITCHES`] is on.
+    fn chunk_switch(&self, name: &str) -> bool {
+        let (settings, controls) = (self.agent.learning(), self.agent.learning_controls());
         match name {
+            "bottom-only" => settings.bottom_only,
+            "add-osk" => settings.add_osk,
+            "allow-local-negations" => settings.allow_local_negations,
             "interrupt" => controls.interrupt,
             "explain-interrupt" => controls.explain_interrupt,
             _ => controls.warning_interrupt,
@@ -237,7 +236,7 @@ impl Session {
             ("explain-interrupt", "Stop after learning rule watched by explainer"),
             ("warning-interrupt", "Stop after detecting learning issue"),
         ] {
-            row(&mut text, name, on_off(self.chunk_interrupt(name)), help);
+            row(&mut text, name, on_off(self.chunk_switch(name)), help);
         }
         text.push_str(&format!("{:-^51}\n", " Fine Tune "));
         row(&mut text, "singleton", "", "Print all WME singletons");
