@@ -6,7 +6,6 @@
 //! WME past its removal (instantiations, for backtracing) keeps a copy of its fields and its
 //! time tag, which is never reused.
 
-use rustc_hash::FxHashMap;
 use tern_compiler::ir::Field;
 use tern_compiler::symbols::Symbol;
 
@@ -64,6 +63,7 @@ enum List {
 }
 
 impl Slot {
+    #[inline(always)]
     fn links(&mut self, list: List) -> (&mut u32, &mut u32) {
         match list {
             List::Id => (&mut self.next_of_id, &mut self.prev_of_id),
@@ -81,38 +81,38 @@ impl Slot {
     }
 }
 
-/// The heads of one index's lists, by key: an identifier's by its index (no hashing on the
-/// hot paths, where keys are identifiers), a constant's in a hash map.
+/// The heads of one index's lists, by key. Identifiers and constants both have dense
+/// indexes (into the identifier and the constant table), so a key's head is found by index,
+/// with no hashing: the two vectors grow to the highest index used as a key.
 #[derive(Debug, Default)]
 struct Heads {
     by_identifier: Vec<u32>,
-    by_constant: FxHashMap<Symbol, u32>,
+    by_constant: Vec<u32>,
 }
 
 impl Heads {
     fn get(&self, key: Symbol) -> u32 {
-        match key.identifier_index() {
-            Some(index) => self.by_identifier.get(index as usize).copied().unwrap_or(NONE),
-            None => self.by_constant.get(&key).copied().unwrap_or(NONE),
-        }
+        let (list, index) = match key.identifier_index() {
+            Some(index) => (&self.by_identifier, index as usize),
+            None => (&self.by_constant, key.bits() as usize),
+        };
+        list.get(index).copied().unwrap_or(NONE)
     }
 
     /// Makes `head` the head of `key`'s list (`NONE`: the list is empty) and returns the old.
+    #[inline(always)]
     fn replace(&mut self, key: Symbol, head: u32) -> u32 {
-        match key.identifier_index() {
-            Some(index) => {
-                let index = index as usize;
-                if self.by_identifier.len() <= index {
-                    if head == NONE {
-                        return NONE;
-                    }
-                    self.by_identifier.resize(index + 1, NONE);
-                }
-                std::mem::replace(&mut self.by_identifier[index], head)
+        let (list, index) = match key.identifier_index() {
+            Some(index) => (&mut self.by_identifier, index as usize),
+            None => (&mut self.by_constant, key.bits() as usize),
+        };
+        if list.len() <= index {
+            if head == NONE {
+                return NONE;
             }
-            None if head == NONE => self.by_constant.remove(&key).unwrap_or(NONE),
-            None => self.by_constant.insert(key, head).unwrap_or(NONE),
+            list.resize(index + 1, NONE);
         }
+        std::mem::replace(&mut list[index], head)
     }
 }
 
@@ -167,6 +167,7 @@ impl WorkingMemory {
         wme_id
     }
 
+    #[inline(always)]
     fn heads(&mut self, list: List) -> &mut Heads {
         match list {
             List::Id => &mut self.by_id,
@@ -176,6 +177,7 @@ impl WorkingMemory {
     }
 
     /// Puts a slot at the front of the list of `key`.
+    #[inline(always)]
     fn push_front(&mut self, list: List, key: Symbol, slot: u32) {
         let head = self.heads(list).replace(key, slot);
         *self.slots[slot as usize].links(list).0 = head;
@@ -185,6 +187,7 @@ impl WorkingMemory {
     }
 
     /// Takes a slot out of the list of `key`.
+    #[inline(always)]
     fn unlink(&mut self, list: List, key: Symbol, slot: u32) {
         let (next, prev) = {
             let (next, prev) = self.slots[slot as usize].links(list);
