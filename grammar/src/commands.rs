@@ -101,6 +101,23 @@ struct Splitter<'a> {
     diagnostics: Vec<Diagnostic>,
 }
 
+/// The bytes `read_braces` looks at one by one; every other byte is copied as it is. A
+/// table, so that scanning a production body costs a load and a test a byte.
+const ENDS_PLAIN_RUN: [bool; 256] = {
+    let mut table = [false; 256];
+    let mut index = 0;
+    let special = *b"\\#|{}\n";
+    while index < special.len() {
+        table[special[index] as usize] = true;
+        index += 1;
+    }
+    table
+};
+
+fn ends_plain_run(byte: u8) -> bool {
+    ENDS_PLAIN_RUN[byte as usize]
+}
+
 fn is_blank(byte: u8) -> bool {
     matches!(byte, b' ' | b'\t' | b'\r' | 0x0b | 0x0c)
 }
@@ -410,16 +427,18 @@ impl Splitter<'_> {
                     };
                 }
                 _ => {
-                    let character_end = self.source[self.position..]
-                        .chars()
-                        .next()
-                        .map_or(self.position + 1, |character| {
-                            self.position + character.len_utf8()
-                        });
+                    // The byte here, and the run of bytes after it that no arm above looks
+                    // at, are taken whole. A run stops only at an ASCII byte, so it ends on
+                    // a character boundary.
+                    let run_end = self.bytes[self.position..]
+                        .iter()
+                        .position(|&byte| ends_plain_run(byte))
+                        .map_or(self.bytes.len(), |offset| self.position + offset);
+                    let run_end = run_end.max(self.position + 1);
                     if keep_text {
-                        text.push_str(&self.source[self.position..character_end]);
+                        text.push_str(&self.source[self.position..run_end]);
                     }
-                    self.position = character_end;
+                    self.position = run_end;
                 }
             }
         };

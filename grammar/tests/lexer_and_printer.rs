@@ -281,3 +281,22 @@ fn each_snippet_of_a_report_is_headed_by_its_own_place() {
     let rendered = tern_grammar::render(&[diagnostic], "two.soar", source, false);
     assert_eq!(snippet_headers(&rendered), ["two.soar:3:1", "two.soar:1:7"], "{rendered}");
 }
+
+/// A braced word is read by runs of plain bytes: its text must still be every character
+/// between the braces, with multi-byte characters, bars, escapes and nested braces intact,
+/// and a production body with such characters must still parse.
+#[test]
+fn braced_words_keep_every_character() {
+    let source = "echo {café |{ # }| \\} {nested ü} end}\nsp {rule*utf8 (state <s> ^name |naïve }{ #|) --> (<s> ^seen |ça|)}\n";
+    let (file, diagnostics) = tern_grammar::parse(source);
+    assert!(diagnostics.is_empty(), "{diagnostics:?}");
+    let [Item::Command(command), Item::Production(production)] = file.items.as_slice() else {
+        panic!("expected a command and a production: {:?}", file.items);
+    };
+    assert_eq!(command.args.len(), 1);
+    assert_eq!(command.args[0].quoting, Quoting::Braces);
+    assert_eq!(command.args[0].text, "café |{ # }| \\} {nested ü} end");
+    assert_eq!(production.name.text.as_str(), "rule*utf8");
+    let printed = print_production(production);
+    assert!(printed.contains("|naïve }{ #|") && printed.contains("|ça|"), "{printed}");
+}
