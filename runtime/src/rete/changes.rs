@@ -92,7 +92,16 @@ impl Matcher {
         state.level = definition.level;
         if let NodeKind::Join(spec) | NodeKind::Negative(spec) = &definition.kind {
             state.memory = spec.alpha.0;
-            state.test_set = self.intern_tests(&spec.tests, spec.hash_test().copied());
+            // The hashed equality is left out of the tests run on a candidate: every
+            // candidate comes from the bucket of the value it compares, so it holds.
+            let unhashed: tern_compiler::network::JoinTests = spec
+                .tests
+                .iter()
+                .enumerate()
+                .filter(|&(index, _)| spec.hash != Some(index as u8))
+                .map(|(_, test)| *test)
+                .collect();
+            state.test_set = self.intern_tests(&unhashed, spec.hash_test().copied());
         }
         self.nodes[node.index()] = state;
 

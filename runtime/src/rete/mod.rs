@@ -260,6 +260,8 @@ const EMPTY_NODE: NodeState = NodeState {
 /// Join tests, shared by every node that has the same ones.
 #[derive(Debug, Clone, Default)]
 struct TestSet {
+    /// The tests run on each candidate: all but the hashed equality, which every candidate
+    /// meets (it comes from the hash bucket of the value compared).
     tests: Box<[JoinTest]>,
     /// The equality hashed on, if any.
     hash: Option<JoinTest>,
