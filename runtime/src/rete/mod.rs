@@ -33,6 +33,7 @@ use smallvec::SmallVec;
 use tern_compiler::ir::Field;
 use tern_compiler::network::{AlphaMemId, JoinTest, Location, Network, NodeId, ProductionId, ROOT};
 use tern_compiler::symbols::Symbol;
+use tern_grammar::ast::Relation;
 
 use crate::symbols::SymbolTable;
 use crate::wm::{Wme, WmeId, WorkingMemory};
@@ -795,7 +796,11 @@ impl Matcher {
             } else {
                 self.token_value(context, parent_token, test.other, level)
             };
-            relation_holds(test.relation, mine, other, context.symbols)
+            match test.relation {
+                Relation::Equal => mine == other,
+                Relation::NotEqual => mine != other,
+                relation => relation_holds(relation, mine, other, context.symbols),
+            }
         })
     }
 
