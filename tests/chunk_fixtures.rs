@@ -100,9 +100,10 @@ fn explain_shows_how_a_chunk_and_a_justification_were_learned() {
     let mut text = String::new();
     // A chunk learned through the tie's items and through another chunk's firings; then a
     // justification, which is kept because its result is o-supported.
-    for (fixture, rule) in
-        [("tie-evaluation", "chunk*tie*compare*t5-1"), ("local-negation-off", "justify1")]
-    {
+    for (fixture, rule) in [
+        ("tie-evaluation", "chunk*tie*compare*t5-1"),
+        ("local-negation-off", "justify*pick*apply*choose*t4-1"),
+    ] {
         let (mut session, buffer) = run_fixture(fixture, OutputFormat::Text);
         for command in [format!("explain {rule}"), "explain".to_owned()] {
             session.source_text(&SourceText { name: "<explain>".into(), text: command.clone() });

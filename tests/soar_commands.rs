@@ -507,6 +507,62 @@ fn naming_style_numbered_names_chunks_with_a_counter() {
     assert!(shown.lines().any(|l| l.starts_with("naming-style") && l.contains("numbered")));
 }
 
+fn justification_names(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>) -> Vec<String> {
+    let mut names: Vec<String> =
+        ok(session, memory, "print --justifications").lines().map(str::to_owned).collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn justifications_are_named_as_soar_names_them() {
+    // Learning off (`chunk never`, the default): `justifyN` whatever the style, from a
+    // counter that goes up in twos. The substate's six firings each make a justification.
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\n{LEARNER}\nrun 2"));
+    let names = justification_names(&mut session, &memory);
+    let mut expected: Vec<String> = (0..6).map(|n| format!("justify{}", 2 * n + 1)).collect();
+    expected.sort();
+    assert_eq!(names, expected);
+    // Learning on but not in this state (`chunk only`, no `force-learn`): the rule style
+    // names a justification as it names a chunk, `justify*RULE*...*tD-N`, N counting the
+    // decision's justifications.
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, &format!("watch 0\nchunk only\n{LEARNER}\nrun 2"));
+    let names = justification_names(&mut session, &memory);
+    assert_eq!(names.len(), 6, "{names:?}");
+    let mut numbers: Vec<u32> = names
+        .iter()
+        .map(|name| {
+            let rest = name
+                .strip_prefix("justify*sub*see*t1-")
+                .or_else(|| name.strip_prefix("justify*sub*mark*t1-"))
+                .unwrap_or_else(|| panic!("a rule-style justification name: {name}"));
+            rest.parse().expect("the justification's number in the decision")
+        })
+        .collect();
+    numbers.sort();
+    assert_eq!(numbers, [1, 2, 3, 4, 5, 6]);
+    assert_eq!(names.iter().filter(|name| name.starts_with("justify*sub*mark*")).count(), 1);
+    // After `init-soar` (which removes justifications), the names carry the run's number:
+    // `t2-1-N` is the second run's first decision.
+    ok(&mut session, &memory, "init-soar\nrun 2");
+    let names = justification_names(&mut session, &memory);
+    assert_eq!(names.len(), 6, "{names:?}");
+    assert!(
+        names.iter().all(|name| name.starts_with("justify*sub*") && name.contains("*t2-1-")),
+        "{names:?}"
+    );
+    // The numbered style with learning on: `justifyN` too.
+    let (mut session, memory) = new_session();
+    ok(
+        &mut session,
+        &memory,
+        &format!("watch 0\nchunk only\nchunk naming-style numbered\n{LEARNER}\nrun 2"),
+    );
+    assert_eq!(justification_names(&mut session, &memory), expected);
+}
+
 #[test]
 fn max_dupes_stops_learning_from_a_rule_for_the_decision() {
     // Soar's default, 3: the second, third and fourth firings of sub*see are duplicates and

@@ -180,6 +180,31 @@ pub(crate) struct Backtrace {
     pub selection_knowledge: Vec<InstId>,
 }
 
+/// What an explanation tested that a rule learned from it passes on through its first
+/// instantiation (the one made for the match it was learned from): a state above that
+/// backtraces through that instantiation learns as if its own explanation had tested it.
+/// Soar keeps these on the instantiation (`tested_LTM`, `tested_local_negation`,
+/// `tested_quiescence`); later firings of the learned rule pass nothing on.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub(crate) struct Inherited {
+    /// Went through what semantic or episodic memory retrieved into a substate.
+    pub ltm_recall: bool,
+    /// Tested a negation of a substate alone.
+    pub local_negation: bool,
+    /// Tested `^quiescence t`.
+    pub quiescence: bool,
+}
+
+impl Inherited {
+    pub(crate) fn of(backtrace: &Backtrace) -> Inherited {
+        Inherited {
+            ltm_recall: backtrace.tested_ltm_recall,
+            local_negation: backtrace.local_negation,
+            quiescence: backtrace.tested_quiescence,
+        }
+    }
+}
+
 /// A WME to trace, or a ground, as found in an instantiation.
 #[derive(Debug, Clone, Copy)]
 struct Found {
@@ -200,6 +225,8 @@ struct Walk {
     visited: Vec<InstId>,
     quiescence: bool,
     tested_ltm_recall: bool,
+    /// A learned rule's instantiation backtraced through passed on a local negation.
+    inherited_local_negation: bool,
     identities: Identities,
     constraints: Vec<Constraint>,
     /// Instantiations of a selected operator's selection knowledge, still to backtrace.
@@ -282,7 +309,7 @@ impl Agent {
         let reach = self.identifiers_reached(&walk.grounds);
         let mut negations = Vec::new();
         let mut connected_negations = Vec::new();
-        let mut local_negation = false;
+        let mut local_negation = walk.inherited_local_negation;
         for &(instantiation, index) in walk.negated.iter().rev() {
             match self.connected_negation(instantiation, index, &reach) {
                 Some(condition) => {
@@ -481,8 +508,16 @@ impl Agent {
             return;
         }
         inst.backtrace_mark = mark;
+        let serial = inst.serial;
         if inst.production == ARCHITECTURAL {
             walk.tested_ltm_recall = true;
+        }
+        if let Some(&(recorded, inherited)) = self.learned_inherited.get(&instantiation.0)
+            && recorded == serial
+        {
+            walk.tested_ltm_recall |= inherited.ltm_recall;
+            walk.inherited_local_negation |= inherited.local_negation;
+            walk.quiescence |= inherited.quiescence;
         }
         walk.visited.push(instantiation);
         self.trace_bt_instantiation(instantiation, false);

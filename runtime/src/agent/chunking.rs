@@ -156,7 +156,6 @@ impl Agent {
             namer,
         } = source;
         let name = production.name.text.clone();
-        self.chunk_named(&name);
         // Watch level 2 shows a rejected rule as it was built, as Soar's does; the agent keeps
         // the tree it adds, so a copy is kept for that, and only when it may be shown.
         let kept = self.watching(2).then(|| production.clone());
@@ -194,7 +193,6 @@ impl Agent {
             info.explanation = Some(Box::new(explanation));
         }
         self.stats.chunks_made += 1;
-        self.rules_this_decision += 1;
         self.trace_learned(production);
         self.chunk_learned(firing, production);
         ChunkOutcome::Learned(self.learned_instantiation(production, firing, results, backtrace))
@@ -693,7 +691,8 @@ impl Agent {
             actions.push(ast::Action::Make(action));
         }
 
-        let (name, depth, original) = self.chunk_name(firing);
+        let super::learning_controls::LearnedName { name, depth, original } =
+            self.learned_rule_name(firing, super::learning_controls::LearnedKind::Chunk, true);
         Some(ChunkSource {
             production: ast::Production {
                 name: ast::Name { text: name.into(), span: Span::SYNTHETIC },
@@ -1040,43 +1039,6 @@ impl Agent {
         }
     }
 
-    /// `chunk*<rule>*[<impasse>*]t<decision>-<n>`, with `chunkx2` and up for chunks learned
-    /// from chunks' firings; the rule named is the original rule behind them. In the numbered
-    /// style (`chunk naming-style numbered`), `chunk<N>` (see `learning_controls`).
-    fn chunk_name(&self, firing: InstId) -> (String, u32, String) {
-        let inst = self.instantiations.get(firing.0).expect("the firing exists");
-        let info = self.productions.info(inst.production);
-        let depth = info.map_or(0, |info| info.naming_depth);
-        let original = info
-            .map(|info| info.original_name.clone().unwrap_or_else(|| info.name.clone()))
-            .unwrap_or_else(|| inst.rule.to_string());
-        if let Some(numbered) = self.numbered_chunk_name() {
-            return (numbered, depth + 1, original);
-        }
-        let mut name = String::from("chunk");
-        if depth > 0 {
-            name.push_str(&format!("x{}", depth + 1));
-        }
-        name.push('*');
-        name.push_str(&original);
-        let level = inst.match_level as usize;
-        if level >= 2
-            && let Some(receiver) = self.goals.get(level - 2)
-            && let Some(impasse) = &receiver.impasse
-        {
-            name.push('*');
-            name.push_str(impasse.kind.chunk_label(impasse.attribute_is_state));
-        }
-        name.push_str(&format!("*t{}-{}", self.cycle.d_cycle_count, self.rules_this_decision + 1));
-        let mut candidate = name.clone();
-        let mut suffix = 2;
-        while self.productions.by_name(&candidate).is_some() {
-            candidate = format!("{name}{suffix}");
-            suffix += 1;
-        }
-        (candidate, depth + 1, original)
-    }
-
     /// The instantiation of a learned rule for the match it was learned from: it holds a copy
     /// of each result, with the rule's support.
     pub(crate) fn learned_instantiation(
@@ -1192,6 +1154,11 @@ impl Agent {
         }
         if let Some(match_id) = match_id {
             self.matcher.fire(match_id, instantiation.0);
+        }
+        let inherited = super::backtrace::Inherited::of(backtrace);
+        if inherited != super::backtrace::Inherited::default() {
+            let serial = self.instantiations.get(instantiation.0).map_or(0, |inst| inst.serial);
+            self.learned_inherited.insert(instantiation.0, (serial, inherited));
         }
         instantiation
     }

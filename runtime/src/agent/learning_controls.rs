@@ -1,12 +1,13 @@
 //! The `chunk` settings that act around learning a rule rather than on what is learned: how a
-//! chunk is named (`naming-style`), how many duplicates one rule may make in a decision
+//! chunk or a justification is named (`naming-style`), how many duplicates one rule may make in a decision
 //! before chunking stops trying it (`max-dupes`), and when a run stops because of learning
 //! (`interrupt`, `explain-interrupt`, `warning-interrupt`).
 //!
 //! They live apart from [`super::chunking`], which builds the rule, so that the rule's
-//! construction and these controls can change independently: chunking calls in here at four
-//! points (naming, a duplicate, a rule learned, a learned rule that did not match), and the
-//! results module asks [`Agent::reached_max_dupes`] before it backtraces.
+//! construction and these controls can change independently: chunking and the results module
+//! call in here at four points (naming a chunk or a justification, a duplicate, a rule
+//! learned, a learned rule that did not match), and the results module asks
+//! [`Agent::reached_max_dupes`] before it backtraces.
 
 use rustc_hash::{FxHashMap, FxHashSet};
 use tern_compiler::ProductionId;
@@ -81,11 +82,47 @@ impl LearningControls {
     }
 }
 
+/// Which kind of learned rule a name is for: Soar names chunks `chunk...` and justifications
+/// `justify...`, each kind with counters of its own.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum LearnedKind {
+    Chunk,
+    Justification,
+}
+
+impl LearnedKind {
+    fn prefix(self) -> &'static str {
+        match self {
+            LearnedKind::Chunk => "chunk",
+            LearnedKind::Justification => "justify",
+        }
+    }
+}
+
+/// A learned rule's name, with what the rule passes on to the rules learned from its firings.
+pub(crate) struct LearnedName {
+    pub name: String,
+    /// The rule's naming depth (`chunkx2` and up for rules learned from learned rules' firings).
+    pub depth: u32,
+    /// The user rule the learning started from.
+    pub original: String,
+}
+
 /// What the controls count as the agent runs.
 #[derive(Debug, Clone)]
 pub(crate) struct LearningCounters {
     /// The next numbered chunk's number.
     next_chunk_number: u64,
+    /// The next numbered justification's number.
+    next_justification_number: u64,
+    /// The decision of the justifications counted in `justifications_this_decision`.
+    justification_decision: u64,
+    /// Justifications named in that decision, for rule-style names.
+    justifications_this_decision: u32,
+    /// How many times `init-soar` ran: after the first, rule-style names carry the run's
+    /// number (`*t2-5-1`: the second run, decision 5, first rule), as Soar's do. It outlives
+    /// the other counters, which `init-soar` starts again.
+    inits: u32,
     /// For each rule that made a duplicate chunk: the decision of its last duplicate and
     /// how many it made in that decision.
     duplicates: FxHashMap<ProductionId, (u64, u32)>,
@@ -97,6 +134,10 @@ impl Default for LearningCounters {
     fn default() -> Self {
         LearningCounters {
             next_chunk_number: 1,
+            next_justification_number: 1,
+            justification_decision: 0,
+            justifications_this_decision: 0,
+            inits: 0,
             duplicates: FxHashMap::default(),
             stop_message: None,
         }
@@ -117,36 +158,110 @@ impl Agent {
         self.learning_counters.stop_message.take()
     }
 
-    /// `init-soar`: the counters start again (the settings stay).
+    /// `init-soar`: the counters start again (the settings stay), and the runs are one more.
     pub(crate) fn reset_learning_counters(&mut self) {
-        self.learning_counters = LearningCounters::default();
+        let inits = self.learning_counters.inits + 1;
+        self.learning_counters = LearningCounters { inits, ..LearningCounters::default() };
     }
 
-    /// The name a numbered chunk would get now, unused by any rule; `None` in the rule style.
-    /// [`Agent::chunk_named`] takes the number once the rule is built.
-    pub(crate) fn numbered_chunk_name(&self) -> Option<String> {
-        if self.learning_controls.naming_style != NamingStyle::Numbered {
-            return None;
-        }
-        let mut number = self.learning_counters.next_chunk_number;
-        loop {
-            let name = format!("chunk{number}");
-            if self.productions.by_name(&name).is_none() {
-                return Some(name);
+    /// Names the rule learned now from `firing`'s results, as Soar 9.6.3 names it.
+    ///
+    /// * In the numbered style, and for every justification while learning is off (`chunk
+    ///   never`), `chunkN` or `justifyN`, from a counter of each kind that goes up in twos
+    ///   (`justify1`, `justify3`, ...), skipping names in use.
+    /// * Otherwise `PREFIX*RULE*IMPASSE*tD-N`: `chunk` or `justify` (`chunkx2`, `justifyx3`,
+    ///   ... for a rule learned from a learned rule's firing), the user rule the learning
+    ///   started from, the impasse of the substate (`Tie`, `Conflict`, `Failure`,
+    ///   `StateNoChange`, `OpNoChange`), the decision (`t2-D` after one `init-soar`, `t3-D`
+    ///   after two, ...) and the rule's number among those of its kind named in the
+    ///   decision; a name in use gets `2`, `3`, ... after it.
+    ///
+    /// `counted`: the rule takes a number of its kind in this decision. A chunk that could
+    /// not be built and is learned as a justification instead does not (Soar names it again
+    /// with the justifications' count as it is).
+    pub(crate) fn learned_rule_name(
+        &mut self,
+        firing: InstId,
+        kind: LearnedKind,
+        counted: bool,
+    ) -> LearnedName {
+        let decision = self.cycle.d_cycle_count;
+        let number = match kind {
+            LearnedKind::Chunk => {
+                if counted {
+                    self.rules_this_decision += 1;
+                }
+                self.rules_this_decision
             }
-            number += 1;
+            LearnedKind::Justification => {
+                let counters = &mut self.learning_counters;
+                if counters.justification_decision != decision {
+                    counters.justification_decision = decision;
+                    counters.justifications_this_decision = 0;
+                }
+                if counted {
+                    counters.justifications_this_decision += 1;
+                }
+                counters.justifications_this_decision
+            }
+        };
+        let (rule, depth, original) = match self.instantiations.get(firing.0) {
+            Some(inst) => {
+                let info = self.productions.info(inst.production);
+                let original = info
+                    .and_then(|info| info.original_name.clone())
+                    .unwrap_or_else(|| inst.rule.to_string());
+                (Some(inst), info.map_or(0, |info| info.naming_depth), original)
+            }
+            None => (None, 0, String::new()),
+        };
+        let numbered = self.learning_controls.naming_style == NamingStyle::Numbered
+            || self.learning.mode == super::chunking::LearningMode::Never;
+        if numbered {
+            let counter = match kind {
+                LearnedKind::Chunk => &mut self.learning_counters.next_chunk_number,
+                LearnedKind::Justification => &mut self.learning_counters.next_justification_number,
+            };
+            let mut candidate = *counter;
+            let name = loop {
+                let name = format!("{}{candidate}", kind.prefix());
+                if self.productions.by_name(&name).is_none() {
+                    break name;
+                }
+                candidate += 1;
+            };
+            // Soar's counter is bumped before the name is made and after: up in twos. A
+            // numbered rule starts no depth, as in Soar.
+            *counter = candidate + 2;
+            return LearnedName { name, depth: 0, original };
         }
-    }
-
-    /// A chunk was named: a numbered name's number is used, duplicate or not, as in Soar.
-    pub(crate) fn chunk_named(&mut self, name: &str) {
-        if self.learning_controls.naming_style != NamingStyle::Numbered {
-            return;
+        let mut name = String::from(kind.prefix());
+        if depth > 0 {
+            name.push_str(&format!("x{}", depth + 1));
         }
-        if let Some(number) = name.strip_prefix("chunk").and_then(|n| n.parse::<u64>().ok()) {
-            // Soar's counter is bumped before the name is made and after: up in twos.
-            self.learning_counters.next_chunk_number = number + 2;
+        name.push('*');
+        name.push_str(&original);
+        let level = rule.map_or(0, |inst| inst.match_level) as usize;
+        if level >= 2
+            && let Some(receiver) = self.goals.get(level - 2)
+            && let Some(impasse) = &receiver.impasse
+        {
+            name.push('*');
+            name.push_str(impasse.kind.chunk_label(impasse.attribute_is_state));
         }
+        name.push_str("*t");
+        let inits = self.learning_counters.inits;
+        if inits > 0 {
+            name.push_str(&format!("{}-", inits + 1));
+        }
+        name.push_str(&format!("{decision}-{number}"));
+        let mut candidate = name.clone();
+        let mut suffix = 2;
+        while self.productions.by_name(&candidate).is_some() {
+            candidate = format!("{name}{suffix}");
+            suffix += 1;
+        }
+        LearnedName { name: candidate, depth: depth + 1, original }
     }
 
     /// Whether the rule behind `firing` made `max-dupes` duplicate chunks in this decision

@@ -265,12 +265,15 @@ pub struct Agent {
     pub(crate) pending_index: state::PendingIndex,
     pub(crate) buffer: memory::Buffer,
     pub(crate) sequence: u64,
-    /// The next justification's number (they go up in twos, as Soar's do).
-    pub(crate) justification_counter: u64,
-    /// Rules learned in the current decision cycle, for chunk names and `max-chunks`.
+    /// Chunks named in the current decision cycle (duplicates too, as in Soar), for chunk
+    /// names and `max-chunks`.
     pub(crate) rules_this_decision: u32,
     pub(crate) backtrace_number: u64,
     pub(crate) instantiation_serial: u64,
+    /// What the explanations of learned rules tested that rules learned through their first
+    /// instantiations inherit, by instantiation slot with the instantiation's serial (see
+    /// [`backtrace::Inherited`]); only instantiations with something to pass on are here.
+    pub(crate) learned_inherited: FxHashMap<u32, (u64, backtrace::Inherited)>,
     /// How many WMEs link to each identifier (by identifier index), for garbage collection.
     pub(crate) links: Vec<u32>,
 
@@ -369,10 +372,10 @@ impl Agent {
             pending_index: state::PendingIndex::default(),
             buffer: memory::Buffer::default(),
             sequence: 0,
-            justification_counter: 1,
             rules_this_decision: 0,
             backtrace_number: 0,
             instantiation_serial: 0,
+            learned_inherited: FxHashMap::default(),
             links: Vec::new(),
             io: None,
             phase: Phase::Input,
@@ -552,6 +555,7 @@ impl Agent {
         self.stale_slots.clear();
         self.preferences.clear();
         self.instantiations.clear();
+        self.learned_inherited.clear();
         self.wme_info.clear();
         self.nil_goal_retractions.clear();
         self.pending_index.clear();
@@ -561,7 +565,6 @@ impl Agent {
         let excised = self.stats.productions_excised;
         self.stats = Stats { productions_excised: excised, ..Stats::default() };
         self.productions.reset_counts();
-        self.justification_counter = 1;
         self.reset_learning_counters();
         self.cycle = cycle::CycleState::default();
         self.phase = Phase::Input;

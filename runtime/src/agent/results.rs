@@ -92,6 +92,8 @@ impl Agent {
         if learn && backtrace.tested_quiescence {
             self.stats.skipped_quiescence += 1;
         }
+        // A chunk that could not be built is learned as a justification.
+        let mut reverted = false;
         if as_chunk {
             match self.build_chunk(instantiation, &results, &mut backtrace) {
                 super::chunking::ChunkOutcome::Learned(chunk) => {
@@ -100,10 +102,12 @@ impl Agent {
                     return;
                 }
                 super::chunking::ChunkOutcome::Duplicate => return,
-                super::chunking::ChunkOutcome::Failed => {}
+                super::chunking::ChunkOutcome::Failed => reverted = true,
             }
         }
-        if let Some(justification) = self.build_justification(instantiation, &results, &backtrace) {
+        if let Some(justification) =
+            self.build_justification(instantiation, &results, &backtrace, reverted)
+        {
             newly.push(justification);
             self.learn_from(justification, newly);
         }
@@ -211,14 +215,22 @@ impl Agent {
         }
     }
 
-    /// Makes the justification for a firing's results and its instantiation.
+    /// Makes the justification for a firing's results and its instantiation. `reverted`: a
+    /// chunk was named for them but could not be built, so the justification takes no number
+    /// of its own in the decision (see [`Agent::learned_rule_name`]).
     fn build_justification(
         &mut self,
         firing: InstId,
         results: &[PrefId],
         backtrace: &Backtrace,
+        reverted: bool,
     ) -> Option<InstId> {
-        let name = self.next_justification_name();
+        let super::learning_controls::LearnedName { name, depth, original } = self
+            .learned_rule_name(
+                firing,
+                super::learning_controls::LearnedKind::Justification,
+                !reverted,
+            );
         let production = self.justification_source(&name, results, backtrace);
         let (loaded, diagnostics) =
             self.add_production_as(production, Some(RuleKind::Justification));
@@ -245,21 +257,13 @@ impl Agent {
             backtrace.negations.iter().map(super::chunking::condition_text).collect();
         let explanation = self.explanation_of(backtrace, &conditions, &negations, None);
         if let Some(info) = self.productions.info_mut(production_id) {
+            // A rule learned from the justification's firing is named after the same user
+            // rule, one level deeper.
+            info.naming_depth = depth;
+            info.original_name = Some(original);
             info.explanation = Some(Box::new(explanation));
         }
         Some(self.learned_instantiation(production_id, firing, results, backtrace))
-    }
-
-    fn next_justification_name(&mut self) -> String {
-        loop {
-            let number = self.justification_counter;
-            // Soar counts twice per justification: justify1, justify3, justify5, ...
-            self.justification_counter += 2;
-            let name = format!("justify{number}");
-            if self.productions.by_name(&name).is_none() {
-                return name;
-            }
-        }
     }
 
     /// The justification as a syntax tree: the grounds as conditions with their literal
