@@ -564,6 +564,38 @@ fn justifications_are_named_as_soar_names_them() {
 }
 
 #[test]
+fn a_chunks_number_in_the_decision_counts_the_duplicates_before_it() {
+    // Soar numbers a chunk when it is named, before it is found to be a duplicate: sub*see's
+    // two firings make a chunk (1) and a duplicate (2), so sub*after's chunk, learned in the
+    // next wave of the same decision, is the third.
+    let (mut session, memory) = new_session();
+    let rules = "
+sp {top*items
+    (state <s> ^superstate nil)
+-->
+    (<s> ^item a b)
+}
+sp {sub*see
+    (state <s> ^superstate <ss>)
+    (<ss> ^item <i>)
+-->
+    (<ss> ^seen yes)
+}
+sp {sub*after
+    (state <s> ^superstate <ss>)
+    (<ss> ^seen yes)
+-->
+    (<ss> ^after yes)
+}
+";
+    ok(&mut session, &memory, &format!("watch 0\nchunk always\n{rules}\nrun 2"));
+    assert_eq!(duplicates_ignored(&mut session, &memory), 1);
+    let mut names = chunk_names(&mut session, &memory);
+    names.sort();
+    assert_eq!(names, ["chunk*sub*after*t1-3", "chunk*sub*see*t1-1"]);
+}
+
+#[test]
 fn max_dupes_stops_learning_from_a_rule_for_the_decision() {
     // Soar's default, 3: the second, third and fourth firings of sub*see are duplicates and
     // the fifth is not tried.
