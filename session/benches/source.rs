@@ -14,9 +14,6 @@
 //! the timing (`tern run` exits without freeing it).
 //!
 //! `cargo bench -p tern-session --bench source -- distinct/200000` runs one of them.
-//!
-//! The benchmark uses the allocator the `tern` binary uses (mimalloc), so that it measures
-//! what `tern run` does.
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
@@ -29,9 +26,6 @@ use tern_session::{Session, shared_output};
 #[allow(dead_code, reason = "only the name filter is used here, not the rule parsing")]
 mod support;
 use support::wanted;
-
-#[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 const SIZES: [usize; 3] = [50_000, 100_000, 200_000];
 
