@@ -4,11 +4,6 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
-// Loading a large rule file makes a couple of dozen small allocations a rule; mimalloc's are
-// cheaper than the system allocator's.
-#[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
-
 fn main() -> ExitCode {
     let cli = tern::Cli::parse();
     match tern::finish(cli) {
