@@ -16,7 +16,10 @@
 //! made or found since the database opened, at most [`MAX_KNOWN`] of them. That last map
 //! spares recording a lookup for each new WME: when the database opened with no element, it
 //! is whole (until it fills and starts afresh), so an element not in it is new and recording
-//! reads nothing from the database. An open interval is written when it closes, whole, in one
+//! reads nothing from the database; while it is whole, queries look elements up in it too, and
+//! the database goes without its index of elements by key (the index is made when the map
+//! fills, and before a file closes; a file killed without it gets it when it next opens). An
+//! open interval is written when it closes, whole, in one
 //! row; a file database is also given the open ones before each commit (so a killed run
 //! leaves every committed episode in the file), and until then reads take them from the
 //! memory. So recording an episode into a memory database costs a few inserts: the new
@@ -306,6 +309,8 @@ enum Change {
         time: u64,
         next_node: u64,
     },
+    /// The index of elements by key is made (the memory no longer knows every element).
+    KeyIndex,
 }
 
 impl Replay for Change {
@@ -320,6 +325,7 @@ impl Replay for Change {
             Change::Episode { episode, closed, time, next_node } => {
                 database.epmem_episode(*episode, closed, *time, *next_node)
             }
+            Change::KeyIndex => database.epmem_make_key_index(),
         }
     }
 }
@@ -356,6 +362,8 @@ pub struct EpisodicMemory {
     /// Elements made or found since the database opened (at most [`MAX_KNOWN`]), so that
     /// recording asks the database only for those it has not met.
     known: FxHashMap<ElementKey, u64>,
+    /// How many elements `known` holds at most: [`MAX_KNOWN`] (tests set fewer, to cross it).
+    known_limit: usize,
     /// Whether `known` holds every element of the database: it opened with none and the map
     /// never started afresh. Then an element not in it is new, and `children` is whole.
     complete: bool,
@@ -378,7 +386,7 @@ impl Drop for EpisodicMemory {
     /// [`EpisodicMemory::disconnect`] leaves every episode in the file. A failure here has
     /// nowhere to go, as in [`Database`]'s own drop.
     fn drop(&mut self) {
-        let _ = self.write_open_intervals(true);
+        let _ = self.finish_file();
     }
 }
 
@@ -398,6 +406,7 @@ impl EpisodicMemory {
             next_element: 1,
             open: FxHashMap::default(),
             known: FxHashMap::default(),
+            known_limit: MAX_KNOWN,
             complete: true,
             children: FxHashMap::default(),
             bindings: FxHashMap::default(),
@@ -476,6 +485,11 @@ impl EpisodicMemory {
         self.next_node = next_node;
         self.next_element = next_element;
         self.complete = next_element == 1;
+        // A memory that knows every element finds them itself; the database's index of them
+        // is made when it no longer does, or when a file closes (see [`EpisodicMemory::know`]).
+        if self.complete {
+            database.epmem_drop_key_index()?;
+        }
         database.epmem_end_open_intervals(self.time - 1)?;
         database.commit(true)?;
         self.database = Some(database);
@@ -483,12 +497,26 @@ impl EpisodicMemory {
     }
 
     pub fn disconnect(&mut self) -> Result<(), StoreError> {
-        let written = self.write_open_intervals(true);
+        let written = self.finish_file();
         self.journal.clear();
         if let Some(mut database) = self.database.take() {
             database.commit(true)?;
         }
         written
+    }
+
+    /// Before a file database closes: gives it the open intervals it does not hold yet, and
+    /// the index of elements by key if recording went without it, so that the next run finds
+    /// both (a run killed before this leaves the open intervals of its last commit, and the
+    /// next open makes the index).
+    fn finish_file(&mut self) -> Result<(), StoreError> {
+        self.write_open_intervals(true)?;
+        let on_file =
+            self.database.as_ref().is_some_and(|d| matches!(d.location(), Location::File(_)));
+        if on_file && self.complete {
+            self.write(Change::KeyIndex)?;
+        }
+        Ok(())
     }
 
     /// Gives a file database the open intervals it does not hold yet, before a commit that
@@ -520,7 +548,7 @@ impl EpisodicMemory {
     /// Forgets every episode and closes the database (`epmem --init` of a memory database).
     pub fn reset(&mut self) {
         // (A file database opened before the setting changed keeps its episodes.)
-        let _ = self.write_open_intervals(true);
+        let _ = self.finish_file();
         self.database = None;
         self.clear_contents();
     }
@@ -658,23 +686,27 @@ impl EpisodicMemory {
             && let Some(view) = self.view()
             && let Some(element) = view.epmem_find_element(parent, &stored_attr, &stored)?
         {
-            self.know(key, element);
+            self.know(key, element)?;
             return Ok(element);
         }
         let element = self.next_element;
         self.next_element += 1;
-        self.know(key, element);
+        self.know(key, element)?;
         made.push((element, parent, stored_attr, stored));
         Ok(element)
     }
 
     /// Notes an element made or found; past [`MAX_KNOWN`] the map starts afresh and is no
-    /// longer whole.
-    fn know(&mut self, key: ElementKey, element: u64) {
-        if self.known.len() >= MAX_KNOWN {
+    /// longer whole, so the database is given its index of elements by key (which a memory
+    /// that knows every element goes without), made from the table in one go.
+    fn know(&mut self, key: ElementKey, element: u64) -> Result<(), StoreError> {
+        if self.known.len() >= self.known_limit {
             self.known.clear();
             self.children.clear();
-            self.complete = false;
+            if self.complete {
+                self.complete = false;
+                self.write(Change::KeyIndex)?;
+            }
         }
         self.known.insert(key, element);
         if self.complete
@@ -685,6 +717,7 @@ impl EpisodicMemory {
                 children.insert(position, child);
             }
         }
+        Ok(())
     }
 
     /// Records the next episode from the top state's WMEs and returns its number. A write
@@ -776,7 +809,9 @@ impl EpisodicMemory {
             present
         });
         closed.sort_unstable();
-        finished.sort_unstable();
+        // In the order of the index by end (all end with the episode before), so that the
+        // statement adds them to it one after the other.
+        finished.sort_unstable_by_key(|&(element, start, _)| (start, element));
         // A write that fails does not stop the recording (see above).
         if !made.is_empty()
             && let Err(error) = self.write(Change::Elements { elements: made })
@@ -991,8 +1026,48 @@ impl EpisodicMemory {
     // Queries
     // -----------------------------------------------------------------------------------------
 
+    /// The edges `(parent, attr, child)` in the order they were made: (element, child node,
+    /// the child's long-term identifier). A memory that knows every element finds them in its
+    /// maps (the database has no index of elements by key then).
+    fn edges(
+        &self,
+        view: &Database,
+        parent: u64,
+        attr: Symbol,
+        stored_attr: &Stored,
+    ) -> Result<Vec<(u64, u64, Option<u64>)>, StoreError> {
+        if !self.complete {
+            return view.epmem_edges(parent, stored_attr);
+        }
+        let mut edges = Vec::new();
+        for &child in self.children.get(&(parent, attr)).map_or(&[][..], Vec::as_slice) {
+            if let Some(&element) = self.known.get(&(parent, attr, Target::Node(child))) {
+                edges.push((element, child, view.epmem_node_lti(child)?));
+            }
+        }
+        edges.sort_unstable();
+        Ok(edges)
+    }
+
+    /// The element `(parent, attr, value)` of a constant, if there is one (from the maps of a
+    /// memory that knows every element, as [`EpisodicMemory::edges`]).
+    fn constant_element(
+        &self,
+        view: &Database,
+        parent: u64,
+        (attr, value): (Symbol, Symbol),
+        (stored_attr, stored_value): (&Stored, &Stored),
+    ) -> Result<Option<u64>, StoreError> {
+        if !self.complete {
+            let target = StoredTarget::Constant(stored_value.clone());
+            return view.epmem_find_element(parent, stored_attr, &target);
+        }
+        Ok(self.known.get(&(parent, attr, Target::Constant(value))).copied())
+    }
+
     /// Every way of reaching each cue identifier: (node, the elements on the way).
     fn paths(
+        &self,
         view: &Database,
         cue: &Cue,
         literals: &[StoredLiteral],
@@ -1008,7 +1083,9 @@ impl EpisodicMemory {
             }
         }
         while let Some(id) = queue.pop_front() {
-            for literal in literals.iter().filter(|l| l.parent == id) {
+            for (literal, cue_literal) in
+                literals.iter().zip(&cue.literals).filter(|(l, _)| l.parent == id)
+            {
                 let StoredCueTarget::Id(child) = literal.target else { continue };
                 if child >= cue.id_count || reached[child] {
                     continue;
@@ -1016,7 +1093,9 @@ impl EpisodicMemory {
                 reached[child] = true;
                 let mut list = Vec::new();
                 'parents: for (node, path) in &paths[id] {
-                    for (element, target, _) in view.epmem_edges(*node, &literal.attr)? {
+                    for (element, target, _) in
+                        self.edges(view, *node, cue_literal.attr, &literal.attr)?
+                    {
                         let mut extended = path.clone();
                         extended.push(element);
                         list.push((target, extended));
@@ -1034,16 +1113,17 @@ impl EpisodicMemory {
 
     /// The leaves of a cue with the element paths that satisfy each.
     fn leaves(
+        &self,
         view: &Database,
         cue: &Cue,
         literals: &[StoredLiteral],
     ) -> Result<Vec<Leaf>, StoreError> {
-        let paths = Self::paths(view, cue, literals)?;
+        let paths = self.paths(view, cue, literals)?;
         let has_children: Vec<bool> = (0..cue.id_count)
             .map(|id| literals.iter().any(|literal| literal.parent == id))
             .collect();
         let mut leaves = Vec::new();
-        for literal in literals {
+        for (literal, cue_literal) in literals.iter().zip(&cue.literals) {
             let leaf = match literal.target {
                 StoredCueTarget::Id(child) => child < cue.id_count && !has_children[child],
                 StoredCueTarget::Constant(_) | StoredCueTarget::Lti(_) => true,
@@ -1055,17 +1135,22 @@ impl EpisodicMemory {
             for (node, path) in &paths[literal.parent] {
                 match &literal.target {
                     StoredCueTarget::Constant(value) => {
-                        let target = StoredTarget::Constant(value.clone());
-                        if let Some(element) =
-                            view.epmem_find_element(*node, &literal.attr, &target)?
-                        {
+                        let CueTarget::Constant(symbol) = cue_literal.target else { continue };
+                        if let Some(element) = self.constant_element(
+                            view,
+                            *node,
+                            (cue_literal.attr, symbol),
+                            (&literal.attr, value),
+                        )? {
                             let mut full = path.clone();
                             full.push(element);
                             satisfying.push(full);
                         }
                     }
                     StoredCueTarget::Lti(_) | StoredCueTarget::Id(_) => {
-                        for (element, _, lti) in view.epmem_edges(*node, &literal.attr)? {
+                        for (element, _, lti) in
+                            self.edges(view, *node, cue_literal.attr, &literal.attr)?
+                        {
                             let matches = match literal.target {
                                 StoredCueTarget::Lti(wanted) => lti == Some(wanted),
                                 _ => true,
@@ -1099,7 +1184,7 @@ impl EpisodicMemory {
         let Some(view) = self.view() else { return Ok(None) };
         let literals: Vec<StoredLiteral> =
             cue.literals.iter().map(|literal| stored_literal(constants, literal)).collect();
-        let leaves = Self::leaves(view, cue, &literals)?;
+        let leaves = self.leaves(view, cue, &literals)?;
         let positive_count = leaves.iter().filter(|(negative, _)| !negative).count();
         let cue_size = leaves.len();
         if positive_count == 0 || self.time <= 1 {
@@ -1423,5 +1508,114 @@ impl GraphSearch {
             self.used.remove(&node);
         }
         false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Records `episodes` episodes of a counter (a new element each) and a thing whose colour
+    /// changes every third episode into each memory.
+    fn record_counter(memories: &mut [&mut EpisodicMemory], constants: &mut ConstantTable) {
+        let (root, thing) = (Symbol::identifier(0), Symbol::identifier(1));
+        let [count, object, colour] = ["count", "thing", "colour"].map(|t| constants.symbol(t));
+        let colours = ["red", "green", "blue"].map(|c| constants.symbol(c));
+        for episode in 1..=40i64 {
+            let value = constants.integer(episode);
+            let wmes = [
+                EpisodeWme { parent: root, attr: count, value: WmValue::Constant(value) },
+                EpisodeWme {
+                    parent: root,
+                    attr: object,
+                    value: WmValue::Identifier { id: thing, lti: None },
+                },
+                EpisodeWme {
+                    parent: thing,
+                    attr: colour,
+                    value: WmValue::Constant(colours[(episode / 3) as usize % 3]),
+                },
+            ];
+            for memory in memories.iter_mut() {
+                memory.record(root, &wmes, constants).unwrap();
+                memory.commit().unwrap();
+            }
+        }
+    }
+
+    fn has_key_index(memory: &EpisodicMemory) -> bool {
+        memory.database.as_ref().unwrap().epmem_has_key_index().unwrap()
+    }
+
+    #[test]
+    fn a_memory_that_knows_every_element_goes_without_the_index_until_its_map_fills() {
+        let mut constants = ConstantTable::new();
+        let mut whole = EpisodicMemory::new();
+        whole.connect().unwrap();
+        let mut filled = EpisodicMemory::new();
+        filled.connect().unwrap();
+        filled.known_limit = 8;
+        record_counter(&mut [&mut whole, &mut filled], &mut constants);
+        assert!(whole.complete && !has_key_index(&whole));
+        assert!(!filled.complete && has_key_index(&filled));
+        // Both give the same episodes and answer queries alike: the one from its maps, the
+        // other from the index (made when its map filled, with the elements made before).
+        for episode in 1..=40 {
+            let printed = whole.print_episode(episode, &constants);
+            assert!(printed.contains(&format!("^count {episode}")), "{printed}");
+            assert_eq!(printed, filled.print_episode(episode, &constants));
+        }
+        let [count, object, colour, green] =
+            ["count", "thing", "colour", "green"].map(|t| constants.symbol(t));
+        let literal = |parent, attr, target| CueLiteral { parent, attr, target, negative: false };
+        let cues = [
+            (vec![literal(0, count, CueTarget::Constant(constants.integer(5)))], 5),
+            (
+                vec![
+                    literal(0, object, CueTarget::Id(1)),
+                    literal(1, colour, CueTarget::Constant(green)),
+                    literal(0, count, CueTarget::Constant(constants.integer(4))),
+                ],
+                4,
+            ),
+            (
+                vec![
+                    literal(0, object, CueTarget::Id(1)),
+                    literal(1, colour, CueTarget::Constant(green)),
+                ],
+                40,
+            ),
+        ];
+        for (literals, episode) in cues {
+            let id_count = if literals.len() > 1 { 2 } else { 1 };
+            let cue = Cue { id_count, roots: vec![0], literals };
+            let found = whole.query(&cue, &Bounds::default(), &constants).unwrap().unwrap();
+            assert_eq!(found.episode, episode, "{cue:?}");
+            assert_eq!(found.graph_match, Some(true));
+            let other = filled.query(&cue, &Bounds::default(), &constants).unwrap().unwrap();
+            assert_eq!(other, found);
+        }
+    }
+
+    #[test]
+    fn a_file_recorded_without_the_index_is_given_it_before_it_closes() {
+        let path = std::env::temp_dir().join(format!("tern-{}-epmem-index.db", std::process::id()));
+        Database::remove_files(&path);
+        let mut memory = EpisodicMemory::new();
+        memory.settings.database = DatabaseChoice::File;
+        memory.settings.path = path.display().to_string();
+        memory.connect().unwrap();
+        let mut constants = ConstantTable::new();
+        record_counter(&mut [&mut memory], &mut constants);
+        assert!(!has_key_index(&memory));
+        memory.finish_file().unwrap();
+        assert!(has_key_index(&memory));
+        memory.disconnect().unwrap();
+        // Reopened, the memory no longer knows every element and reads them through the index.
+        memory.connect().unwrap();
+        assert!(!memory.complete && has_key_index(&memory));
+        assert_eq!(memory.time(), 41);
+        drop(memory);
+        Database::remove_files(&path);
     }
 }

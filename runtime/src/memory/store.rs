@@ -356,6 +356,13 @@ CREATE INDEX IF NOT EXISTS epmem_intervals_long ON epmem_intervals (start)
     WHERE end IS NULL OR end - start >= 64;
 ";
 
+/// The index of episodic memory's elements by key, as [`SCHEMA`] makes it (every open makes it
+/// if it is missing). Recording drops it while the memory knows every element itself (a
+/// database that opened empty, see [`Database::epmem_drop_key_index`]) and makes it again
+/// when it no longer does, or before a file closes ([`Database::epmem_make_key_index`]).
+const EPMEM_KEY_INDEX: &str = "CREATE INDEX IF NOT EXISTS epmem_elements_by_key
+    ON epmem_elements (parent, attr_kind, attr, child, value_kind, value)";
+
 /// How many rows episodic memory writes with one statement ([`Database::epmem_add_elements`],
 /// [`Database::epmem_put_intervals`]). Those statements say `OR IGNORE`: a statement that could
 /// stop half-way (`OR REPLACE`, or the default `ABORT` of a multi-row insert) makes SQLite
@@ -1332,6 +1339,43 @@ impl Database {
         })
     }
 
+    /// Drops the index of elements by key: a memory that knows every element looks them up
+    /// itself, and the index would cost a b-tree insert for every new element. The index is
+    /// derived from the table, so a file killed without it gets it back when it next opens.
+    pub fn epmem_drop_key_index(&mut self) -> Result<(), StoreError> {
+        self.write(|connection| {
+            connection.execute_batch("DROP INDEX IF EXISTS epmem_elements_by_key")
+        })
+    }
+
+    /// Makes the index of elements by key if it is missing (from the whole table, in one go).
+    pub fn epmem_make_key_index(&mut self) -> Result<(), StoreError> {
+        self.write(|connection| connection.execute_batch(EPMEM_KEY_INDEX))
+    }
+
+    /// Whether the index of elements by key is there (for tests).
+    #[cfg(test)]
+    pub(crate) fn epmem_has_key_index(&self) -> Result<bool, StoreError> {
+        self.connection
+            .query_row(
+                "SELECT count(*) FROM sqlite_master WHERE type = 'index'
+                 AND name = 'epmem_elements_by_key'",
+                [],
+                |row| row.get::<_, i64>(0),
+            )
+            .map(|count| count > 0)
+            .map_err(|error| self.error(error))
+    }
+
+    /// Removes a database file and its journals (for tests).
+    #[cfg(test)]
+    #[allow(clippy::disallowed_methods, reason = "a test removes its own temporary database")]
+    pub(crate) fn remove_files(path: &Path) {
+        for suffix in ["", "-wal", "-shm", "-journal"] {
+            let _ = std::fs::remove_file(format!("{}{suffix}", path.display()));
+        }
+    }
+
     /// The element `(parent, attr, target)`, if there is one.
     pub fn epmem_find_element(
         &self,
@@ -1647,13 +1691,21 @@ impl Database {
         intervals: &[(u64, u64, Option<u64>)],
     ) -> Result<(), StoreError> {
         self.write(|connection| {
+            // The statements' text, made once for each number of rows.
+            static INSERTS: std::sync::OnceLock<Vec<String>> = std::sync::OnceLock::new();
+            let inserts = INSERTS.get_or_init(|| {
+                (1..=ROWS_A_STATEMENT)
+                    .map(|rows| {
+                        rows_sql(
+                            "INSERT OR IGNORE INTO epmem_intervals (element, start, end) VALUES ",
+                            3,
+                            rows,
+                        )
+                    })
+                    .collect()
+            });
             for chunk in intervals.chunks(ROWS_A_STATEMENT) {
-                let sql = rows_sql(
-                    "INSERT OR IGNORE INTO epmem_intervals (element, start, end) VALUES ",
-                    3,
-                    chunk.len(),
-                );
-                let mut statement = connection.prepare_cached(&sql)?;
+                let mut statement = connection.prepare_cached(&inserts[chunk.len() - 1])?;
                 for (index, &(element, start, end)) in chunk.iter().enumerate() {
                     let at = index * 3;
                     statement.raw_bind_parameter(at + 1, element as i64)?;
