@@ -125,6 +125,9 @@ impl Agent {
     fn walk(&self, slot: SlotId, kind: PreferenceKind) -> SmallVec<[PrefId; 8]> {
         let mut list: SmallVec<[PrefId; 8]> =
             SmallVec::from_slice(self.slot_ref(slot).of_kind(kind));
+        if list.len() < 2 {
+            return list;
+        }
         list.sort_by(|&a, &b| {
             let (a, b) = (self.pref(a), self.pref(b));
             a.level.cmp(&b.level).then(b.sequence.cmp(&a.sequence))
@@ -583,14 +586,7 @@ impl Agent {
         if record.context || record.has_preferences() || !record.wmes.is_empty() || record.changed {
             return;
         }
-        let (id, attr) = (record.id, record.attr);
-        self.slot_index.remove(&(id, attr));
-        if let Some(list) = self.slots_of_id.get_mut(&id) {
-            list.retain(|s| *s != slot);
-            if list.is_empty() {
-                self.slots_of_id.remove(&id);
-            }
-        }
+        self.unlist_slot(slot);
         self.slots.remove(slot.0);
     }
 
@@ -656,6 +652,13 @@ impl Agent {
     /// The preference that makes a value a candidate: its require preference if it has one,
     /// else its acceptable preference first met in Soar's order.
     fn candidate_preference(&self, slot: SlotId, value: Symbol) -> Option<PrefId> {
+        let record = self.slot_ref(slot);
+        // One acceptable preference and no require: the walks below would find only it.
+        if record.of_kind(PreferenceKind::Require).is_empty()
+            && let [only] = record.of_kind(PreferenceKind::Acceptable)
+        {
+            return (self.pref(*only).value == value).then_some(*only);
+        }
         [PreferenceKind::Require, PreferenceKind::Acceptable].into_iter().find_map(|kind| {
             self.walk(slot, kind).into_iter().find(|&p| self.pref(p).value == value)
         })
@@ -1071,10 +1074,7 @@ impl Agent {
                 }
             });
             let id = goal.id;
-            self.slot_index.remove(&(id, self.slot_ref(slot).attr));
-            if let Some(list) = self.slots_of_id.get_mut(&id) {
-                list.retain(|s| *s != slot);
-            }
+            self.unlist_slot(slot);
             self.slots.remove(slot.0);
             if let Some(data) = self.symbols.identifiers.get_mut(id) {
                 data.is_goal = false;

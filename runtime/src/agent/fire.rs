@@ -106,6 +106,39 @@ impl Agent {
     ) -> Option<rustc_hash::FxHashMap<String, Result<String, String>>> {
         let interpreter = self.command_interpreter.as_ref()?;
         let cmd = self.cmd_function?;
+        let calls = Self::command_calls(rule, cmd);
+        if calls.is_empty() {
+            return None;
+        }
+        let mut replies = rustc_hash::FxHashMap::default();
+        for call in calls {
+            let mut words = Vec::with_capacity(call.args.len());
+            for arg in &call.args {
+                let symbol = match arg {
+                    RhsValue::Constant(symbol) => Some(*symbol),
+                    RhsValue::Variable(var) => bindings.get(var.index()).copied().flatten(),
+                    RhsValue::Call(_) => None,
+                };
+                let Some(symbol) = symbol else {
+                    words.clear();
+                    break;
+                };
+                let mut text = String::new();
+                self.symbols.write_text(&mut text, symbol);
+                words.push(text);
+            }
+            if words.is_empty() {
+                continue;
+            }
+            let line = words.join(" ");
+            let reply = interpreter(self, &line);
+            replies.insert(line, reply);
+        }
+        Some(replies)
+    }
+
+    /// The `(cmd ...)` calls of a rule's actions, in the order they are written.
+    fn command_calls(rule: &Rule, cmd: tern_compiler::FunctionId) -> Vec<&FunctionCall> {
         let mut calls: Vec<&FunctionCall> = Vec::new();
         fn collect<'r>(
             value: &'r RhsValue,
@@ -140,34 +173,7 @@ impl Agent {
                 }
             }
         }
-        if calls.is_empty() {
-            return None;
-        }
-        let mut replies = rustc_hash::FxHashMap::default();
-        for call in calls {
-            let mut words = Vec::with_capacity(call.args.len());
-            for arg in &call.args {
-                let symbol = match arg {
-                    RhsValue::Constant(symbol) => Some(*symbol),
-                    RhsValue::Variable(var) => bindings.get(var.index()).copied().flatten(),
-                    RhsValue::Call(_) => None,
-                };
-                let Some(symbol) = symbol else {
-                    words.clear();
-                    break;
-                };
-                let mut text = String::new();
-                self.symbols.write_text(&mut text, symbol);
-                words.push(text);
-            }
-            if words.is_empty() {
-                continue;
-            }
-            let line = words.join(" ");
-            let reply = interpreter(self, &line);
-            replies.insert(line, reply);
-        }
-        Some(replies)
+        calls
     }
 
     /// The WMEs of a match by token level, and the deepest state among their identifiers.
@@ -266,7 +272,18 @@ impl Agent {
         };
         // `(cmd ...)` runs a command of the interpreter, which reads the agent as it is now;
         // run them before the firing changes anything, and hand the replies to the function.
-        let replies = self.run_rhs_commands(rule, &bindings);
+        // Whether the rule calls `cmd` at all is worked out at its first firing and kept with
+        // the production, so later firings do not search its actions.
+        let runs_commands = match (self.cmd_function, self.command_interpreter.is_some()) {
+            (Some(cmd), true) => match self.productions.info_mut(production) {
+                Some(info) => *info
+                    .runs_commands
+                    .get_or_insert_with(|| !Self::command_calls(rule, cmd).is_empty()),
+                None => !Self::command_calls(rule, cmd).is_empty(),
+            },
+            _ => false,
+        };
+        let replies = if runs_commands { self.run_rhs_commands(rule, &bindings) } else { None };
         let saved_hook = match replies {
             Some(replies) => {
                 let hook: crate::rhs::CommandHook = Box::new(move |line: &str| {

@@ -246,6 +246,8 @@ pub struct Agent {
 
     pub(crate) goals: Vec<Goal>,
     pub(crate) slots: Slab<Slot>,
+    /// The slots of wide identifiers (more than a few slots) by (id, attr); the others are
+    /// found in `slots_of_id` (see `Agent::find_slot`).
     pub(crate) slot_index: FxHashMap<(Symbol, Symbol), SlotId>,
     pub(crate) slots_of_id: state::SlotsOfId,
     /// Loaded productions by `equivalence::shape`, to find duplicates.

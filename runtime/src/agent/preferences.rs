@@ -12,21 +12,64 @@ use super::Agent;
 use super::state::{InstId, PrefId, Preference, Slot, SlotId, kind_index};
 use crate::trace::TraceEvent;
 
+/// Past this many slots an identifier's slots are also found by hash (`Agent::slot_index`);
+/// up to it, by a scan of the identifier's list, which costs less than hashing.
+const WIDE_IDENTIFIER: usize = 8;
+
 impl Agent {
     /// The slot of (id, attr), made if it does not exist.
     pub(crate) fn slot(&mut self, id: Symbol, attr: Symbol) -> SlotId {
-        if let Some(&slot) = self.slot_index.get(&(id, attr)) {
+        if let Some(slot) = self.find_slot(id, attr) {
             return slot;
         }
         let context = self.symbols.identifiers.is_goal(id) && attr == self.operator;
         let slot = SlotId(self.slots.insert(Slot::new(id, attr, context)));
-        self.slot_index.insert((id, attr), slot);
         self.slots_of_id.push(id, slot);
+        // An identifier that has just become wide has all its slots indexed; a wide one, the
+        // new slot.
+        let list = self.slots_of_id.get(&id).map_or(&[][..], |list| list.as_slice());
+        if list.len() == WIDE_IDENTIFIER + 1 {
+            for &other in list {
+                self.slot_index.insert((id, self.slots.get(other.0).expect("listed").attr), other);
+            }
+        } else if list.len() > WIDE_IDENTIFIER + 1 {
+            self.slot_index.insert((id, attr), slot);
+        }
         slot
     }
 
     pub(crate) fn find_slot(&self, id: Symbol, attr: Symbol) -> Option<SlotId> {
-        self.slot_index.get(&(id, attr)).copied()
+        let list = self.slots_of_id.get(&id)?;
+        if list.len() > WIDE_IDENTIFIER {
+            return self.slot_index.get(&(id, attr)).copied();
+        }
+        list.iter().copied().find(|slot| self.slots.get(slot.0).is_some_and(|r| r.attr == attr))
+    }
+
+    /// Takes a slot out of the lists that find it (its record stays for the caller to free).
+    pub(crate) fn unlist_slot(&mut self, slot: SlotId) {
+        let (id, attr) = {
+            let record = self.slot_ref(slot);
+            (record.id, record.attr)
+        };
+        let Some(list) = self.slots_of_id.get_mut(&id) else { return };
+        let wide = list.len() > WIDE_IDENTIFIER;
+        list.retain(|s| *s != slot);
+        let narrow_now = list.len() <= WIDE_IDENTIFIER;
+        let empty = list.is_empty();
+        if wide {
+            self.slot_index.remove(&(id, attr));
+            if narrow_now {
+                let list = self.slots_of_id.get(&id).map_or(&[][..], |list| list.as_slice());
+                for &other in list {
+                    let other_attr = self.slots.get(other.0).expect("listed").attr;
+                    self.slot_index.remove(&(id, other_attr));
+                }
+            }
+        }
+        if empty {
+            self.slots_of_id.remove(&id);
+        }
     }
 
     pub(crate) fn slot_ref(&self, slot: SlotId) -> &Slot {
@@ -204,16 +247,20 @@ impl Agent {
     pub(crate) fn retract_instantiation(&mut self, instantiation: InstId) {
         let Some(inst) = self.instantiations.get_mut(instantiation.0) else { return };
         inst.match_id = None;
-        let preferences: SmallVec<[PrefId; 4]> = SmallVec::from_slice(&inst.preferences);
-        let rule = inst.rule.clone();
+        let count = inst.preferences.len();
         let mut retracted_any = false;
-        for preference in preferences {
+        // The instantiation stays while its preferences leave (`free_if_unused` below frees
+        // it), so its list is read in place.
+        for index in 0..count {
+            let Some(inst) = self.instantiations.get(instantiation.0) else { break };
+            let Some(&preference) = inst.preferences.get(index) else { break };
             let Some(record) = self.preferences.get(preference.0) else { continue };
             if record.in_memory && !record.o_supported {
                 // As in Soar, the line comes before the first preference it takes away, and
                 // only when it takes one away.
                 if !retracted_any && self.watching(3) {
-                    self.emit(TraceEvent::Retraction { rule: rule.to_string() });
+                    let rule = inst.rule.to_string();
+                    self.emit(TraceEvent::Retraction { rule });
                 }
                 retracted_any = true;
                 self.remove_preference(preference);

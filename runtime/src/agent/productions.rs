@@ -31,6 +31,9 @@ pub struct ProductionInfo {
     /// The name once more, shared by every instantiation of the rule (so that a firing
     /// copies a pointer instead of the text).
     pub(crate) shared_name: Arc<str>,
+    /// Whether the right-hand side calls `cmd`, found at the first firing (so that later
+    /// firings skip the search of its actions).
+    pub(crate) runs_commands: Option<bool>,
 }
 
 /// How a rule was learned: the firings of the substate it was built from, and which WME
@@ -174,6 +177,7 @@ impl Productions {
             explanation: None,
             shape: 0,
             shared_name,
+            runs_commands: None,
         });
     }
 
