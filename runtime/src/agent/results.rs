@@ -30,12 +30,18 @@ impl Agent {
     /// matched in a substate and made results, a justification is built for them; its
     /// instantiation joins the wave's new instantiations (and may itself have results higher
     /// up, which are learned in turn).
+    #[inline]
     pub(crate) fn learn_from(&mut self, instantiation: InstId, newly: &mut Vec<InstId>) {
+        // Most firings match at the top state, which has no superstate to give results to.
+        if self.instantiations.get(instantiation.0).is_some_and(|inst| inst.match_level > 1) {
+            self.learn_from_substate(instantiation, newly);
+        }
+    }
+
+    /// `learn_from` for an instantiation that matched in a substate.
+    fn learn_from_substate(&mut self, instantiation: InstId, newly: &mut Vec<InstId>) {
         let Some(inst) = self.instantiations.get(instantiation.0) else { return };
         let (match_level, match_goal) = (inst.match_level, inst.match_goal);
-        if match_level <= 1 {
-            return;
-        }
         let results = self.collect_results(instantiation);
         if results.is_empty() {
             return;
@@ -462,15 +468,22 @@ impl Agent {
 
     /// A WME made in an ordinary slot from a persistent preference of a substate: the
     /// superstate WMEs its reasons go back to join the substate's dependency set.
+    #[inline]
     pub(crate) fn note_persistent_wme(&mut self, wme: WmeId, support: PrefId) {
+        // Most WMEs are i-supported or made at the top state, which has no dependency set.
+        if let Some(record) = self.preferences.get(support.0)
+            && record.o_supported
+            && record.level > 1
+            && record.level as usize <= self.goals.len()
+        {
+            self.note_substate_persistent_wme(wme, support);
+        }
+    }
+
+    /// `note_persistent_wme` for an o-supported preference of a substate.
+    fn note_substate_persistent_wme(&mut self, wme: WmeId, support: PrefId) {
         let Some(record) = self.preferences.get(support.0) else { return };
-        if !record.o_supported {
-            return;
-        }
         let level = record.level;
-        if level <= 1 || level as usize > self.goals.len() {
-            return;
-        }
         let id_level = self.symbols.identifiers.level(self.memory.wme(wme).id);
         let goal = &mut self.goals[level as usize - 1];
         if !goal.has_dependency_set {
@@ -576,12 +589,18 @@ impl Agent {
 
     /// A WME of a dependency set left its slot: the state it supported, and every state
     /// below it, go at once.
+    #[inline]
     pub(crate) fn check_dependency_set(&mut self, wme: WmeId) {
-        let Some(level) =
-            self.wme_info.get(wme.index()).copied().flatten().and_then(|info| info.dependency_of)
-        else {
-            return;
-        };
+        // Most WMEs are in no dependency set.
+        if let Some(Some(info)) = self.wme_info.get(wme.index())
+            && let Some(level) = info.dependency_of
+        {
+            self.dependency_set_changed(wme, level);
+        }
+    }
+
+    /// `check_dependency_set` for a WME of the dependency set of the goal at `level`.
+    fn dependency_set_changed(&mut self, wme: WmeId, level: u32) {
         if level as usize > self.goals.len() || level <= 1 {
             return;
         }
