@@ -206,9 +206,11 @@ fn trace_categories_are_accepted_and_listed() {
         &memory,
         "trace --epmem --smem --wma --rl --waterfall --indifferent-selection",
     );
-    // The memories and indifferent selection are traced now; the others still are not.
-    assert!(note.contains("emits no trace for --wma, --rl, --waterfall;"), "{note}");
+    // The memories, indifferent selection and the waterfall are traced now; the others still
+    // are not.
+    assert!(note.contains("emits no trace for --wma, --rl;"), "{note}");
     assert!(!note.contains("--epmem") && !note.contains("--smem"), "{note}");
+    assert!(!note.contains("--waterfall"), "{note}");
     ok(&mut session, &memory, "trace --gds remove\ntrace --learning noprint");
     let table = ok(&mut session, &memory, "trace ?");
     let epmem_row = table.lines().find(|l| l.starts_with("Episodic memory recording")).unwrap();

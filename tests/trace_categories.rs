@@ -1,5 +1,6 @@
 //! The trace categories beyond the levels (issue 19, part 3): `watch --learning
-//! print|fullprint`, `--epmem`, `--smem`, `--indifferent-selection` and `--backtracing` make the runtime trace
+//! print|fullprint`, `--epmem`, `--smem`, `--indifferent-selection`, `--backtracing` and
+//! `--waterfall` make the runtime trace
 //! what it does, rendered as Soar renders it; each is off until asked for (learning's names
 //! excepted, which Tern has always shown), and `watch 0` turns them all off. And `epmem --set
 //! phase selection` records and answers in the decision phase instead of the output phase.
@@ -295,4 +296,61 @@ fn backtracing_traces_the_dependency_analysis_as_soar_does() {
     // watch 0 turns it off.
     let trace = trace_of(&mut session, &memory, "watch 0\ninit-soar\nrun 3");
     assert!(!trace.contains("BT through"), "{trace}");
+}
+
+/// A state no-change substate whose result `^flag` is seen in one wave by a rule of the top
+/// state and by a rule of the substate that changes the top state too: the waterfall rule
+/// fires the top state's rule and holds the substate's back to the next wave.
+const WATERFALL: &str = "
+sp {sub*mark
+    (state <s> ^impasse no-change ^superstate <ss>)
+-->
+    (<ss> ^flag yes)
+}
+sp {top*see-flag
+    (state <s> ^superstate nil ^flag yes)
+-->
+    (<s> ^seen yes)
+}
+sp {sub*see-flag
+    (state <s> ^impasse no-change ^superstate <ss>)
+    (<ss> ^flag yes)
+-->
+    (<ss> ^also yes)
+}
+";
+
+#[test]
+fn waterfall_shows_each_pass_of_a_wave_and_the_firings_it_holds_back() {
+    let (mut session, memory) = new_session();
+    source(&mut session, &memory, WATERFALL);
+    let trace = trace_of(&mut session, &memory, "watch 3 --waterfall\nrun 2");
+    // Soar's lines: a banner for each pass of the inner loop, with its level and state, and
+    // one line for each match the waterfall holds back.
+    let held = "*** Waterfall: aborting firing because (S1 * *) level 1 is on or higher (lower int) \
+                than change level 1\n";
+    let top = "\n--- Inner Elaboration Phase, active level 1 goal S1 ---\n";
+    let sub = "\n--- Inner Elaboration Phase, active level 2 goal S2 ---\n";
+    let held_at = trace.find(held).expect(&trace);
+    let top_at = trace.find(top).expect(&trace);
+    assert!(top_at < held_at, "the top state's pass comes first:\n{trace}");
+    assert!(trace[top_at..held_at].contains("Firing top*see-flag"), "{trace}");
+    assert!(trace[top_at..held_at].contains(sub), "{trace}");
+    assert!(!trace[..held_at].contains("Firing sub*see-flag"), "held back:\n{trace}");
+    assert!(trace[held_at..].contains("Firing sub*see-flag"), "fired in the next wave:\n{trace}");
+    assert_eq!(trace.matches(held).count(), 1, "{trace}");
+    let table = reply(&mut session, &memory, "trace ?");
+    let row = table.lines().find(|l| l.starts_with("Firings inhibited")).expect(&table);
+    assert!(row.ends_with(" on     -W"), "{table}");
+
+    // Off by default, and `watch 0` turns it off.
+    let (mut session, memory) = new_session();
+    source(&mut session, &memory, WATERFALL);
+    let quiet = trace_of(&mut session, &memory, "watch 3\nrun 2");
+    assert!(quiet.contains("Firing sub*see-flag"), "{quiet}");
+    assert!(!quiet.contains("Inner Elaboration") && !quiet.contains("Waterfall"), "{quiet}");
+    let (mut session, memory) = new_session();
+    source(&mut session, &memory, WATERFALL);
+    let quiet = trace_of(&mut session, &memory, "watch -W\nwatch 0\nwatch 3\nrun 2");
+    assert!(!quiet.contains("Inner Elaboration"), "{quiet}");
 }

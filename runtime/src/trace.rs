@@ -123,6 +123,13 @@ pub enum TraceEvent {
     /// An indifferent choice by a numeric policy (`watch --indifferent-selection`): each
     /// candidate with its value and, for the policies that draw by weight, its probability.
     IndifferentSelection { candidates: Vec<CandidateTrace>, chosen: String },
+    /// One pass of a wave's inner loop begins, at the goal whose matches it fires
+    /// (`watch --waterfall`).
+    InnerElaboration { level: u32, goal: String },
+    /// The waterfall rule held a match back: below the wave's first level, its rule would
+    /// change `identifier`, whose level is at or above the level that already changed
+    /// (`watch --waterfall`).
+    WaterfallHeld { identifier: String, level: u32, change_level: u32 },
     /// A problem while running, such as a bad RHS call; the run goes on.
     Error { rule: Option<String>, message: String },
     /// A warning, such as reaching max-elaborations.

@@ -64,6 +64,9 @@ pub struct WatchCategories {
     pub smem: bool,
     /// The candidates of indifferent choices (`watch --indifferent-selection`).
     pub indifferent_selection: bool,
+    /// Each pass of a wave's inner loop and the firings the waterfall rule holds back
+    /// (`watch --waterfall`).
+    pub waterfall: bool,
 }
 
 impl WatchCategories {
@@ -79,6 +82,7 @@ impl WatchCategories {
             epmem: false,
             smem: false,
             indifferent_selection: false,
+            waterfall: false,
         }
     }
 
@@ -104,6 +108,9 @@ impl WatchCategories {
             TraceEvent::EpmemRecorded { .. } | TraceEvent::EpmemAnswered { .. } => self.epmem,
             TraceEvent::SmemStored { .. } | TraceEvent::SmemRetrieved { .. } => self.smem,
             TraceEvent::IndifferentSelection { .. } => self.indifferent_selection,
+            TraceEvent::InnerElaboration { .. } | TraceEvent::WaterfallHeld { .. } => {
+                self.waterfall
+            }
             _ => true,
         }
     }
@@ -129,6 +136,7 @@ impl WatchCategories {
             self.epmem,
             self.smem,
             self.indifferent_selection,
+            self.waterfall,
         ]
         .iter()
         .enumerate()
@@ -147,6 +155,7 @@ impl WatchCategories {
             epmem: on(6),
             smem: on(7),
             indifferent_selection: on(8),
+            waterfall: on(9),
         }
     }
 }
@@ -327,6 +336,14 @@ pub fn render_text(event: &TraceEvent) -> String {
             }
             text
         }
+        // Soar's text (its `do_preference_phase` and `shouldCreateInstantiation`); the held
+        // firing's line follows whatever the trace printed last, as Soar's does.
+        TraceEvent::InnerElaboration { level, goal } => {
+            format!("\n--- Inner Elaboration Phase, active level {level} goal {goal} ---\n")
+        }
+        TraceEvent::WaterfallHeld { identifier, level, change_level } => format!(
+            "*** Waterfall: aborting firing because ({identifier} * *) level {level} is on or higher (lower int) than change level {change_level}\n"
+        ),
         TraceEvent::Error { rule, message } => match rule {
             Some(rule) => format!("\n{message} (in rule {rule})\n"),
             None => format!("\n{message}\n"),

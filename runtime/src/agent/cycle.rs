@@ -564,6 +564,10 @@ impl Agent {
             // The wave's lists reuse the room of the previous wave's (see `recycle`).
             let mut newly: Vec<InstId> = std::mem::take(&mut self.buffer.newly);
             let mut assertions_existed = false;
+            if level > 0 && self.settings.trace.waterfall {
+                let goal = self.symbols.display(self.goals[level as usize - 1].id);
+                self.emit(TraceEvent::InnerElaboration { level, goal });
+            }
             if level > 0 {
                 let pending = &mut self.goals[level as usize - 1].pending;
                 let list = std::mem::take(if persistent {
@@ -580,12 +584,23 @@ impl Agent {
                         self.pending_index.remove(&match_id.0);
                         continue;
                     }
-                    if level == highest || self.fires_below(match_id, change_level) {
+                    if level == highest || self.fires_below(match_id, change_level).is_none() {
                         self.pending_index.remove(&match_id.0);
                         let instantiation = self.fire(match_id, persistent);
                         newly.push(instantiation);
                         self.learn_from(instantiation, &mut newly);
                     } else {
+                        if self.settings.trace.waterfall
+                            && let Some(held) = self.fires_below(match_id, change_level)
+                        {
+                            let identifier = self.symbols.display(held);
+                            let level = self.symbols.identifiers.level(held);
+                            self.emit(TraceEvent::WaterfallHeld {
+                                identifier,
+                                level,
+                                change_level,
+                            });
+                        }
                         kept.push(match_id);
                     }
                 }
@@ -639,19 +654,20 @@ impl Agent {
 
     /// The waterfall rule: below the wave's first level, a match fires only if every object
     /// it changes (by a bound identifier) is deeper than the levels that already fired.
-    fn fires_below(&self, match_id: MatchId, change_level: u32) -> bool {
+    /// Returns the first object that holds it back, `None` when it fires.
+    fn fires_below(&self, match_id: MatchId, change_level: u32) -> Option<Symbol> {
         let production = self.matcher.match_production(match_id);
         let compiled = self.network.production(production);
         self.with_match_contents(match_id, |wmes, _, _| {
-            compiled.rule.actions.iter().all(|action| {
-                let Action::Make(make) = action else { return true };
-                let RhsValue::Variable(var) = &make.id else { return true };
-                let Some(location) = compiled.binding(*var) else { return true };
+            compiled.rule.actions.iter().find_map(|action| {
+                let Action::Make(make) = action else { return None };
+                let RhsValue::Variable(var) = &make.id else { return None };
+                let location = compiled.binding(*var)?;
                 let Some(Some(matched)) = wmes.get(usize::from(location.level) - 1) else {
-                    return true;
+                    return None;
                 };
                 let id = matched.data.field(location.field);
-                self.symbols.identifiers.level(id) > change_level
+                (self.symbols.identifiers.level(id) <= change_level).then_some(id)
             })
         })
     }

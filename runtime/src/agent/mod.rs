@@ -90,7 +90,8 @@ pub enum LearningTrace {
 }
 
 /// The trace categories beyond the levels (`watch --learning`, `--epmem`, `--smem`,
-/// `--indifferent-selection`): the agent builds their events only when they are on.
+/// `--indifferent-selection`, `--waterfall`): the agent builds their events only when they
+/// are on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TraceCategories {
     pub learning: LearningTrace,
@@ -99,6 +100,9 @@ pub struct TraceCategories {
     pub indifferent_selection: bool,
     /// Chunking's dependency analysis (`trace --backtracing`).
     pub backtracing: bool,
+    /// The levels of each wave and the firings the waterfall rule holds back
+    /// (`trace --waterfall`).
+    pub waterfall: bool,
 }
 
 impl Default for TraceCategories {
@@ -110,6 +114,7 @@ impl Default for TraceCategories {
             smem: false,
             indifferent_selection: false,
             backtracing: false,
+            waterfall: false,
         }
     }
 }

@@ -290,6 +290,10 @@ impl Session {
                     categories.indifferent_selection = on;
                     self.agent.settings_mut().trace.indifferent_selection = on;
                 }
+                "waterfall" => {
+                    categories.waterfall = on;
+                    self.agent.settings_mut().trace.waterfall = on;
+                }
                 "backtracing" => self.agent.settings_mut().trace.backtracing = on,
                 "nowmes" => {}
                 other => {
@@ -330,6 +334,7 @@ impl Session {
             epmem: kept(was.epmem),
             smem: kept(was.smem),
             indifferent_selection: kept(was.indifferent_selection),
+            waterfall: kept(was.waterfall),
             ..WatchCategories::up_to(level)
         });
         if level == 0 {
@@ -340,6 +345,7 @@ impl Session {
                 smem: false,
                 indifferent_selection: false,
                 backtracing: false,
+                waterfall: false,
             };
         }
         let mut reply = String::new();
@@ -391,7 +397,12 @@ impl Session {
         ] {
             row(&mut text, what, on_off(categories.productions), option);
         }
-        row(&mut text, "Firings inhibited by higher-level firings", &recorded("waterfall"), "-W");
+        row(
+            &mut text,
+            "Firings inhibited by higher-level firings",
+            on_off(categories.waterfall),
+            "-W",
+        );
         text.push_str(&format!("{:-^60}\n", " Level 4 "));
         row(&mut text, "WME additions and removals", on_off(categories.wmes), "-w");
         text.push_str(&format!("{:-^60}\n", " Level 5 "));

@@ -396,7 +396,7 @@ pub static COMMANDS: &[CommandSpec] = &[
             trace_category(
                 "waterfall",
                 'W',
-                "firings inhibited by higher-level firings (not traced)",
+                "firings inhibited by higher-level firings, and each pass of a wave",
             ),
             trace_category("wmes", 'w', "WME additions and removals (level 4)"),
             trace_category("preferences", 'r', "preferences (level 5)"),
