@@ -492,6 +492,57 @@ fn a_file_database_persists_across_runs() {
     assert_eq!(harness.agent.smem().lti_count(), 5);
 }
 
+/// Makes the file at `path` as a Tern before the last sequence was counted left it.
+#[allow(clippy::disallowed_methods, reason = "the test makes an earlier Tern's database")]
+fn forget_the_sequence_counter(path: &str) {
+    let connection = rusqlite::Connection::open(path).unwrap();
+    let removed =
+        connection.execute("DELETE FROM tern_meta WHERE key = 'smem_max_sequence'", []).unwrap();
+    assert_eq!(removed, 1, "the counter was written");
+}
+
+#[test]
+fn facts_added_after_reopening_rank_above_older_ones_of_equal_activation() {
+    use tern_compiler::symbols::ConstantTable;
+    use tern_runtime::memory::smem::{CueElement, CueValue, Query, SemanticMemory, SmemValue};
+    // A database this Tern wrote, and one an earlier Tern wrote (without the counter): both
+    // open, and the fact added after reopening is the latest stored.
+    for earlier in [false, true] {
+        let file = TempDatabase::new(if earlier { "sequence-earlier" } else { "sequence" });
+        let path = file.path();
+        let mut constants = ConstantTable::new();
+        let (kind, fact) = (constants.symbol("kind"), constants.symbol("fact"));
+        let open = || {
+            let mut smem = SemanticMemory::new();
+            smem.settings.database = DatabaseChoice::File;
+            smem.settings.path = path.clone();
+            smem.connect().unwrap();
+            smem
+        };
+        let add = |smem: &mut SemanticMemory| {
+            let lti = smem.new_lti().unwrap();
+            smem.append(lti, &[(kind, SmemValue::Constant(fact))], &constants).unwrap();
+            smem.commit().unwrap();
+        };
+        let mut smem = open();
+        for _ in 0..3 {
+            add(&mut smem);
+        }
+        smem.disconnect().unwrap();
+        if earlier {
+            forget_the_sequence_counter(&path);
+        }
+        let mut smem = open();
+        add(&mut smem);
+        let query = Query {
+            positive: vec![CueElement { attr: kind, value: CueValue::Constant(fact) }],
+            ..Query::default()
+        };
+        assert_eq!(smem.query(&query, &constants, 4).unwrap(), [4, 3, 2, 1], "earlier {earlier}");
+        smem.disconnect().unwrap();
+    }
+}
+
 #[test]
 fn a_second_run_on_one_file_is_refused() {
     let file = TempDatabase::new("locked.db");

@@ -4,7 +4,9 @@
 //! The memory lives in its [`Database`] and is read where it lies: opening a database reads
 //! two counters, a query is SQL over the tables and their index by (attribute, value), and a
 //! retrieval reads the LTI's augmentations when it is retrieved. SQLite's page cache is the
-//! only cache, so a large memory costs little time to open and little memory to hold.
+//! only cache of what the memory holds, so a large memory costs little time to open and
+//! little memory to hold; besides it the memory keeps only a bounded memo of query shapes'
+//! statements and of the cue elements known to have many rows ([`QueryPlans`]).
 //! Symbols are the agent's: a retrieval interns the constants it reads in the agent's
 //! constant table; printing needs no table, since it prints the stored values.
 //!
@@ -21,6 +23,7 @@
 //! grows with each access. `smem --add` and `^store` do not access.
 
 use super::journal::{Journal, Replay};
+use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
@@ -31,7 +34,8 @@ use tern_grammar::ast;
 use tern_grammar::printer::{format_float, format_symbol};
 
 use super::store::{
-    Database, Location, MemoryKind, StoreError, Stored, StoredCue, StoredLti, StoredQuery,
+    Database, Location, MemoryKind, QueryPlans, StoreError, Stored, StoredCue, StoredLti,
+    StoredQuery, StoredRef,
 };
 use super::{from_stored, to_stored};
 
@@ -168,17 +172,36 @@ pub struct SemanticMemory {
     pub stats: SmemStats,
     /// The recency counter; the next access gets this activation.
     max_cycle: u64,
+    /// Whether `max_cycle` changed since it was last written: it is written once, with the
+    /// decision's commit, however many accesses the decision made.
+    max_cycle_unwritten: bool,
     sequence: u64,
     database: Option<Database>,
     /// The writes since the last commit, and the copy held after a failure.
     journal: Journal<Write>,
+    /// Query shapes' statements and the cue elements known to have many rows.
+    plans: RefCell<QueryPlans>,
 }
 
 /// One write to a semantic memory database, as the journal keeps it.
 #[derive(Debug, Clone)]
 enum Write {
-    Lti { lti: u64, activation: f64, sequence: u64 },
-    Augmentations { lti: u64, position: usize, augmentations: Vec<(Stored, Stored)>, replace: bool },
+    Lti {
+        lti: u64,
+        activation: f64,
+        sequence: u64,
+    },
+    /// A new activation of an LTI that exists (an access).
+    Activation {
+        lti: u64,
+        activation: f64,
+    },
+    Augmentations {
+        lti: u64,
+        position: usize,
+        augmentations: Vec<(Stored, Stored)>,
+        replace: bool,
+    },
     MaxCycle(u64),
     Clear,
 }
@@ -189,12 +212,23 @@ impl Replay for Write {
             Write::Lti { lti, activation, sequence } => {
                 database.smem_put_lti(*lti, *activation, *sequence)
             }
+            Write::Activation { lti, activation } => {
+                database.smem_set_activation(*lti, *activation)
+            }
             Write::Augmentations { lti, position, augmentations, replace } => {
                 database.smem_write_augmentations(*lti, *position, augmentations, *replace)
             }
             Write::MaxCycle(max_cycle) => database.smem_set_max_cycle(*max_cycle),
             Write::Clear => database.smem_clear(),
         }
+    }
+}
+
+impl Drop for SemanticMemory {
+    fn drop(&mut self) {
+        // The database commits what was written when it closes; the recency counter goes with
+        // it. A failure has nowhere to go: the next open sees the last commit that went through.
+        let _ = self.write_max_cycle();
     }
 }
 
@@ -210,9 +244,11 @@ impl SemanticMemory {
             settings: SmemSettings::default(),
             stats: SmemStats::default(),
             max_cycle: 1,
+            max_cycle_unwritten: false,
             sequence: 0,
             database: None,
             journal: Journal::new(SemanticMemory::copy_of),
+            plans: RefCell::new(QueryPlans::default()),
         }
     }
 
@@ -249,8 +285,17 @@ impl SemanticMemory {
             database.commit(true)?;
         }
         self.max_cycle = database.smem_max_cycle()?.unwrap_or(1);
-        self.sequence = database.smem_max_sequence()?;
+        self.max_cycle_unwritten = false;
+        let (sequence, counted) = database.smem_max_sequence()?;
+        if counted {
+            // A new database, or one written before the largest sequence was kept: it is kept
+            // from now on, and the next open reads it.
+            database.smem_keep_max_sequence(sequence)?;
+            database.commit(true)?;
+        }
+        self.sequence = sequence;
         self.journal.clear();
+        self.plans.get_mut().forget_counts();
         self.database = Some(database);
         Ok(())
     }
@@ -258,11 +303,23 @@ impl SemanticMemory {
     /// Closes the database (committing what was written). The memory is empty until it
     /// connects again.
     pub fn disconnect(&mut self) -> Result<(), StoreError> {
+        let written = self.write_max_cycle();
         self.journal.clear();
+        self.plans.get_mut().forget_counts();
         if let Some(mut database) = self.database.take() {
             database.commit(true)?;
         }
-        Ok(())
+        written
+    }
+
+    /// Writes the recency counter if accesses changed it since it was written, as the last
+    /// write of the decision (before its commit).
+    fn write_max_cycle(&mut self) -> Result<(), StoreError> {
+        if !self.max_cycle_unwritten || self.database.is_none() {
+            return Ok(());
+        }
+        self.max_cycle_unwritten = false;
+        self.write(Write::MaxCycle(self.max_cycle))
     }
 
     /// The failure of the database's writes or commits, if one failed (see
@@ -278,8 +335,9 @@ impl SemanticMemory {
 
     /// Commits what was written since the last commit.
     pub fn commit(&mut self) -> Result<(), StoreError> {
+        let written = self.write_max_cycle();
         let Some(database) = self.database.as_mut() else { return Ok(()) };
-        let result = database.commit(false);
+        let result = written.and(database.commit(false));
         self.journal.committed(database);
         result
     }
@@ -288,6 +346,7 @@ impl SemanticMemory {
     /// be; what was written is committed (see [`Database::backup_to`]).
     pub fn backup(&mut self, path: &std::path::Path) -> Result<(), StoreError> {
         self.connect()?;
+        self.write_max_cycle()?;
         let database = self.database.as_mut().expect("connected above");
         let committed = database.commit(true);
         self.journal.committed(database);
@@ -298,6 +357,7 @@ impl SemanticMemory {
     /// Removes every memory (`smem --clear`).
     pub fn clear(&mut self) -> Result<(), StoreError> {
         self.max_cycle = 1;
+        self.max_cycle_unwritten = false;
         self.sequence = 0;
         if self.database.is_none() {
             return Ok(());
@@ -315,6 +375,9 @@ impl SemanticMemory {
     fn write(&mut self, write: Write) -> Result<(), StoreError> {
         if self.database.is_none() {
             self.connect()?;
+        }
+        if matches!(write, Write::Augmentations { .. } | Write::Clear) {
+            self.plans.get_mut().forget_counts();
         }
         let Some(database) = self.database.as_mut() else { return Ok(()) };
         self.journal.write(database, write)
@@ -465,7 +528,7 @@ impl SemanticMemory {
     /// Records an access of an LTI (a retrieval or a query's winner).
     pub fn access(&mut self, lti: u64) -> Result<(), StoreError> {
         let cycle = self.max_cycle;
-        let Some((activation, sequence)) = self.header(lti)? else { return Ok(()) };
+        let Some((activation, _)) = self.header(lti)? else { return Ok(()) };
         let activation = match self.settings.activation_mode {
             ActivationMode::Recency => cycle as f64,
             ActivationMode::Frequency => activation + 1.0,
@@ -473,9 +536,9 @@ impl SemanticMemory {
             ActivationMode::BaseLevel => cycle as f64,
         };
         self.max_cycle += 1;
+        self.max_cycle_unwritten = true;
         self.stats.activation_updates += 1;
-        self.write(Write::Lti { lti, activation, sequence })?;
-        self.write(Write::MaxCycle(self.max_cycle))
+        self.write(Write::Activation { lti, activation })
     }
 
     // -----------------------------------------------------------------------------------------
@@ -566,10 +629,10 @@ impl SemanticMemory {
     ) -> Result<Vec<u64>, StoreError> {
         let Some(view) = self.view() else { return Ok(Vec::new()) };
         let cue = |element: &CueElement| StoredCue {
-            attr: to_stored(constants, element.attr),
+            attr: borrowed(constants, element.attr),
             value: match element.value {
-                CueValue::Constant(symbol) => Some(to_stored(constants, symbol)),
-                CueValue::Lti(number) => Some(Stored::Lti(number)),
+                CueValue::Constant(symbol) => Some(borrowed(constants, symbol)),
+                CueValue::Lti(number) => Some(StoredRef::Lti(number)),
                 CueValue::Any => None,
             },
         };
@@ -579,11 +642,11 @@ impl SemanticMemory {
             math: query
                 .math
                 .iter()
-                .map(|&(attr, test)| (to_stored(constants, attr), test))
+                .map(|&(attr, test)| (borrowed(constants, attr), test))
                 .collect(),
-            prohibit: query.prohibit.clone(),
+            prohibit: &query.prohibit,
         };
-        view.smem_query(&stored, limit)
+        view.smem_query(&stored, limit, &mut self.plans.borrow_mut())
     }
 
     // -----------------------------------------------------------------------------------------
@@ -745,6 +808,16 @@ fn stored_value(constants: &ConstantTable, value: SmemValue) -> Stored {
     match value {
         SmemValue::Constant(symbol) => to_stored(constants, symbol),
         SmemValue::Lti(number) => Stored::Lti(number),
+    }
+}
+
+/// A constant as a query binds it, borrowed from the table (as [`to_stored`] stores it).
+fn borrowed(constants: &ConstantTable, symbol: Symbol) -> StoredRef<'_> {
+    match constants.get(symbol) {
+        Some(Constant::Str(text)) => StoredRef::Str(text),
+        Some(Constant::Int(value)) => StoredRef::Int(*value),
+        Some(Constant::Float(value)) => StoredRef::Float(*value),
+        None => StoredRef::Str(""),
     }
 }
 

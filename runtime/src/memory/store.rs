@@ -14,6 +14,8 @@
 //! tern_meta(key TEXT PRIMARY KEY, value INTEGER)        -- schema_version, and each memory's
 //!                                                        -- counters (smem_max_cycle, ...)
 //! smem_ltis(lti INTEGER PRIMARY KEY, activation REAL, sequence INTEGER)
+//!                                                        -- a trigger keeps the largest
+//!                                                        -- sequence in smem_max_sequence
 //! smem_augmentations(lti, position, attr_kind, attr, value_kind, value,
 //!                    PRIMARY KEY (lti, position))
 //! epmem_nodes(node INTEGER PRIMARY KEY, lti INTEGER)    -- identifier nodes (0 is the top state)
@@ -51,9 +53,9 @@ use std::path::{Path, PathBuf};
 
 use std::fmt::Write as _;
 
-use rusqlite::types::Value;
+use rusqlite::types::{Value, ValueRef};
 use rusqlite::{Connection, ErrorCode, OpenFlags, params};
-use rustc_hash::FxHashSet;
+use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::smem::MathTest;
 
@@ -341,6 +343,10 @@ CREATE TABLE IF NOT EXISTS smem_augmentations (
     PRIMARY KEY (lti, position)) WITHOUT ROWID;
 CREATE INDEX IF NOT EXISTS smem_augmentations_by_value
     ON smem_augmentations (attr_kind, attr, value_kind, value);
+CREATE TRIGGER IF NOT EXISTS smem_ltis_max_sequence AFTER INSERT ON smem_ltis BEGIN
+    UPDATE tern_meta SET value = NEW.sequence
+    WHERE key = 'smem_max_sequence' AND value < NEW.sequence;
+END;
 CREATE TABLE IF NOT EXISTS epmem_nodes (node INTEGER PRIMARY KEY, lti INTEGER);
 CREATE TABLE IF NOT EXISTS epmem_elements (
     element INTEGER PRIMARY KEY, parent INTEGER NOT NULL,
@@ -923,13 +929,20 @@ impl Database {
             .map_err(|error| self.error(error))
     }
 
-    /// The largest sequence of an LTI, 0 if there is none.
-    pub fn smem_max_sequence(&self) -> Result<u64, StoreError> {
+    /// The largest sequence of an LTI (0 if there is none), and whether it had to be counted.
+    /// The trigger `smem_ltis_max_sequence` keeps it in `tern_meta` as LTIs are written (by
+    /// any Tern that opens the file, as the trigger is the file's), so opening reads one row;
+    /// a database written before the trigger was kept has no such row, and its LTIs are read
+    /// to find it, once ([`Database::smem_keep_max_sequence`] then keeps it).
+    pub fn smem_max_sequence(&self) -> Result<(u64, bool), StoreError> {
+        if let Some(sequence) = self.meta("smem_max_sequence").map_err(|e| self.error(e))? {
+            return Ok((sequence.max(0) as u64, false));
+        }
         self.connection
             .query_row("SELECT MAX(sequence) FROM smem_ltis", [], |row| {
                 row.get::<_, Option<i64>>(0)
             })
-            .map(|sequence| sequence.map_or(0, |sequence| sequence.max(0) as u64))
+            .map(|sequence| (sequence.map_or(0, |sequence| sequence.max(0) as u64), true))
             .map_err(|error| self.error(error))
     }
 
@@ -945,185 +958,167 @@ impl Database {
     /// and are not prohibited; ordered by the math query's maxima and minima, then by
     /// activation, then by sequence (the most recently stored first).
     ///
-    /// The query is driven by the element with the fewest rows (counted through the
-    /// `smem_augmentations_by_value` index, see [`Database::smem_driver`]); the other elements
-    /// are checked per candidate through the primary key, which holds an LTI's few rows
-    /// together. An element no row has fails the query at once. One statement gives the
+    /// The required elements are sampled through the `smem_augmentations_by_value` index (see
+    /// [`Database::smem_candidates`]) to find the one with the fewest rows. When one has a
+    /// single row, its LTI is the only candidate, and one statement checks that LTI's other
+    /// elements through the primary key, which holds an LTI's few rows together; else the
+    /// statement is driven by the rows of the rarest element, with the same checks per
+    /// candidate. An element no row has fails the query at once. The statement gives the
     /// candidates that pass every test with their ordering keys; each LTI is kept once and
     /// the best `limit` are chosen here, which spares SQLite the two temporary b-trees a
-    /// `DISTINCT ... ORDER BY` builds for every query.
-    pub fn smem_query(&self, query: &StoredQuery, limit: usize) -> Result<Vec<u64>, StoreError> {
-        self.smem_query_inner(query, limit).map_err(|error| self.error(error))
+    /// `DISTINCT ... ORDER BY` builds for every query. `plans` keeps each shape's statement
+    /// text and the elements known to have many rows ([`QueryPlans`]); neither changes an
+    /// answer.
+    pub fn smem_query(
+        &self,
+        query: &StoredQuery<'_>,
+        limit: usize,
+        plans: &mut QueryPlans,
+    ) -> Result<Vec<u64>, StoreError> {
+        self.smem_query_inner(query, limit, plans).map_err(|error| self.error(error))
     }
 
-    /// How many rows have the cue element, counted up to 2 or (`wide`) [`QUERY_SAMPLE`],
-    /// through the index by value. The limit is written into the text: SQLite plans with a
-    /// bound LIMIT's value, and would prepare the statement anew at every count. One
-    /// statement for each shape of element (with a value or without) and each limit,
-    /// prepared once.
-    fn smem_sample_count(&self, element: &StoredCue, wide: bool) -> rusqlite::Result<i64> {
-        const _: () = assert!(QUERY_SAMPLE == 64);
+    /// The rows that have the cue element, up to two, through the index by value: how many
+    /// there are (0, 1 or 2), and the LTI of the first. The limit is written into the text:
+    /// SQLite plans with a bound LIMIT's value, and would prepare the statement anew at every
+    /// sample. One statement for each shape of element (with a value or without), prepared
+    /// once.
+    fn smem_sample(&self, element: &StoredCue<'_>) -> rusqlite::Result<(usize, i64)> {
         let (attr_kind, attr) = element.attr.encode();
-        match &element.value {
+        let mut statement;
+        let mut rows = match element.value {
             None => {
-                let sql = if wide {
-                    "SELECT count(*) FROM (SELECT 1 FROM smem_augmentations
-                     WHERE attr_kind = ?1 AND attr = ?2 LIMIT 64)"
-                } else {
-                    "SELECT count(*) FROM (SELECT 1 FROM smem_augmentations
-                     WHERE attr_kind = ?1 AND attr = ?2 LIMIT 2)"
-                };
-                self.connection
-                    .prepare_cached(sql)?
-                    .query_row(params![attr_kind, attr], |row| row.get(0))
+                statement = self.connection.prepare_cached(
+                    "SELECT lti FROM smem_augmentations WHERE attr_kind = ?1 AND attr = ?2 LIMIT 2",
+                )?;
+                statement.query(params![attr_kind, attr])?
             }
             Some(value) => {
                 let (value_kind, value) = value.encode();
-                let sql = if wide {
+                statement = self.connection.prepare_cached(
+                    "SELECT lti FROM smem_augmentations
+                     WHERE attr_kind = ?1 AND attr = ?2 AND value_kind = ?3 AND value = ?4 LIMIT 2",
+                )?;
+                statement.query(params![attr_kind, attr, value_kind, value])?
+            }
+        };
+        let mut count = 0;
+        let mut first = 0;
+        while let Some(row) = rows.next()? {
+            if count == 0 {
+                first = row.get(0)?;
+            }
+            count += 1;
+        }
+        Ok((count, first))
+    }
+
+    /// How many rows have the cue element, counted up to [`QUERY_SAMPLE`], through the index
+    /// by value (the limit is in the text, as in [`Database::smem_sample`]).
+    fn smem_wide_count(&self, element: &StoredCue<'_>) -> rusqlite::Result<i64> {
+        const _: () = assert!(QUERY_SAMPLE == 64);
+        let (attr_kind, attr) = element.attr.encode();
+        match element.value {
+            None => self
+                .connection
+                .prepare_cached(
                     "SELECT count(*) FROM (SELECT 1 FROM smem_augmentations
-                     WHERE attr_kind = ?1 AND attr = ?2 AND value_kind = ?3 AND value = ?4
-                     LIMIT 64)"
-                } else {
-                    "SELECT count(*) FROM (SELECT 1 FROM smem_augmentations
-                     WHERE attr_kind = ?1 AND attr = ?2 AND value_kind = ?3 AND value = ?4
-                     LIMIT 2)"
-                };
+                     WHERE attr_kind = ?1 AND attr = ?2 LIMIT 64)",
+                )?
+                .query_row(params![attr_kind, attr], |row| row.get(0)),
+            Some(value) => {
+                let (value_kind, value) = value.encode();
                 self.connection
-                    .prepare_cached(sql)?
+                    .prepare_cached(
+                        "SELECT count(*) FROM (SELECT 1 FROM smem_augmentations
+                         WHERE attr_kind = ?1 AND attr = ?2 AND value_kind = ?3 AND value = ?4
+                         LIMIT 64)",
+                    )?
                     .query_row(params![attr_kind, attr, value_kind, value], |row| row.get(0))
             }
         }
     }
 
-    /// The element of `required` that drives a query (the one with the fewest rows), or
-    /// `None` when one of them has no row, so nothing can match. Elements with a value are
-    /// counted first, as they are the likelier to be rare. Each is counted up to two rows
-    /// first: an element with one row cannot be beaten, so counting stops there, and a cue
-    /// such as a name and a type costs two short counts. Only when every element has at
-    /// least two rows are they counted up to [`QUERY_SAMPLE`] to choose among them. (Which
-    /// element drives changes the work, not the answer.)
-    fn smem_driver(&self, required: &[StoredCue]) -> rusqlite::Result<Option<usize>> {
+    /// Where a query's candidates come from (see [`Candidates`]). Elements with a value are
+    /// sampled first, as they are the likelier to be rare. Each is sampled up to two rows: an
+    /// element with none fails the query, and one with a single row gives the only candidate,
+    /// so sampling stops there, and a cue such as a name and a type costs one or two short
+    /// samples. An element `plans` knows to have many rows is not sampled again. Only when
+    /// every element has at least two rows are they counted up to [`QUERY_SAMPLE`] to choose
+    /// the rarest (and the count is kept in `plans`). Which element drives changes the work,
+    /// not the answer.
+    fn smem_candidates(
+        &self,
+        required: &[StoredCue<'_>],
+        plans: &mut QueryPlans,
+    ) -> rusqlite::Result<Candidates> {
         let mut counting: Vec<usize> = (0..required.len()).collect();
         counting.sort_by_key(|&index| required[index].value.is_none());
         for &index in &counting {
-            match self.smem_sample_count(&required[index], false)? {
-                0 => return Ok(None),
-                1 => return Ok(Some(index)),
-                _ => {}
+            if plans.common(&required[index]).is_some() {
+                continue;
+            }
+            match self.smem_sample(&required[index])? {
+                (0, _) => return Ok(Candidates::None),
+                (1, lti) => return Ok(Candidates::One { element: index, lti }),
+                _ => plans.remember_common(&required[index], None),
             }
         }
         if counting.len() == 1 {
-            return Ok(Some(counting[0]));
+            return Ok(Candidates::Rows { driver: counting[0] });
         }
         let mut driver = counting[0];
         let mut fewest = i64::MAX;
         for index in counting {
-            let count = self.smem_sample_count(&required[index], true)?;
+            let count = match plans.common(&required[index]).flatten() {
+                Some(count) => count,
+                None => {
+                    let count = self.smem_wide_count(&required[index])?;
+                    plans.remember_common(&required[index], Some(count));
+                    count
+                }
+            };
             if count < fewest {
                 fewest = count;
                 driver = index;
             }
         }
-        Ok(Some(driver))
+        Ok(Candidates::Rows { driver })
     }
 
-    fn smem_query_inner(&self, query: &StoredQuery, limit: usize) -> rusqlite::Result<Vec<u64>> {
-        let mut required: Vec<StoredCue> = query.positive.clone();
-        required.extend(
-            query.math.iter().map(|(attr, _)| StoredCue { attr: attr.clone(), value: None }),
-        );
+    fn smem_query_inner(
+        &self,
+        query: &StoredQuery<'_>,
+        limit: usize,
+        plans: &mut QueryPlans,
+    ) -> rusqlite::Result<Vec<u64>> {
+        let mut required: Vec<StoredCue<'_>> = query.positive.clone();
+        required.extend(query.math.iter().map(|&(attr, _)| StoredCue { attr, value: None }));
         if required.is_empty() || limit == 0 {
             return Ok(Vec::new());
         }
-        let Some(driver) = self.smem_driver(&required)? else { return Ok(Vec::new()) };
-        let mut values: Vec<Value> = Vec::new();
-        let mut select = String::from("SELECT d.lti, l.activation, l.sequence");
-        // Whether each ordering key (a `^max` or `^min`) is largest first.
-        let mut descending: Vec<bool> = Vec::new();
-        for (attr, test) in &query.math {
-            let (aggregate, bound) = match test {
-                MathTest::Max => ("max", f64::MIN),
-                MathTest::Min => ("min", f64::MAX),
-                _ => continue,
-            };
-            descending.push(matches!(test, MathTest::Max));
-            let element = StoredCue { attr: attr.clone(), value: None };
-            let test = cue_test("+k", &element, &mut values);
-            // The bound is where Tern's fold of the values starts, so that (as before) an
-            // infinity on the far side counts as the largest finite float, and an LTI whose
-            // only value is NaN comes last.
-            let _ = write!(
-                select,
-                ", {aggregate}(coalesce((SELECT {aggregate}(CAST(k.value AS REAL)) \
-                 FROM smem_augmentations k WHERE k.lti = d.lti AND {test} AND {}), ?), ?)",
-                numeric("k")
-            );
-            values.push(Value::Real(bound));
-            values.push(Value::Real(bound));
+        let candidates = self.smem_candidates(&required, plans)?;
+        if candidates == Candidates::None {
+            return Ok(Vec::new());
         }
-        let mut sql = format!(
-            "{select} FROM smem_augmentations d CROSS JOIN smem_ltis l ON l.lti = d.lti WHERE {}",
-            cue_test("d", &required[driver], &mut values)
-        );
-        for (index, element) in required.iter().enumerate() {
-            if index != driver {
-                let test = cue_test("+a", element, &mut values);
-                let _ = write!(
-                    sql,
-                    " AND EXISTS (SELECT 1 FROM smem_augmentations a WHERE a.lti = d.lti AND {test})"
-                );
-            }
-        }
-        for element in &query.negative {
-            let test = cue_test("+a", element, &mut values);
-            let _ = write!(
-                sql,
-                " AND NOT EXISTS (SELECT 1 FROM smem_augmentations a WHERE a.lti = d.lti AND {test})"
-            );
-        }
-        for (attr, test) in &query.math {
-            let element = StoredCue { attr: attr.clone(), value: None };
-            let test_sql = cue_test("+a", &element, &mut values);
-            let comparison = match test {
-                MathTest::Less(bound) => Some(("<", *bound)),
-                MathTest::Greater(bound) => Some((">", *bound)),
-                MathTest::LessOrEqual(bound) => Some(("<=", *bound)),
-                MathTest::GreaterOrEqual(bound) => Some((">=", *bound)),
-                MathTest::Max | MathTest::Min => None,
-            };
-            // A comparison needs a number; `^max` and `^min` need a value that is a number or
-            // NaN (which takes part but can never be the extreme).
-            let values_wanted = match comparison {
-                Some(_) => numeric("a"),
-                None => {
-                    format!("({} OR a.value_kind = 2 AND a.value = '{NAN_TEXT}')", numeric("a"))
-                }
-            };
-            let _ = write!(
-                sql,
-                " AND EXISTS (SELECT 1 FROM smem_augmentations a WHERE a.lti = d.lti AND {test_sql} \
-                 AND {values_wanted}"
-            );
-            if let Some((operator, bound)) = comparison {
-                let _ = write!(sql, " AND CAST(a.value AS REAL) {operator} ?");
-                values.push(Value::Real(bound));
-            }
-            sql.push(')');
-        }
-        if !query.prohibit.is_empty() {
-            sql.push_str(" AND d.lti NOT IN (");
-            for (index, &lti) in query.prohibit.iter().enumerate() {
-                sql.push_str(if index == 0 { "?" } else { ", ?" });
-                values.push(Value::Integer(lti.min(i64::MAX as u64) as i64));
-            }
-            sql.push(')');
-        }
+        let sql = plans.text(query, &required, candidates);
+        let values = query_values(query, &required, candidates);
         let mut statement = self.connection.prepare_cached(&sql)?;
-        let mut rows = statement.query(rusqlite::params_from_iter(&values))?;
+        let mut rows = statement.query(rusqlite::params_from_iter(values.iter()))?;
+        // Whether each ordering key (a `^max` or `^min`) is largest first.
+        let descending: Vec<bool> = query
+            .math
+            .iter()
+            .filter_map(|(_, test)| match test {
+                MathTest::Max => Some(true),
+                MathTest::Min => Some(false),
+                _ => None,
+            })
+            .collect();
         // The candidates, each LTI once (an LTI has as many rows of the driver as it has
         // values for a driver without one, or copies of the augmentation).
         let mut seen: FxHashSet<i64> = FxHashSet::default();
-        let mut candidates: Vec<Candidate> = Vec::new();
+        let mut found: Vec<Candidate> = Vec::new();
         while let Some(row) = rows.next()? {
             let lti: i64 = row.get(0)?;
             if !seen.insert(lti) {
@@ -1133,14 +1128,9 @@ impl Database {
             for index in 0..descending.len() {
                 keys.push(row.get::<_, f64>(3 + index)?);
             }
-            candidates.push(Candidate {
-                lti,
-                activation: row.get(1)?,
-                sequence: row.get(2)?,
-                keys,
-            });
+            found.push(Candidate { lti, activation: row.get(1)?, sequence: row.get(2)?, keys });
         }
-        Ok(best_candidates(candidates, &descending, limit))
+        Ok(best_candidates(found, &descending, limit))
     }
 
     /// Writes an LTI's activation and sequence (making the LTI if it is new).
@@ -1156,6 +1146,16 @@ impl Database {
                     "INSERT OR REPLACE INTO smem_ltis (lti, activation, sequence) VALUES (?1, ?2, ?3)",
                 )?
                 .execute(params![lti as i64, activation, sequence as i64])?;
+            Ok(())
+        })
+    }
+
+    /// Sets the activation of an LTI that exists (nothing happens to one that does not).
+    pub fn smem_set_activation(&mut self, lti: u64, activation: f64) -> Result<(), StoreError> {
+        self.write(|connection| {
+            connection
+                .prepare_cached("UPDATE smem_ltis SET activation = ?2 WHERE lti = ?1")?
+                .execute(params![lti as i64, activation])?;
             Ok(())
         })
     }
@@ -1198,12 +1198,19 @@ impl Database {
         self.write(|connection| Self::set_meta(connection, "smem_max_cycle", max_cycle as i64))
     }
 
+    /// Writes the largest sequence of an LTI, which the trigger `smem_ltis_max_sequence` keeps
+    /// from then on (see [`Database::smem_max_sequence`]).
+    pub fn smem_keep_max_sequence(&mut self, sequence: u64) -> Result<(), StoreError> {
+        self.write(|connection| Self::set_meta(connection, "smem_max_sequence", sequence as i64))
+    }
+
     /// Removes every semantic memory (`smem --clear`).
     pub fn smem_clear(&mut self) -> Result<(), StoreError> {
         self.write(|connection| {
             connection.execute_batch(
                 "DELETE FROM smem_augmentations; DELETE FROM smem_ltis;
-                 DELETE FROM tern_meta WHERE key LIKE 'smem_%';",
+                 DELETE FROM tern_meta WHERE key LIKE 'smem_%';
+                 INSERT INTO tern_meta (key, value) VALUES ('smem_max_sequence', 0);",
             )
         })
     }
@@ -1746,44 +1753,416 @@ fn best_candidates(mut candidates: Vec<Candidate>, descending: &[bool], limit: u
 /// drives the query (the one with the fewest rows).
 const QUERY_SAMPLE: u32 = 64;
 
+/// How many cue elements with many rows [`QueryPlans`] remembers, and how many statement
+/// texts; past that it forgets them all and starts again.
+const QUERY_PLANS_KEPT: usize = 4096;
+
+/// A symbol as a query binds it, borrowed from the agent's constant table (see [`Stored`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StoredRef<'a> {
+    Str(&'a str),
+    Int(i64),
+    Float(f64),
+    Lti(u64),
+}
+
+impl<'a> StoredRef<'a> {
+    /// The kind and the value as the columns hold them (see [`Stored::encode`]).
+    fn encode(self) -> (i64, ValueRef<'a>) {
+        match self {
+            StoredRef::Str(text) => (0, ValueRef::Text(text.as_bytes())),
+            StoredRef::Int(value) => (1, ValueRef::Integer(value)),
+            StoredRef::Float(value) if value.is_nan() => (2, ValueRef::Text(NAN_TEXT.as_bytes())),
+            StoredRef::Float(value) => (2, ValueRef::Real(value)),
+            StoredRef::Lti(number) => (3, ValueRef::Integer(number as i64)),
+        }
+    }
+
+    /// The value's bytes, after a byte that says its kind, for [`QueryPlans`]' keys.
+    fn key_into(self, key: &mut Vec<u8>) {
+        match self {
+            StoredRef::Str(text) => {
+                key.push(0);
+                key.extend_from_slice(&(text.len() as u64).to_le_bytes());
+                key.extend_from_slice(text.as_bytes());
+            }
+            StoredRef::Int(value) => {
+                key.push(1);
+                key.extend_from_slice(&value.to_le_bytes());
+            }
+            StoredRef::Float(value) => {
+                key.push(2);
+                key.extend_from_slice(&value.to_bits().to_le_bytes());
+            }
+            StoredRef::Lti(number) => {
+                key.push(3);
+                key.extend_from_slice(&number.to_le_bytes());
+            }
+        }
+    }
+}
+
+impl Stored {
+    /// The value borrowed, as a query binds it.
+    pub fn borrowed(&self) -> StoredRef<'_> {
+        match self {
+            Stored::Str(text) => StoredRef::Str(text),
+            Stored::Int(value) => StoredRef::Int(*value),
+            Stored::Float(value) => StoredRef::Float(*value),
+            Stored::Lti(number) => StoredRef::Lti(*number),
+        }
+    }
+}
+
 /// A cue element as the database matches it: an attribute, and a value or (`None`) any.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StoredCue {
-    pub attr: Stored,
-    pub value: Option<Stored>,
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StoredCue<'a> {
+    pub attr: StoredRef<'a>,
+    pub value: Option<StoredRef<'a>>,
 }
 
 /// A cue query in stored values (see [`Database::smem_query`]).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct StoredQuery {
-    pub positive: Vec<StoredCue>,
-    pub negative: Vec<StoredCue>,
-    pub math: Vec<(Stored, MathTest)>,
-    pub prohibit: Vec<u64>,
+pub struct StoredQuery<'a> {
+    pub positive: Vec<StoredCue<'a>>,
+    pub negative: Vec<StoredCue<'a>>,
+    pub math: Vec<(StoredRef<'a>, MathTest)>,
+    pub prohibit: &'a [u64],
 }
 
-/// The SQL test that row `alias` of `smem_augmentations` is `element`; its values are pushed
-/// in the order of their `?`. An alias written `+a` tests row `a` with each column behind
-/// SQLite's unary `+`, which keeps the planner off the index by value: a test of one
-/// candidate LTI's rows must go through the primary key, which holds them together, not scan
-/// every row with the attribute.
+/// Where a query's candidates come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Candidates {
+    /// A required element has no row: nothing matches.
+    None,
+    /// Required element `element` has one row, of LTI `lti`: the only candidate.
+    One { element: usize, lti: i64 },
+    /// The rows of required element `driver`, through the index by value.
+    Rows { driver: usize },
+}
+
+/// What a semantic memory keeps between its queries, to spare work that gives the same
+/// answer: the statement text of each query shape (what the text depends on: where the
+/// candidates come from, the kinds of each element, the math tests, how many LTIs are
+/// prohibited; the values are bound), and the cue elements found to have at least two rows,
+/// with their count up to [`QUERY_SAMPLE`] once one was made. The elements are the database's
+/// to answer: the memory forgets them whenever augmentations are written
+/// ([`QueryPlans::forget_counts`]), and a count that was out of date would only choose another
+/// element to drive a query, never change its answer (every element is checked per
+/// candidate). Both are kept up to [`QUERY_PLANS_KEPT`] entries.
+#[derive(Debug, Default)]
+pub struct QueryPlans {
+    texts: FxHashMap<QueryShape, Box<str>>,
+    /// The shape of the query at hand (kept to reuse its space).
+    shape: QueryShape,
+    /// Each element with at least two rows (by [`StoredRef::key_into`] of its attribute and
+    /// value), and its count up to [`QUERY_SAMPLE`] if it was counted.
+    common: FxHashMap<Vec<u8>, Option<i64>>,
+    /// The key of the element at hand (kept to reuse its space).
+    key: Vec<u8>,
+}
+
+impl QueryPlans {
+    /// Forgets which elements have many rows (augmentations were written or removed).
+    pub fn forget_counts(&mut self) {
+        self.common.clear();
+    }
+
+    fn element_key(&mut self, element: &StoredCue<'_>) {
+        self.key.clear();
+        element.attr.key_into(&mut self.key);
+        match element.value {
+            Some(value) => value.key_into(&mut self.key),
+            None => self.key.push(u8::MAX),
+        }
+    }
+
+    /// `Some` when the element is known to have at least two rows, with its count up to
+    /// [`QUERY_SAMPLE`] if it was counted.
+    fn common(&mut self, element: &StoredCue<'_>) -> Option<Option<i64>> {
+        if self.common.is_empty() {
+            return None;
+        }
+        self.element_key(element);
+        self.common.get(self.key.as_slice()).copied()
+    }
+
+    fn remember_common(&mut self, element: &StoredCue<'_>, count: Option<i64>) {
+        if self.common.len() >= QUERY_PLANS_KEPT {
+            self.common.clear();
+        }
+        self.element_key(element);
+        self.common.insert(self.key.clone(), count);
+    }
+
+    /// The statement text of a query, made once for each shape.
+    fn text(
+        &mut self,
+        query: &StoredQuery<'_>,
+        required: &[StoredCue<'_>],
+        candidates: Candidates,
+    ) -> &str {
+        let shape = &mut self.shape;
+        shape.candidates = candidates_shape(candidates);
+        shape.required.clear();
+        shape.required.extend(required.iter().map(ElementShape::of));
+        shape.negative.clear();
+        shape.negative.extend(query.negative.iter().map(ElementShape::of));
+        shape.math.clear();
+        shape.math.extend(query.math.iter().map(|(_, test)| MathShape::of(*test)));
+        shape.prohibit = query.prohibit.len();
+        if !self.texts.contains_key(&self.shape) {
+            if self.texts.len() >= QUERY_PLANS_KEPT {
+                self.texts.clear();
+            }
+            let text = query_sql(&self.shape).into_boxed_str();
+            self.texts.insert(self.shape.clone(), text);
+        }
+        &self.texts[&self.shape]
+    }
+}
+
+/// What a query's statement text depends on (see [`query_sql`]).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]
+struct QueryShape {
+    candidates: CandidatesShape,
+    /// The positive elements, then an element (without a value) for each math test.
+    required: Vec<ElementShape>,
+    negative: Vec<ElementShape>,
+    math: Vec<MathShape>,
+    prohibit: usize,
+}
+
+/// [`Candidates`] without the LTI (which is bound).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+enum CandidatesShape {
+    #[default]
+    None,
+    One(usize),
+    Rows(usize),
+}
+
+fn candidates_shape(candidates: Candidates) -> CandidatesShape {
+    match candidates {
+        Candidates::None => CandidatesShape::None,
+        Candidates::One { element, .. } => CandidatesShape::One(element),
+        Candidates::Rows { driver } => CandidatesShape::Rows(driver),
+    }
+}
+
+/// The kinds of a cue element's attribute and value (`None`: any value), which the text
+/// spells (see [`cue_test`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct ElementShape {
+    attr_kind: i64,
+    value_kind: Option<i64>,
+}
+
+impl ElementShape {
+    fn of(element: &StoredCue<'_>) -> ElementShape {
+        ElementShape {
+            attr_kind: element.attr.encode().0,
+            value_kind: element.value.map(|value| value.encode().0),
+        }
+    }
+}
+
+/// A math test without its bound (which is bound).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum MathShape {
+    Less,
+    Greater,
+    LessOrEqual,
+    GreaterOrEqual,
+    Max,
+    Min,
+}
+
+impl MathShape {
+    fn of(test: MathTest) -> MathShape {
+        match test {
+            MathTest::Less(_) => MathShape::Less,
+            MathTest::Greater(_) => MathShape::Greater,
+            MathTest::LessOrEqual(_) => MathShape::LessOrEqual,
+            MathTest::GreaterOrEqual(_) => MathShape::GreaterOrEqual,
+            MathTest::Max => MathShape::Max,
+            MathTest::Min => MathShape::Min,
+        }
+    }
+
+    /// The comparison's operator, for the tests that compare with a bound.
+    fn operator(self) -> Option<&'static str> {
+        match self {
+            MathShape::Less => Some("<"),
+            MathShape::Greater => Some(">"),
+            MathShape::LessOrEqual => Some("<="),
+            MathShape::GreaterOrEqual => Some(">="),
+            MathShape::Max | MathShape::Min => None,
+        }
+    }
+}
+
+/// The statement of a query of this shape; its parameters are [`query_values`], in the order
+/// of their `?`. It gives each candidate that passes every test (a candidate LTI with as
+/// many rows as it has rows of the driver) with its activation, its sequence and the value
+/// of each `^max` and `^min` test.
+fn query_sql(shape: &QueryShape) -> String {
+    let positive = shape.required.len() - shape.math.len();
+    let lti = match shape.candidates {
+        CandidatesShape::One(_) => "l.lti",
+        _ => "d.lti",
+    };
+    let mut sql = format!("SELECT {lti}, l.activation, l.sequence");
+    for (index, test) in shape.math.iter().enumerate() {
+        let aggregate = match test {
+            MathShape::Max => "max",
+            MathShape::Min => "min",
+            _ => continue,
+        };
+        // The bound is where Tern's fold of the values starts, so that (as before) an
+        // infinity on the far side counts as the largest finite float, and an LTI whose only
+        // value is NaN comes last.
+        let _ = write!(
+            sql,
+            ", {aggregate}(coalesce((SELECT {aggregate}(CAST(k.value AS REAL)) \
+             FROM smem_augmentations k WHERE k.lti = {lti} AND {} AND {}), ?), ?)",
+            cue_test("+k", shape.required[positive + index]),
+            numeric("k")
+        );
+    }
+    let driver = match shape.candidates {
+        CandidatesShape::One(element) => {
+            sql.push_str(" FROM smem_ltis l WHERE l.lti = ?");
+            element
+        }
+        CandidatesShape::Rows(driver) => {
+            let _ = write!(
+                sql,
+                " FROM smem_augmentations d CROSS JOIN smem_ltis l ON l.lti = d.lti WHERE {}",
+                cue_test("d", shape.required[driver])
+            );
+            driver
+        }
+        CandidatesShape::None => usize::MAX,
+    };
+    for (index, &element) in shape.required.iter().enumerate() {
+        if index != driver {
+            let _ = write!(
+                sql,
+                " AND EXISTS (SELECT 1 FROM smem_augmentations a WHERE a.lti = {lti} AND {})",
+                cue_test("+a", element)
+            );
+        }
+    }
+    for &element in &shape.negative {
+        let _ = write!(
+            sql,
+            " AND NOT EXISTS (SELECT 1 FROM smem_augmentations a WHERE a.lti = {lti} AND {})",
+            cue_test("+a", element)
+        );
+    }
+    for (index, test) in shape.math.iter().enumerate() {
+        // A comparison needs a number; `^max` and `^min` need a value that is a number or
+        // NaN (which takes part but can never be the extreme).
+        let values_wanted = match test.operator() {
+            Some(_) => numeric("a"),
+            None => format!("({} OR a.value_kind = 2 AND a.value = '{NAN_TEXT}')", numeric("a")),
+        };
+        let _ = write!(
+            sql,
+            " AND EXISTS (SELECT 1 FROM smem_augmentations a WHERE a.lti = {lti} AND {} AND {values_wanted}",
+            cue_test("+a", shape.required[positive + index])
+        );
+        if let Some(operator) = test.operator() {
+            let _ = write!(sql, " AND CAST(a.value AS REAL) {operator} ?");
+        }
+        sql.push(')');
+    }
+    if shape.prohibit > 0 {
+        let _ = write!(sql, " AND {lti} NOT IN (");
+        for index in 0..shape.prohibit {
+            sql.push_str(if index == 0 { "?" } else { ", ?" });
+        }
+        sql.push(')');
+    }
+    sql
+}
+
+/// The parameters of [`query_sql`]'s statement for `query`, in the order of their `?`.
+fn query_values<'a>(
+    query: &StoredQuery<'a>,
+    required: &[StoredCue<'a>],
+    candidates: Candidates,
+) -> Vec<ValueRef<'a>> {
+    fn element<'a>(values: &mut Vec<ValueRef<'a>>, element: &StoredCue<'a>) {
+        values.push(element.attr.encode().1);
+        if let Some(value) = element.value {
+            values.push(value.encode().1);
+        }
+    }
+    let mut values = Vec::with_capacity(2 * required.len() + 2 * query.negative.len() + 4);
+    for (attr, test) in &query.math {
+        let bound = match test {
+            MathTest::Max => f64::MIN,
+            MathTest::Min => f64::MAX,
+            _ => continue,
+        };
+        values.push(attr.encode().1);
+        values.push(ValueRef::Real(bound));
+        values.push(ValueRef::Real(bound));
+    }
+    let driver = match candidates {
+        Candidates::One { element, lti } => {
+            values.push(ValueRef::Integer(lti));
+            element
+        }
+        Candidates::Rows { driver } => {
+            element(&mut values, &required[driver]);
+            driver
+        }
+        Candidates::None => usize::MAX,
+    };
+    for (index, cue) in required.iter().enumerate() {
+        if index != driver {
+            element(&mut values, cue);
+        }
+    }
+    for cue in &query.negative {
+        element(&mut values, cue);
+    }
+    for (attr, test) in &query.math {
+        values.push(attr.encode().1);
+        match test {
+            MathTest::Less(bound)
+            | MathTest::Greater(bound)
+            | MathTest::LessOrEqual(bound)
+            | MathTest::GreaterOrEqual(bound) => values.push(ValueRef::Real(*bound)),
+            MathTest::Max | MathTest::Min => {}
+        }
+    }
+    values.extend(
+        query.prohibit.iter().map(|&lti| ValueRef::Integer(lti.min(i64::MAX as u64) as i64)),
+    );
+    values
+}
+
+/// The SQL test that row `alias` of `smem_augmentations` is an element of this shape, with a
+/// `?` for the attribute and one for the value if it has one. An alias written `+a` tests
+/// row `a` with each column behind SQLite's unary `+`, which keeps the planner off the index
+/// by value: a test of one candidate LTI's rows must go through the primary key, which holds
+/// them together, not scan every row with the attribute.
 ///
 /// The kinds are written into the text, not bound: SQLite plans anew a statement whose
 /// parameter, compared with a column no index of the plan covers, changes to or from 0 or
 /// 1, which the kinds do from one query to the next.
-fn cue_test(alias: &str, element: &StoredCue, values: &mut Vec<Value>) -> String {
-    let (attr_kind, attr) = element.attr.encode();
-    values.push(attr);
-    match &element.value {
+fn cue_test(alias: &str, element: ElementShape) -> String {
+    let attr_kind = element.attr_kind;
+    match element.value_kind {
         None => format!("{alias}.attr_kind = {attr_kind} AND {alias}.attr = ?"),
-        Some(value) => {
-            let (value_kind, value) = value.encode();
-            values.push(value);
-            format!(
-                "{alias}.attr_kind = {attr_kind} AND {alias}.attr = ? \
-                 AND {alias}.value_kind = {value_kind} AND {alias}.value = ?"
-            )
-        }
+        Some(value_kind) => format!(
+            "{alias}.attr_kind = {attr_kind} AND {alias}.attr = ? \
+             AND {alias}.value_kind = {value_kind} AND {alias}.value = ?"
+        ),
     }
 }
 
@@ -1975,37 +2354,124 @@ mod tests {
             pairs.extend(ages.iter().map(|age| (text("age"), age.clone())));
             database.smem_write_augmentations(*lti, 0, &pairs, false).unwrap();
         }
-        let person = StoredCue { attr: text("type"), value: Some(text("person")) };
-        let ask = |math: Vec<MathTest>, prohibit: Vec<u64>, limit: usize| {
+        let (type_, person_text, age, name) =
+            (text("type"), text("person"), text("age"), text("name"));
+        let person = StoredCue { attr: type_.borrowed(), value: Some(person_text.borrowed()) };
+        let mut plans = QueryPlans::default();
+        let mut ask = |math: Vec<MathTest>, prohibit: &[u64], limit: usize| {
             let query = StoredQuery {
-                positive: vec![person.clone()],
-                math: math.into_iter().map(|test| (text("age"), test)).collect(),
+                positive: vec![person],
+                math: math.into_iter().map(|test| (age.borrowed(), test)).collect(),
                 prohibit,
                 ..StoredQuery::default()
             };
-            database.smem_query(&query, limit).unwrap()
+            database.smem_query(&query, limit, &mut plans).unwrap()
         };
         // Activation first, then the later sequence among equals; each LTI once.
-        assert_eq!(ask(vec![], vec![], 10), [1, 4, 3, 2]);
-        assert_eq!(ask(vec![], vec![1], 2), [4, 3]);
+        assert_eq!(ask(vec![], &[], 10), [1, 4, 3, 2]);
+        assert_eq!(ask(vec![], &[1], 2), [4, 3]);
         // A NaN alone passes `^max` and `^min` but comes last, as the fold over it gives the
         // far bound.
-        assert_eq!(ask(vec![MathTest::Max], vec![], 10), [2, 1, 3, 4]);
-        assert_eq!(ask(vec![MathTest::Min], vec![], 10), [2, 3, 1, 4]);
-        assert_eq!(ask(vec![MathTest::Less(25.0)], vec![], 10), [3, 2]);
+        assert_eq!(ask(vec![MathTest::Max], &[], 10), [2, 1, 3, 4]);
+        assert_eq!(ask(vec![MathTest::Min], &[], 10), [2, 3, 1, 4]);
+        assert_eq!(ask(vec![MathTest::Less(25.0)], &[], 10), [3, 2]);
         // Neither a NaN nor a word is greater than 100.
-        assert_eq!(ask(vec![MathTest::Greater(100.0)], vec![], 10), Vec::<u64>::new());
+        assert_eq!(ask(vec![MathTest::Greater(100.0)], &[], 10), Vec::<u64>::new());
+        let twenty = Stored::Int(20);
         let negative = StoredQuery {
-            positive: vec![person.clone()],
-            negative: vec![StoredCue { attr: text("age"), value: Some(Stored::Int(20)) }],
+            positive: vec![person],
+            negative: vec![StoredCue { attr: age.borrowed(), value: Some(twenty.borrowed()) }],
             ..StoredQuery::default()
         };
-        assert_eq!(database.smem_query(&negative, 10).unwrap(), [1, 4, 2]);
+        assert_eq!(database.smem_query(&negative, 10, &mut plans).unwrap(), [1, 4, 2]);
         let nothing = StoredQuery {
-            positive: vec![person, StoredCue { attr: text("name"), value: None }],
+            positive: vec![person, StoredCue { attr: name.borrowed(), value: None }],
             ..StoredQuery::default()
         };
-        assert_eq!(database.smem_query(&nothing, 10).unwrap(), Vec::<u64>::new());
+        assert_eq!(database.smem_query(&nothing, 10, &mut plans).unwrap(), Vec::<u64>::new());
+    }
+
+    #[test]
+    fn an_element_with_one_row_gives_the_only_candidate_and_counts_are_forgotten_on_writes() {
+        let mut database = Database::open(MemoryKind::Semantic, Location::Memory).unwrap();
+        let text = |t: &str| Stored::Str(t.into());
+        // Ten people of ages 0 to 9, one of them named; @11 is a person without an age.
+        for lti in 1..=11u64 {
+            database.smem_put_lti(lti, lti as f64, lti).unwrap();
+            let mut pairs = vec![(text("type"), text("person"))];
+            if lti <= 10 {
+                pairs.push((text("age"), Stored::Int(lti as i64 - 1)));
+            }
+            if lti == 4 {
+                pairs.push((text("name"), text("ann")));
+            }
+            database.smem_write_augmentations(lti, 0, &pairs, false).unwrap();
+        }
+        let (type_, person, name, ann, age) =
+            (text("type"), text("person"), text("name"), text("ann"), text("age"));
+        let is_person = StoredCue { attr: type_.borrowed(), value: Some(person.borrowed()) };
+        let named_ann = StoredCue { attr: name.borrowed(), value: Some(ann.borrowed()) };
+        let mut plans = QueryPlans::default();
+        let mut ask = |negative: Vec<StoredCue>, math: Vec<MathTest>, prohibit: &[u64]| {
+            let query = StoredQuery {
+                positive: vec![is_person, named_ann],
+                negative,
+                math: math.into_iter().map(|test| (age.borrowed(), test)).collect(),
+                prohibit,
+            };
+            database.smem_query(&query, 5, &mut plans).unwrap()
+        };
+        assert_eq!(ask(vec![], vec![], &[]), [4]);
+        // The one candidate must still pass every other test.
+        assert_eq!(ask(vec![], vec![], &[4]), Vec::<u64>::new());
+        assert_eq!(ask(vec![], vec![MathTest::Greater(2.5)], &[]), [4]);
+        assert_eq!(ask(vec![], vec![MathTest::Less(2.5)], &[]), Vec::<u64>::new());
+        assert_eq!(ask(vec![], vec![MathTest::Max], &[]), [4]);
+        let has_age_3 = StoredCue { attr: age.borrowed(), value: Some(StoredRef::Int(3)) };
+        assert_eq!(ask(vec![has_age_3], vec![], &[]), Vec::<u64>::new());
+        // `type` is now known to have many rows; a query by it alone still ranks them all.
+        let mut plans = QueryPlans::default();
+        let people = StoredQuery { positive: vec![is_person], ..StoredQuery::default() };
+        assert_eq!(database.smem_query(&people, 3, &mut plans).unwrap(), [11, 10, 9]);
+        assert_eq!(plans.common.len(), 1);
+        let aged = StoredQuery {
+            positive: vec![is_person, StoredCue { attr: age.borrowed(), value: None }],
+            ..StoredQuery::default()
+        };
+        assert_eq!(database.smem_query(&aged, 2, &mut plans).unwrap(), [10, 9]);
+        // Both were counted to choose the driver (`age` has fewer rows, 10 against 11).
+        assert_eq!(plans.common.len(), 2);
+        plans.forget_counts();
+        assert!(plans.common.is_empty());
+        // A single row of `age` now: it gives the only candidate.
+        database.smem_write_augmentations(10, 0, &[(text("type"), text("person"))], true).unwrap();
+        for lti in 1..=8u64 {
+            database
+                .smem_write_augmentations(lti, 0, &[(text("type"), text("person"))], true)
+                .unwrap();
+        }
+        assert_eq!(database.smem_query(&aged, 2, &mut plans).unwrap(), [9]);
+    }
+
+    #[test]
+    fn the_last_sequence_is_read_from_its_counter_or_counted_in_an_older_database() {
+        let mut database = Database::open(MemoryKind::Semantic, Location::Memory).unwrap();
+        assert_eq!(database.smem_max_sequence().unwrap(), (0, true));
+        // As a database written before the counter was kept: LTIs and no counter.
+        database.smem_put_lti(1, 0.0, 7).unwrap();
+        database.smem_put_lti(2, 0.0, 5).unwrap();
+        database.commit(true).unwrap();
+        assert_eq!(database.smem_max_sequence().unwrap(), (7, true));
+        database.smem_keep_max_sequence(7).unwrap();
+        // The trigger keeps it from then on, whatever writes the LTI.
+        database.smem_put_lti(2, 0.0, 9).unwrap();
+        database.smem_put_lti(3, 0.0, 8).unwrap();
+        database.commit(true).unwrap();
+        assert_eq!(database.smem_max_sequence().unwrap(), (9, false));
+        database.smem_clear().unwrap();
+        assert_eq!(database.smem_max_sequence().unwrap(), (0, false));
+        database.smem_put_lti(1, 0.0, 2).unwrap();
+        assert_eq!(database.smem_max_sequence().unwrap(), (2, false));
     }
 
     #[test]
