@@ -1103,7 +1103,7 @@ impl Database {
         }
         let sql = plans.text(query, &required, candidates);
         let values = query_values(query, &required, candidates);
-        let mut statement = self.connection.prepare_cached(&sql)?;
+        let mut statement = self.connection.prepare_cached(sql)?;
         let mut rows = statement.query(rusqlite::params_from_iter(values.iter()))?;
         // Whether each ordering key (a `^max` or `^min`) is largest first.
         let descending: Vec<bool> = query
