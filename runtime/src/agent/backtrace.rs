@@ -25,7 +25,9 @@ use tern_grammar::ast;
 use tern_grammar::ast::Relation;
 
 use super::Agent;
-use super::state::{ARCHITECTURAL, InstId, MatchedWme, NO_ACTION, PrefId, Trace, WmeOrigin};
+use super::state::{
+    ARCHITECTURAL, Inherited, InstId, MatchedWme, NO_ACTION, PrefId, Trace, WmeOrigin,
+};
 use crate::wm::WmeId;
 
 mod bt_trace;
@@ -180,22 +182,8 @@ pub(crate) struct Backtrace {
     pub selection_knowledge: Vec<InstId>,
 }
 
-/// What an explanation tested that a rule learned from it passes on through its first
-/// instantiation (the one made for the match it was learned from): a state above that
-/// backtraces through that instantiation learns as if its own explanation had tested it.
-/// Soar keeps these on the instantiation (`tested_LTM`, `tested_local_negation`,
-/// `tested_quiescence`); later firings of the learned rule pass nothing on.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub(crate) struct Inherited {
-    /// Went through what semantic or episodic memory retrieved into a substate.
-    pub ltm_recall: bool,
-    /// Tested a negation of a substate alone.
-    pub local_negation: bool,
-    /// Tested `^quiescence t`.
-    pub quiescence: bool,
-}
-
 impl Inherited {
+    /// What an explanation tested, for the first instantiation of the rule learned from it.
     pub(crate) fn of(backtrace: &Backtrace) -> Inherited {
         Inherited {
             ltm_recall: backtrace.tested_ltm_recall,
@@ -508,17 +496,13 @@ impl Agent {
             return;
         }
         inst.backtrace_mark = mark;
-        let serial = inst.serial;
         if inst.production == ARCHITECTURAL {
             walk.tested_ltm_recall = true;
         }
-        if let Some(&(recorded, inherited)) = self.learned_inherited.get(&instantiation.0)
-            && recorded == serial
-        {
-            walk.tested_ltm_recall |= inherited.ltm_recall;
-            walk.inherited_local_negation |= inherited.local_negation;
-            walk.quiescence |= inherited.quiescence;
-        }
+        let inherited = inst.inherited;
+        walk.tested_ltm_recall |= inherited.ltm_recall;
+        walk.inherited_local_negation |= inherited.local_negation;
+        walk.quiescence |= inherited.quiescence;
         walk.visited.push(instantiation);
         self.trace_bt_instantiation(instantiation, false);
         let inst = self.instantiations.get(instantiation.0).expect("just marked").clone();

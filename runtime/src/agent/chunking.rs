@@ -1128,6 +1128,7 @@ impl Agent {
             serial,
             traces,
             references: 0,
+            inherited: super::state::Inherited::of(backtrace),
         }));
         let mut clones: SmallVec<[PrefId; 4]> = SmallVec::new();
         for (index, &result) in results.iter().enumerate() {
@@ -1154,11 +1155,6 @@ impl Agent {
         }
         if let Some(match_id) = match_id {
             self.matcher.fire(match_id, instantiation.0);
-        }
-        let inherited = super::backtrace::Inherited::of(backtrace);
-        if inherited != super::backtrace::Inherited::default() {
-            let serial = self.instantiations.get(instantiation.0).map_or(0, |inst| inst.serial);
-            self.learned_inherited.insert(instantiation.0, (serial, inherited));
         }
         instantiation
     }

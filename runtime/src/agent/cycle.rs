@@ -584,24 +584,30 @@ impl Agent {
                         self.pending_index.remove(&match_id.0);
                         continue;
                     }
-                    if level == highest || self.fires_below(match_id, change_level).is_none() {
-                        self.pending_index.remove(&match_id.0);
-                        let instantiation = self.fire(match_id, persistent);
-                        newly.push(instantiation);
-                        self.learn_from(instantiation, &mut newly);
+                    let held = if level == highest {
+                        None
                     } else {
-                        if self.settings.trace.waterfall
-                            && let Some(held) = self.fires_below(match_id, change_level)
-                        {
-                            let identifier = self.symbols.display(held);
-                            let level = self.symbols.identifiers.level(held);
-                            self.emit(TraceEvent::WaterfallHeld {
-                                identifier,
-                                level,
-                                change_level,
-                            });
+                        self.held_back_by(match_id, change_level)
+                    };
+                    match held {
+                        None => {
+                            self.pending_index.remove(&match_id.0);
+                            let instantiation = self.fire(match_id, persistent);
+                            newly.push(instantiation);
+                            self.learn_from(instantiation, &mut newly);
                         }
-                        kept.push(match_id);
+                        Some(held) => {
+                            if self.settings.trace.waterfall {
+                                let identifier = self.symbols.display(held);
+                                let level = self.symbols.identifiers.level(held);
+                                self.emit(TraceEvent::WaterfallHeld {
+                                    identifier,
+                                    level,
+                                    change_level,
+                                });
+                            }
+                            kept.push(match_id);
+                        }
                     }
                 }
                 let pending = &mut self.goals[level as usize - 1].pending;
@@ -653,9 +659,10 @@ impl Agent {
     }
 
     /// The waterfall rule: below the wave's first level, a match fires only if every object
-    /// it changes (by a bound identifier) is deeper than the levels that already fired.
-    /// Returns the first object that holds it back, `None` when it fires.
-    fn fires_below(&self, match_id: MatchId, change_level: u32) -> Option<Symbol> {
+    /// it changes (by a bound identifier) is deeper than the levels that already fired. The
+    /// first object that is not, which holds the match back to a later wave; `None` when it
+    /// fires.
+    fn held_back_by(&self, match_id: MatchId, change_level: u32) -> Option<Symbol> {
         let production = self.matcher.match_production(match_id);
         let compiled = self.network.production(production);
         self.with_match_contents(match_id, |wmes, _, _| {

@@ -401,6 +401,7 @@ impl Agent {
             serial,
             traces,
             references: 0,
+            inherited: Default::default(),
         }));
         let mut preferences: SmallVec<[PrefId; 4]> = SmallVec::new();
         for Made { action, kind, id, attr, value, referent } in made {

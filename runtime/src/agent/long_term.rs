@@ -528,6 +528,7 @@ impl Agent {
             serial: self.instantiation_serial,
             traces,
             references: 0,
+            inherited: Default::default(),
         }));
         let record = self.long_term.states.entry(state).or_default();
         let held = if smem { &mut record.smem_support } else { &mut record.epmem_support };

@@ -277,10 +277,6 @@ pub struct Agent {
     pub(crate) rules_this_decision: u32,
     pub(crate) backtrace_number: u64,
     pub(crate) instantiation_serial: u64,
-    /// What the explanations of learned rules tested that rules learned through their first
-    /// instantiations inherit, by instantiation slot with the instantiation's serial (see
-    /// [`backtrace::Inherited`]); only instantiations with something to pass on are here.
-    pub(crate) learned_inherited: FxHashMap<u32, (u64, backtrace::Inherited)>,
     /// How many WMEs link to each identifier (by identifier index), for garbage collection.
     pub(crate) links: Vec<u32>,
 
@@ -382,7 +378,6 @@ impl Agent {
             rules_this_decision: 0,
             backtrace_number: 0,
             instantiation_serial: 0,
-            learned_inherited: FxHashMap::default(),
             links: Vec::new(),
             io: None,
             phase: Phase::Input,
@@ -562,7 +557,6 @@ impl Agent {
         self.stale_slots.clear();
         self.preferences.clear();
         self.instantiations.clear();
-        self.learned_inherited.clear();
         self.wme_info.clear();
         self.nil_goal_retractions.clear();
         self.pending_index.clear();

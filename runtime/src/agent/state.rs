@@ -153,6 +153,23 @@ pub struct Instantiation {
     pub traces: Vec<Trace>,
     /// How many traces of other live instantiations name this one.
     pub references: u32,
+    /// For the first instantiation of a learned rule: what its explanation tested.
+    pub inherited: Inherited,
+}
+
+/// What a learned rule's explanation tested, kept on the rule's first instantiation (the one
+/// made for the match it was learned from): a state above that backtraces through that
+/// instantiation learns as if its own explanation had tested it. Soar keeps these on the
+/// instantiation (`tested_LTM`, `tested_local_negation`, `tested_quiescence`); every other
+/// instantiation, later firings of the learned rule included, passes nothing on.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Inherited {
+    /// Went through what semantic or episodic memory retrieved into a substate.
+    pub ltm_recall: bool,
+    /// Tested a negation of a substate alone.
+    pub local_negation: bool,
+    /// Tested `^quiescence t`.
+    pub quiescence: bool,
 }
 
 /// A preference made by no action of its rule (a WME `deep-copy` made).
