@@ -37,10 +37,16 @@ fn reply(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>, line: &str) -
 }
 
 fn source(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>, text: &str) {
-    let dir = std::env::temp_dir().join(format!("tern-trace-categories-{}", std::process::id()));
+    // Named by its text, and written whole under a name of this process's before it takes its
+    // own name, so a test running at once with the same agent never reads a half-written file.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("trace_categories");
     std::fs::create_dir_all(&dir).unwrap();
-    let name = format!("agent-{}.soar", text.len());
-    std::fs::write(dir.join(&name), text).unwrap();
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    std::hash::Hash::hash(text, &mut hasher);
+    let name = format!("agent-{:016x}.soar", std::hash::Hasher::finish(&hasher));
+    let partial = dir.join(format!("{name}.{}", std::process::id()));
+    std::fs::write(&partial, text).unwrap();
+    std::fs::rename(&partial, dir.join(&name)).unwrap();
     trace_of(session, memory, &format!("source {}", dir.join(name).display()));
 }
 

@@ -4,7 +4,7 @@
 // Each test file uses some of these.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// Runs `tern` with `args` and waits for it.
@@ -20,15 +20,12 @@ pub fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
 }
 
-/// A file of the test's own under the temporary directory (one directory a test binary and
-/// process).
+/// A file of the test's own, in the test binary's folder under Cargo's temporary directory
+/// for tests (inside `target/`, so nothing is left in the system's). Names are unique within
+/// a test binary, so tests running at once never share a file.
 pub fn scratch(name: &str, text: &str) -> PathBuf {
-    let directory = std::env::temp_dir().join(format!(
-        "tern-{}-{}",
-        env!("CARGO_CRATE_NAME"),
-        std::process::id()
-    ));
-    std::fs::create_dir_all(&directory).expect("a temporary directory");
+    let directory = Path::new(env!("CARGO_TARGET_TMPDIR")).join(env!("CARGO_CRATE_NAME"));
+    std::fs::create_dir_all(&directory).expect("a scratch directory");
     let path = directory.join(name);
     std::fs::write(&path, text).expect("the file is written");
     path
