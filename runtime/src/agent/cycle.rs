@@ -695,6 +695,9 @@ impl Agent {
                 }
             }
         }
+        if rejects.is_empty() {
+            return;
+        }
         // Each reject removes its slot's preferences for its value, of every kind; a value
         // rejected twice goes with the first reject. A slot is read once for all the rejects on
         // it, not once per reject (a wave that rejects many values of one wide slot was

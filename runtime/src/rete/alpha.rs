@@ -14,7 +14,6 @@ use std::collections::BTreeMap;
 use std::ops::Bound;
 
 use rustc_hash::FxHashMap;
-use smallvec::SmallVec;
 use tern_compiler::network::{AlphaFilter, AlphaKey, AlphaMemory, ConstantTest};
 use tern_compiler::symbols::{Constant, Number, Symbol, compare_constants};
 use tern_compiler::{AlphaMemId, ir::Field};
@@ -208,12 +207,7 @@ impl AlphaDispatch {
 
     /// The memories whose equality key matches the WME and whose threshold (if any) it
     /// passes, each with whether the caller must check its filters.
-    pub(crate) fn candidates(
-        &self,
-        wme: &Wme,
-        symbols: &SymbolTable,
-        into: &mut SmallVec<[Candidate; 16]>,
-    ) {
+    pub(crate) fn candidates(&self, wme: &Wme, symbols: &SymbolTable, into: &mut Vec<Candidate>) {
         for shape in 0..8u8 {
             if self.shape_counts[usize::from(shape) * 2 + usize::from(wme.acceptable)] == 0 {
                 continue;

@@ -351,6 +351,13 @@ pub struct Matcher {
     cancelled: Vec<MatchId>,
     root_token: u32,
     stats: MatcherStats,
+    /// A stack of node and token numbers for activations that must list what they visit
+    /// before visiting it (the visits change the lists they come from). Each user pushes its
+    /// list on top, walks it by position and truncates it back, so nested activations share
+    /// the room without allocating.
+    scratch: Vec<u32>,
+    /// The alpha memories a WME being added goes to (kept for its room).
+    candidates: Vec<Candidate>,
 }
 
 impl Matcher {
@@ -382,9 +389,10 @@ impl Matcher {
             self.wme_links.resize(wme_id.index() + 1, EMPTY_WME_LINKS);
         }
         self.wme_links[wme_id.index()] = EMPTY_WME_LINKS;
-        let mut candidates: SmallVec<[Candidate; 16]> = SmallVec::new();
+        let mut candidates = std::mem::take(&mut self.candidates);
+        candidates.clear();
         self.dispatch.candidates(&wme, context.symbols, &mut candidates);
-        for (memory, filtered) in candidates {
+        for &(memory, filtered) in &candidates {
             if !filtered
                 || passes_filters(
                     &context.network.alpha_memory(memory).filters,
@@ -395,6 +403,7 @@ impl Matcher {
                 self.alpha_activation(context, memory, wme_id, &wme);
             }
         }
+        self.candidates = candidates;
     }
 
     /// Unmatches a WME that is about to be removed from working memory (it must still be
@@ -465,20 +474,18 @@ impl Matcher {
         if was_empty {
             self.relink_readers_left(memory);
         }
-        let successors = self.successors(memory);
-        for node in successors {
-            self.right_activation(context, node, wme_id, wme);
-        }
-    }
-
-    fn successors(&self, memory: AlphaMemId) -> SmallVec<[NodeId; 8]> {
-        let mut list = SmallVec::new();
+        // The successors are listed first: activating one can link another into the list.
+        let start = self.scratch.len();
         let mut node = self.alpha[memory.index()].first_successor;
         while node != NONE {
-            list.push(NodeId(node));
+            self.scratch.push(node);
             node = self.nodes[node as usize].next_successor;
         }
-        list
+        for position in start..self.scratch.len() {
+            let node = self.scratch[position];
+            self.right_activation(context, NodeId(node), wme_id, wme);
+        }
+        self.scratch.truncate(start);
     }
 
     #[cfg(test)]
@@ -532,12 +539,15 @@ impl Matcher {
             (state.tag, state.parent, state.level, self.test_sets[state.test_set as usize].hash);
         match tag {
             Tag::Join => {
-                let candidates = self.tokens_to_join(NodeId(parent), hash_test, wme);
-                for parent_token in candidates {
+                let start = self.scratch.len();
+                self.push_tokens_to_join(NodeId(parent), hash_test, wme);
+                for position in start..self.scratch.len() {
+                    let parent_token = self.scratch[position];
                     if self.tests_pass(context, node.0, parent_token, wme, level) {
                         self.make_token(context, node.0, parent_token, wme_id.0);
                     }
                 }
+                self.scratch.truncate(start);
             }
             Tag::Negative => {
                 let candidates = self.own_tokens_to_join(node, hash_test, wme);
@@ -557,14 +567,10 @@ impl Matcher {
         }
     }
 
-    /// The parent tokens a join compares a new WME with: the hash bucket of its key, or all.
-    fn tokens_to_join(
-        &self,
-        parent: NodeId,
-        hash_test: Option<JoinTest>,
-        wme: &Wme,
-    ) -> SmallVec<[u32; 8]> {
-        let mut list = SmallVec::new();
+    /// Pushes on the scratch stack the parent tokens a join compares a new WME with: the
+    /// hash bucket of its key, or all.
+    fn push_tokens_to_join(&mut self, parent: NodeId, hash_test: Option<JoinTest>, wme: &Wme) {
+        let list = &mut self.scratch;
         match hash_test {
             Some(test) => {
                 let key =
@@ -572,7 +578,7 @@ impl Matcher {
                 let mut entry = self.token_buckets.get(&key).copied().unwrap_or(NONE);
                 while entry != NONE {
                     let record = &self.entries[entry as usize];
-                    if self.is_active(record.token) {
+                    if self.tokens[record.token as usize].active {
                         list.push(record.token);
                     }
                     entry = record.next_in_bucket;
@@ -581,14 +587,14 @@ impl Matcher {
             None => {
                 let mut token = self.nodes[parent.index()].first_token;
                 while token != NONE {
-                    if self.is_active(token) {
+                    let record = &self.tokens[token as usize];
+                    if record.active {
                         list.push(token);
                     }
-                    token = self.tokens[token as usize].next_in_node;
+                    token = record.next_in_node;
                 }
             }
         }
-        list
     }
 
     /// A negative node's own tokens that a new WME may block.

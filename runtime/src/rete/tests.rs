@@ -386,7 +386,7 @@ fn thresholds_are_indexed_so_a_wme_visits_only_the_memories_it_passes() {
     world.rules(&text);
     let wme = world.add("S1", "count", "10");
     let wme = *world.memory.wme(wme);
-    let mut candidates = smallvec::SmallVec::new();
+    let mut candidates = Vec::new();
     world.matcher.dispatch.candidates(&wme, &world.symbols, &mut candidates);
     // `> k` for k in 0..10 and `<= k` for k in 10..1000 pass; nothing else is visited.
     assert_eq!(candidates.len(), 10 + 990);
@@ -563,6 +563,12 @@ impl Matcher {
 
     /// The nodes a WME added to `memory` right-activates.
     fn successors_of(&self, memory: AlphaMemId) -> Vec<NodeId> {
-        self.successors(memory).into_vec()
+        let mut list = Vec::new();
+        let mut node = self.alpha[memory.index()].first_successor;
+        while node != NONE {
+            list.push(NodeId(node));
+            node = self.nodes[node as usize].next_successor;
+        }
+        list
     }
 }
