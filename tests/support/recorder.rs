@@ -1,5 +1,6 @@
 //! A trace sink that keeps what the end-to-end tests compare: the decision trace, one line
-//! per decision as Soar prints it, and the text the agent wrote.
+//! per decision as Soar prints it, the text the agent wrote, and the errors and warnings the
+//! run reported, as rendered.
 
 use std::sync::{Arc, Mutex};
 
@@ -10,6 +11,7 @@ use tern_runtime::trace::{TraceEvent, TraceSink, format_decision};
 pub struct Recorded {
     pub decisions: Vec<String>,
     pub written: String,
+    pub messages: Vec<String>,
 }
 
 /// Records into a [`Recorded`] the test keeps a handle on.
@@ -23,6 +25,11 @@ impl TraceSink for Recorder {
                 recorded.decisions.push(format_decision(cycle, depth, &decision))
             }
             TraceEvent::Write { text } => recorded.written.push_str(&text),
+            TraceEvent::Warning { .. }
+            | TraceEvent::Error { .. }
+            | TraceEvent::MixedSupport { .. } => {
+                recorded.messages.push(tern_session::render_text(&event).trim().to_owned())
+            }
             _ => {}
         }
     }
