@@ -1,0 +1,79 @@
+//! Differential tests against Soar 9.6.3: small agents, each on an area of Soar's decision
+//! cycle and language that the conformance suite leaves out (tests/differential/README.md
+//! lists them), recorded from Soar itself and compared the way the conformance suite is
+//! (tests/support/suite.rs), with the replies of each case's `after.txt` commands as well.
+//!
+//! `KNOWN_DIFFERENCES` names what still differs and why; each entry must still differ, so
+//! the list is kept true as fixes land.
+
+#[path = "support/recorder.rs"]
+mod recorder;
+#[path = "support/suite.rs"]
+mod suite;
+
+use suite::Exception;
+
+const KNOWN_DIFFERENCES: &[Exception] = &[
+    Exception {
+        case: "26-structure-printing",
+        item: "after: print --depth 2 --internal s1",
+        reason: "deep-copy makes the same identifiers and WMEs as Soar, but its WMEs get their \
+                 time tags in another order (Soar's: the root's first attribute, then each \
+                 copied object's WMEs in an order its preference list gives)",
+    },
+    Exception {
+        case: "26-structure-printing",
+        item: "after: print --exact (* ^name *)",
+        reason: "a pattern's WMEs are listed by time tag: the deep-copy order above",
+    },
+    Exception {
+        case: "26-structure-printing",
+        item: "after: preferences s1 operator --names",
+        reason: "`preferences` has Tern's layout (docs/LANGUAGE.md): no trailing spaces, one \
+                 blank line between sections, no `selection probabilities` section",
+    },
+    Exception {
+        case: "26-structure-printing",
+        item: "after: preferences s1 operator",
+        reason: "`preferences` has Tern's layout, as above",
+    },
+    Exception {
+        case: "26-structure-printing",
+        item: "after: preferences o3",
+        reason: "Soar takes `preferences ID` of an operator to mean the support of the WMEs \
+                 whose value it is; Tern looks for ID's own ^operator slot and refuses",
+    },
+];
+
+macro_rules! differential {
+    ($($test:ident => $case:literal),* $(,)?) => {
+        $(
+            #[test]
+            fn $test() {
+                suite::check_case("differential", $case, false, true, KNOWN_DIFFERENCES);
+            }
+        )*
+
+        /// Every exception names a case of the suite.
+        #[test]
+        fn exceptions_name_cases() {
+            let cases = [$($case),*];
+            for exception in KNOWN_DIFFERENCES {
+                assert!(cases.contains(&exception.case), "no case {}", exception.case);
+            }
+        }
+    };
+}
+
+differential! {
+    gds_removal => "20-gds-removal",
+    support_flags => "21-support-flags",
+    numeric_modes => "22-numeric-modes",
+    binary_preferences => "23-binary-preferences",
+    nested_removal => "24-nested-removal",
+    rhs_math => "25-rhs-math",
+    structure_printing => "26-structure-printing",
+    excise_and_source => "27-excise-and-source",
+    halt_interrupt_limits => "28-halt-interrupt-limits",
+    reject_and_requeue => "29-reject-and-requeue",
+}
