@@ -78,7 +78,7 @@ fn productions_may_span_lines_and_exit_ends_the_session() {
     assert_eq!(repl.feed_line("print --all"), LineOutcome::Done);
     assert_eq!(repl.feed_line("exit"), LineOutcome::Quit);
     let text = String::from_utf8(buffer.lock().unwrap().clone()).unwrap();
-    assert_eq!(text, "two*lines\n");
+    assert_eq!(text, "two*lines \n");
 }
 
 #[test]

@@ -120,7 +120,7 @@ fn the_conformance_commands_reply_as_soar_does() {
     ok(&mut session, &memory, &format!("source {}\nrun 40", agent.display()));
     assert_eq!(ok(&mut session, &memory, "stats --decision"), "8\n");
     assert_eq!(ok(&mut session, &memory, "stats -d"), "8\n");
-    assert_eq!(ok(&mut session, &memory, "print --chunks --rl"), "chunk*snack*tie*compare*t4-1\n");
+    assert_eq!(ok(&mut session, &memory, "print --chunks --rl"), "chunk*snack*tie*compare*t4-1 \n");
     let full = ok(&mut session, &memory, "print -cf");
     assert!(full.starts_with("sp {chunk*snack*tie*compare*t4-1\n"), "{full}");
     assert_eq!(ok(&mut session, &memory, "print -fcr"), full);
@@ -470,7 +470,7 @@ sp {sub*mark
 ";
 
 fn chunk_names(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>) -> Vec<String> {
-    ok(session, memory, "print --chunks").lines().map(str::to_owned).collect()
+    ok(session, memory, "print --chunks").lines().map(|line| line.trim_end().to_owned()).collect()
 }
 
 fn duplicates_ignored(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>) -> u32 {
@@ -510,8 +510,10 @@ fn naming_style_numbered_names_chunks_with_a_counter() {
 }
 
 fn justification_names(session: &mut Session, memory: &Arc<Mutex<MemoryOutput>>) -> Vec<String> {
-    let mut names: Vec<String> =
-        ok(session, memory, "print --justifications").lines().map(str::to_owned).collect();
+    let mut names: Vec<String> = ok(session, memory, "print --justifications")
+        .lines()
+        .map(|line| line.trim_end().to_owned())
+        .collect();
     names.sort();
     names
 }

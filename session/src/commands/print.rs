@@ -336,7 +336,9 @@ impl<'a> View<'a> {
         let mut column = text.len();
         for &wme in &object.wmes {
             let item = self.agent.format_wme_item(wme);
-            if column + item.len() >= WRAP_COLUMN {
+            // Soar's printer counts columns from 1, so a line holds at most 78 characters
+            // before its `)` (differential 27, 28 and 29 show it).
+            if 1 + column + item.len() >= WRAP_COLUMN {
                 text.push('\n');
                 text.push_str(&" ".repeat(indent + 6));
                 column = indent + 6;
@@ -458,8 +460,9 @@ impl<'a> View<'a> {
                 text.push_str(&source);
                 text.push_str("\n\n");
             } else {
+                // Soar 9.6.3 ends each name with a space.
                 text.push_str(&info.name);
-                text.push('\n');
+                text.push_str(" \n");
             }
             entries.push(json!({
                 "name": info.name,

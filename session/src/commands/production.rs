@@ -419,6 +419,23 @@ pub(crate) fn condition_lines(
     let Some(rule) = agent.rule_of(production) else { return Vec::new() };
     let mut lines = Vec::new();
     let mut open: u32 = 0;
+    // Soar marks the state (or impasse) test on the first condition of the match order that
+    // tests that variable, wherever it was written.
+    let marked_variables: Vec<(tern_compiler::ir::VarId, FieldTest)> = rule
+        .conditions
+        .iter()
+        .filter_map(|condition| match condition {
+            Condition::Positive(triple) => match triple.id.as_slice() {
+                [FieldTest::Variable(var), mark @ (FieldTest::Goal | FieldTest::Impasse)]
+                | [mark @ (FieldTest::Goal | FieldTest::Impasse), FieldTest::Variable(var)] => {
+                    Some((*var, mark.clone()))
+                }
+                _ => None,
+            },
+            _ => None,
+        })
+        .collect();
+    let mut marks_left = marked_variables.clone();
     for (index, condition) in partial.conditions.iter().enumerate() {
         while open > condition.nesting {
             open -= 1;
@@ -435,7 +452,38 @@ pub(crate) fn condition_lines(
         }
         let indent = "  ".repeat(condition.nesting as usize);
         let text = match found {
-            Some(Condition::Positive(triple)) => triple_text(agent, rule, triple),
+            Some(Condition::Positive(triple)) => {
+                let var = match triple.id.as_slice() {
+                    [FieldTest::Variable(var)]
+                    | [FieldTest::Variable(var), FieldTest::Goal | FieldTest::Impasse]
+                    | [FieldTest::Goal | FieldTest::Impasse, FieldTest::Variable(var)] => {
+                        Some(*var)
+                    }
+                    _ => None,
+                };
+                match var.filter(|var| marked_variables.iter().any(|(v, _)| v == var)) {
+                    Some(var) => {
+                        let at = marks_left.iter().position(|(v, _)| *v == var);
+                        let mark = at.map(|at| marks_left.remove(at).1);
+                        let unmarked = Triple {
+                            id: std::iter::once(FieldTest::Variable(var)).collect(),
+                            ..triple.clone()
+                        };
+                        let text = triple_text(agent, rule, &unmarked);
+                        match (mark, condition.nesting) {
+                            (Some(FieldTest::Goal), 0) => text.replacen('(', "(state ", 1),
+                            (Some(_), 0) => text.replacen('(', "(impasse ", 1),
+                            (Some(mark), _) => {
+                                // Inside a negation: keep the mark for a later condition.
+                                marks_left.push((var, mark));
+                                text
+                            }
+                            (None, _) => text,
+                        }
+                    }
+                    None => triple_text(agent, rule, triple),
+                }
+            }
             Some(Condition::Negative(triple)) => format!("-{}", triple_text(agent, rule, triple)),
             Some(Condition::Conjunctive { .. }) => {
                 open += 1;
