@@ -115,7 +115,7 @@ fn endless_elaboration_is_cut_at_max_elaborations_in_every_phase_and_the_run_end
     assert_eq!(run.code, Some(0), "stderr: {}", run.stderr);
     let to_decision = run
         .stdout
-        .matches("Warning: reached max-elaborations; proceeding to decision phase.")
+        .matches("Warning: reached max-elaborations; proceeding to decide phase.")
         .count();
     let to_output = run
         .stdout

@@ -68,6 +68,10 @@ impl FiringType {
     }
 }
 
+/// The reason a [`TraceEvent::StateRemoved`] gives when a state's goal dependency set changed
+/// (a [`TraceEvent::GdsViolation`] comes first and says which WME).
+pub const GDS_REMOVAL_REASON: &str = "an element of its dependency set changed";
+
 /// One event of the trace.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "event", rename_all = "snake_case")]
@@ -86,6 +90,20 @@ pub enum TraceEvent {
     WaveChanges { firing: FiringType },
     /// A substate was removed (watch 2).
     StateRemoved { state: String, reason: String },
+    /// A WME joined a substate's goal dependency set (`trace --gds-wmes`): `wme` as
+    /// `(18: S1 ^fuel 3)`.
+    GdsWmeAdded { state: String, wme: String },
+    /// A WME of a substate's goal dependency set changed, so the substate goes (`trace
+    /// --gds`, and level 2).
+    GdsViolation { state: String, wme: String },
+    /// A new match joined its goal's match set (`trace --assertions`): `persistent` when it
+    /// will fire as an o-supported assertion.
+    MatchAsserted { rule: String, persistent: bool },
+    /// A match is being fired: its instantiation is made and asserted (`trace --assertions`).
+    InstantiationAsserted { rule: String, state: String, level: u32 },
+    /// A rule that tests the selected operator changed both the operator and something else,
+    /// so the firing is i-supported (Soar 9.6.3 warns in its own words).
+    MixedSupport { rule: String },
     /// A rule fired (watch 3).
     Firing { rule: String, wmes: Vec<String> },
     /// An instantiation was retracted (watch 3).
@@ -188,7 +206,8 @@ pub fn format_decision(cycle: u64, depth: u32, decision: &Decision) -> String {
     match decision {
         Decision::Operator { operator, name } => match name {
             Some(name) => format!("{cycle:>6}: {indent}   O: {operator} ({name})"),
-            None => format!("{cycle:>6}: {indent}   O: {operator}"),
+            // Soar 9.6.3 leaves the space before the name when there is none.
+            None => format!("{cycle:>6}: {indent}   O: {operator} "),
         },
         Decision::State { state, attribute, impasse } => match (attribute, impasse) {
             (Some(attribute), Some(impasse)) => {
@@ -216,6 +235,8 @@ mod tests {
         assert_eq!(format_decision(2, 1, &state), "     2:    ==>S: S2 (operator tie)");
         let deep = Decision::Operator { operator: "E3".into(), name: Some("evaluate".into()) };
         assert_eq!(format_decision(3, 1, &deep), "     3:       O: E3 (evaluate)");
+        let unnamed = Decision::Operator { operator: "G1".into(), name: None };
+        assert_eq!(format_decision(2, 0, &unnamed), "     2:    O: G1 ", "as Soar prints it");
         assert_eq!(
             format_decision(1006, 0, &operator),
             "  1006:    O: O1 (initialize)",

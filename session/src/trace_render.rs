@@ -67,6 +67,13 @@ pub struct WatchCategories {
     /// Each pass of a wave's inner loop and the firings the waterfall rule holds back
     /// (`watch --waterfall`).
     pub waterfall: bool,
+    /// States removed because their goal dependency set changed (`watch --gds`, on from
+    /// level 2 as in Soar).
+    pub gds: bool,
+    /// WMEs joining a goal dependency set (`watch --gds-wmes`).
+    pub gds_wmes: bool,
+    /// New matches and their instantiations (`watch --assertions`).
+    pub assertions: bool,
 }
 
 impl WatchCategories {
@@ -83,6 +90,9 @@ impl WatchCategories {
             smem: false,
             indifferent_selection: false,
             waterfall: false,
+            gds: level >= 2,
+            gds_wmes: false,
+            assertions: false,
         }
     }
 
@@ -101,6 +111,11 @@ impl WatchCategories {
             | TraceEvent::Wave { .. }
             | TraceEvent::WaveChanges { .. }
             | TraceEvent::StateRemoved { .. } => self.phases,
+            TraceEvent::GdsViolation { .. } => self.gds,
+            TraceEvent::GdsWmeAdded { .. } => self.gds_wmes,
+            TraceEvent::MatchAsserted { .. } | TraceEvent::InstantiationAsserted { .. } => {
+                self.assertions
+            }
             TraceEvent::Firing { .. } | TraceEvent::Retraction { .. } => self.productions,
             TraceEvent::WmeAdded { .. } | TraceEvent::WmeRemoved { .. } => self.wmes,
             TraceEvent::Preference { .. } => self.preferences,
@@ -137,6 +152,9 @@ impl WatchCategories {
             self.smem,
             self.indifferent_selection,
             self.waterfall,
+            self.gds,
+            self.gds_wmes,
+            self.assertions,
         ]
         .iter()
         .enumerate()
@@ -156,6 +174,9 @@ impl WatchCategories {
             smem: on(7),
             indifferent_selection: on(8),
             waterfall: on(9),
+            gds: on(10),
+            gds_wmes: on(11),
+            assertions: on(12),
         }
     }
 }
@@ -278,9 +299,29 @@ pub fn render_text(event: &TraceEvent) -> String {
         TraceEvent::WaveChanges { firing } => {
             format!("\t--- Change Working Memory ({}) ---\n", firing.label())
         }
+        // A removal by the goal dependency set is shown as Soar shows it, by `GdsViolation`.
+        TraceEvent::StateRemoved { reason, .. }
+            if reason == tern_runtime::trace::GDS_REMOVAL_REASON =>
+        {
+            String::new()
+        }
         TraceEvent::StateRemoved { state, reason } => {
             format!("\nRemoving state {state} because {reason}.\n")
         }
+        // Soar 9.6.3's two messages, the first glued to the line before.
+        TraceEvent::GdsViolation { state, wme } => format!(
+            "Removing state {state} because element in GDS changed. WME: {wme}\n\n    \
+             REMOVING GOAL [{state}] due to change in GDS WME {wme}\n"
+        ),
+        TraceEvent::GdsWmeAdded { state, wme } => format!("Adding to GDS for {state}: {wme}\n"),
+        TraceEvent::MatchAsserted { rule, persistent } => {
+            let list = if *persistent { "ms_o_assertions" } else { "ms_i_assertions" };
+            format!("   RETE: putting [{rule}] into {list}\n")
+        }
+        TraceEvent::InstantiationAsserted { rule, state, level } => format!(
+            "New match of {rule} in state {state} (level {level}).  Creating instantiation.\n\n      \
+             asserting instantiation: {rule}\n"
+        ),
         TraceEvent::Firing { rule, wmes } => {
             if wmes.is_empty() {
                 format!("\nFiring {rule}")
@@ -344,11 +385,14 @@ pub fn render_text(event: &TraceEvent) -> String {
         TraceEvent::WaterfallHeld { identifier, level, change_level } => format!(
             "*** Waterfall: aborting firing because ({identifier} * *) level {level} is on or higher (lower int) than change level {change_level}\n"
         ),
-        TraceEvent::Error { rule, message } => match rule {
-            Some(rule) => format!("\n{message} (in rule {rule})\n"),
-            None => format!("\n{message}\n"),
-        },
+        // As Soar prints a rule's error: the message alone (the JSON event names the rule).
+        TraceEvent::Error { message, .. } => format!("\n{message}\n"),
         TraceEvent::Warning { message } => format!("\nWarning: {message}\n"),
+        // Soar 9.6.3's words, glued to the line before.
+        TraceEvent::MixedSupport { rule } => format!(
+            "WARNING:  Operator elaborations mixed with operator applications\nAssigning \
+             i_support to prod {rule}\n"
+        ),
         TraceEvent::Backtrace { text } => text.clone(),
     }
 }

@@ -445,7 +445,7 @@ impl Agent {
             return;
         }
         if self.cycle.e_cycles_this_d_cycle >= self.settings.max_elaborations {
-            self.warn_max_elaborations("decision");
+            self.warn_max_elaborations("decide");
             self.phase = Phase::Decide;
             return;
         }
@@ -740,6 +740,9 @@ impl Agent {
     /// Sorts a new match onto its goal's list, as an elaboration or a persistent match.
     pub(crate) fn file_new_match(&mut self, match_id: MatchId) {
         let (persistent, level) = self.classify(match_id);
+        if self.settings.trace.assertions {
+            self.trace_match_asserted(match_id, persistent);
+        }
         let Some(goal) = self.goals.get_mut(level as usize - 1) else { return };
         if persistent {
             goal.pending.o_assertions.push(match_id);
@@ -780,11 +783,7 @@ impl Agent {
             self.support_of(match_id, wmes, goal, level)
         });
         if let Some(name) = mixed {
-            self.emit(TraceEvent::Warning {
-                message: format!(
-                    "operator elaborations mixed with operator applications get i-support in {name}"
-                ),
-            });
+            self.emit(TraceEvent::MixedSupport { rule: name.to_string() });
         }
         (persistent, level)
     }

@@ -244,6 +244,9 @@ impl Agent {
         let (match_goal, match_level) = self.match_contents_into(match_id, &mut wmes);
         let traces =
             if match_level >= 2 { self.compute_traces(&wmes, match_level) } else { Vec::new() };
+        if self.settings.trace.assertions {
+            self.trace_instantiation_asserted(production, match_goal, match_level);
+        }
         self.instantiation_serial += 1;
         let serial = self.instantiation_serial;
         let compiled = self.network.production(production);
@@ -438,5 +441,30 @@ impl Agent {
             self.emit(TraceEvent::Error { rule: Some(rule_name.to_string()), message });
         }
         instantiation
+    }
+}
+
+impl Agent {
+    /// `trace --assertions`: a new match joined a match set.
+    #[cold]
+    pub(crate) fn trace_match_asserted(&mut self, match_id: MatchId, persistent: bool) {
+        let production = self.matcher.match_production(match_id);
+        let rule =
+            self.productions.info(production).map_or_else(String::new, |info| info.name.clone());
+        self.emit(TraceEvent::MatchAsserted { rule, persistent });
+    }
+
+    /// `trace --assertions`: a match is about to be instantiated.
+    #[cold]
+    fn trace_instantiation_asserted(
+        &mut self,
+        production: tern_compiler::ProductionId,
+        goal: Symbol,
+        level: u32,
+    ) {
+        let rule =
+            self.productions.info(production).map_or_else(String::new, |info| info.name.clone());
+        let state = self.symbols.display(goal);
+        self.emit(TraceEvent::InstantiationAsserted { rule, state, level });
     }
 }

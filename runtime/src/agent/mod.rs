@@ -103,6 +103,13 @@ pub struct TraceCategories {
     /// The levels of each wave and the firings the waterfall rule holds back
     /// (`trace --waterfall`).
     pub waterfall: bool,
+    /// States removed because their goal dependency set changed (`trace --gds`; level 2
+    /// turns it on too).
+    pub gds: bool,
+    /// WMEs joining a goal dependency set (`trace --gds-wmes`).
+    pub gds_wmes: bool,
+    /// New matches and the instantiations made of them (`trace --assertions`).
+    pub assertions: bool,
 }
 
 impl Default for TraceCategories {
@@ -115,6 +122,9 @@ impl Default for TraceCategories {
             indifferent_selection: false,
             backtracing: false,
             waterfall: false,
+            gds: false,
+            gds_wmes: false,
+            assertions: false,
         }
     }
 }

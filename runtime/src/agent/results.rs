@@ -565,6 +565,11 @@ impl Agent {
             let goal = &mut self.goals[level as usize - 1];
             if !goal.dependencies.contains(&found_wme) {
                 goal.dependencies.push(found_wme);
+                if self.settings.trace.gds_wmes {
+                    let state = self.symbols.display(self.goals[level as usize - 1].id);
+                    let wme = self.wme_text(found_wme);
+                    self.emit(TraceEvent::GdsWmeAdded { state, wme });
+                }
             }
         }
     }
@@ -608,16 +613,13 @@ impl Agent {
         if level as usize > self.goals.len() || level <= 1 {
             return;
         }
-        if self.watching(2) {
+        if self.settings.trace.gds || self.watching(2) {
             let state = self.symbols.display(self.goals[level as usize - 1].id);
-            let text = self.wme_text(wme);
-            self.emit(TraceEvent::StateRemoved {
-                state,
-                reason: format!("an element of its dependency set changed: {text}"),
-            });
+            let wme = self.wme_text(wme);
+            self.emit(TraceEvent::GdsViolation { state, wme });
         }
         let above = level - 1;
-        self.remove_goals_below(above, "an element of its dependency set changed");
+        self.remove_goals_below(above, crate::trace::GDS_REMOVAL_REASON);
         if let Some(goal) = self.goals.get_mut(above as usize - 1) {
             goal.context_changed = true;
         }

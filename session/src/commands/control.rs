@@ -258,10 +258,31 @@ impl Session {
                 "all" => self.set_watch_level(parsed, "5")?,
                 "decisions" => categories.decisions = on,
                 "phases" => categories.phases = on,
-                // Tern traces a state removed by its dependency set with the phases.
+                // Soar 9.6.3's replies for these two.
                 "gds" => {
-                    let value = if on { "on" } else { "off" };
-                    self.recorded.insert(("watch", "gds".into()), value.to_owned());
+                    categories.gds = on;
+                    self.agent.settings_mut().trace.gds = on;
+                    let will = if on { "Now printing" } else { "Will not print" };
+                    self.reply(&format!(
+                        "{will} when a state is removed because of a GDS violation.\n"
+                    ));
+                }
+                "assertions" => {
+                    categories.assertions = on;
+                    self.agent.settings_mut().trace.assertions = on;
+                    let will = if on { "Now printing" } else { "Will not print" };
+                    self.reply(&format!(
+                        "{will} assertions of rule instantiations and the preferences they \
+                         generate.\n"
+                    ));
+                }
+                "gds-wmes" => {
+                    categories.gds_wmes = on;
+                    self.agent.settings_mut().trace.gds_wmes = on;
+                    let will = if on { "Now printing" } else { "Will not print" };
+                    self.reply(&format!(
+                        "{will} all WMEs added or removed from the Goal Dependency Set.\n"
+                    ));
                 }
                 "productions" | "default" | "user" | "chunks" | "justifications" | "template" => {
                     categories.productions = on
@@ -335,8 +356,16 @@ impl Session {
             smem: kept(was.smem),
             indifferent_selection: kept(was.indifferent_selection),
             waterfall: kept(was.waterfall),
+            gds_wmes: kept(was.gds_wmes),
+            assertions: kept(was.assertions),
             ..WatchCategories::up_to(level)
         });
+        // Level 2 and above trace the goal dependency set's removals, as in Soar.
+        self.agent.settings_mut().trace.gds = level >= 2;
+        if level == 0 {
+            self.agent.settings_mut().trace.gds_wmes = false;
+            self.agent.settings_mut().trace.assertions = false;
+        }
         if level == 0 {
             self.recorded.retain(|(command, _), _| *command != "watch");
             self.agent.settings_mut().trace = TraceCategories {
@@ -346,6 +375,9 @@ impl Session {
                 indifferent_selection: false,
                 backtracing: false,
                 waterfall: false,
+                gds: false,
+                gds_wmes: false,
+                assertions: false,
             };
         }
         let mut reply = String::new();
@@ -381,12 +413,7 @@ impl Session {
         row(&mut text, "Operator decisions and states", on_off(categories.decisions), "-d");
         text.push_str(&format!("{:-^60}\n", " Level 2 "));
         row(&mut text, "Phases", on_off(categories.phases), "-p");
-        row(
-            &mut text,
-            "State removals caused by GDS violation (with phases)",
-            on_off(categories.phases),
-            "-g",
-        );
+        row(&mut text, "State removals caused by GDS violation", on_off(categories.gds), "-g");
         text.push_str(&format!("{:-^60}\n", " Level 3: Rule firings "));
         for (what, option) in [
             ("Default rules", "-D"),
@@ -408,9 +435,10 @@ impl Session {
         text.push_str(&format!("{:-^60}\n", " Level 5 "));
         row(&mut text, "Preferences", on_off(categories.preferences), "-r");
         text.push_str(&format!("{:-^60}\n", " Additional Trace Messages "));
+        row(&mut text, "Assertions of rules and preferences", on_off(categories.assertions), "-A");
         let backtracing = self.agent.settings().trace.backtracing;
         row(&mut text, "Chunking dependency analysis", on_off(backtracing), "-b");
-        row(&mut text, "Goal dependency set changes (not traced)", &recorded("gds-wmes"), "-G");
+        row(&mut text, "Goal dependency set changes", on_off(categories.gds_wmes), "-G");
         row(&mut text, "Episodic memory recording and queries", on_off(categories.epmem), "-e");
         row(
             &mut text,
@@ -444,8 +472,12 @@ impl Session {
                 if parsed.has("avg") || parsed.has("sum") {
                     self.agent.settings_mut().numeric_average = parsed.has("avg");
                 } else {
-                    let mode = if self.agent.settings().numeric_average { "avg" } else { "sum" };
-                    self.reply(&format!("{mode}\n"));
+                    let mode = if self.agent.settings().numeric_average {
+                        "average numeric preferences"
+                    } else {
+                        "use the sum of numeric preferences"
+                    };
+                    self.reply(&format!("Current numeric indifferent mode: Soar will {mode}.\n"));
                 }
                 Ok(())
             }
@@ -553,14 +585,21 @@ impl Session {
                 self.reply(&self.soar_settings());
                 Ok(())
             }
+            // Soar 9.6.3's replies: `max-elaborations is 100`, and on a change of
+            // max-elaborations, `The maximum number of elaborations in a phase is now N.`
             ("max-elaborations" | "max-goal-depth" | "max-wm-size", None) => {
                 let value = *limit(self.agent.settings_mut(), name);
-                self.reply(&format!("{value}\n"));
+                self.reply(&format!("{name} is {value}\n"));
                 Ok(())
             }
             ("max-elaborations" | "max-goal-depth" | "max-wm-size", Some(value)) => {
                 let value = parse_count(value, name)?;
                 *limit(self.agent.settings_mut(), name) = value;
+                if name == "max-elaborations" {
+                    self.reply(&format!(
+                        "The maximum number of elaborations in a phase is now {value}.\n"
+                    ));
+                }
                 Ok(())
             }
             ("max-memory", None) => {

@@ -385,7 +385,7 @@ pub static COMMANDS: &[CommandSpec] = &[
             trace_category(
                 "gds",
                 'g',
-                "state removals caused by the goal dependency set (traced with --phases)",
+                "state removals caused by the goal dependency set (on from level 2)",
             ),
             trace_category("productions", 'P', "rule firings and retractions (level 3)"),
             trace_category("default", 'D', "firings of default rules (as --productions)"),
@@ -400,9 +400,9 @@ pub static COMMANDS: &[CommandSpec] = &[
             ),
             trace_category("wmes", 'w', "WME additions and removals (level 4)"),
             trace_category("preferences", 'r', "preferences (level 5)"),
-            trace_category("assertions", 'A', "assertions of instantiations (not traced)"),
+            trace_category("assertions", 'A', "new matches and the instantiations made of them"),
             trace_category("backtracing", 'b', "chunking's dependency analysis, step by step"),
-            trace_category("gds-wmes", 'G', "goal dependency set changes (not traced)"),
+            trace_category("gds-wmes", 'G', "WMEs added to goal dependency sets"),
             trace_category("epmem", 'e', "episodic memory recording and queries"),
             trace_category(
                 "indifferent-selection",
