@@ -354,3 +354,59 @@ fn waterfall_shows_each_pass_of_a_wave_and_the_firings_it_holds_back() {
     let quiet = trace_of(&mut session, &memory, "watch -W\nwatch 0\nwatch 3\nrun 2");
     assert!(!quiet.contains("Inner Elaboration"), "{quiet}");
 }
+
+fn soar_trace_fixture(name: &str) -> (String, String) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/trace-soar");
+    let agent = dir.join(format!("{name}.soar")).display().to_string();
+    let expected = std::fs::read_to_string(dir.join(format!("{name}.expected.txt"))).unwrap();
+    (agent, expected)
+}
+
+/// The lines of `text` that `keep` picks, in order.
+fn lines_where(text: &str, keep: impl Fn(&str) -> bool) -> Vec<String> {
+    text.lines().filter(|line| keep(line)).map(str::to_owned).collect()
+}
+
+#[test]
+fn gds_and_gds_wmes_trace_in_soar_words() {
+    let (agent, soar) = soar_trace_fixture("gds");
+    let (mut session, memory) = new_session();
+    trace_of(&mut session, &memory, &format!("source {agent}"));
+    let on = reply(&mut session, &memory, "trace --gds-wmes");
+    assert_eq!(on, "Now printing all WMEs added or removed from the Goal Dependency Set.\n");
+    let on = reply(&mut session, &memory, "trace --gds");
+    assert_eq!(on, "Now printing when a state is removed because of a GDS violation.\n");
+    let trace = trace_of(&mut session, &memory, "run 6");
+    let gds = |line: &str| line.contains("GDS");
+    assert_eq!(
+        lines_where(&trace, gds),
+        lines_where(&soar, |line| gds(line) && !line.starts_with("Now "))
+    );
+}
+
+#[test]
+fn assertions_trace_each_new_match_and_instantiation_in_soar_words() {
+    let (agent, soar) = soar_trace_fixture("assertions");
+    let (mut session, memory) = new_session();
+    trace_of(&mut session, &memory, &format!("source {agent}"));
+    let on = reply(&mut session, &memory, "trace --assertions");
+    assert_eq!(
+        on,
+        "Now printing assertions of rule instantiations and the preferences they generate.\n"
+    );
+    let trace = trace_of(&mut session, &memory, "run 2");
+    // Soar also prints `   in assert_new_preferences:` from inside its preference phase
+    // (four times before the first firing); Tern has no such step and leaves it out.
+    let assertion = |line: &str| {
+        line.contains("RETE: putting")
+            || line.contains("asserting instantiation")
+            || line.starts_with("New match of")
+            || line.contains("    O: ")
+            || line.contains("==>S: ")
+    };
+    assert_eq!(lines_where(&trace, assertion), lines_where(&soar, assertion), "{trace}");
+    assert!(
+        soar.contains("   in assert_new_preferences:"),
+        "the recording shows Soar's extra line"
+    );
+}

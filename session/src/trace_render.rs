@@ -264,8 +264,14 @@ impl TraceSink for RenderingSink {
             OutputFormat::Text => {
                 let mut text = render_text(&event);
                 // The wave banners are the trace lines that start without a newline of their
-                // own; like Soar's, they begin on a fresh line after `Firing ...`.
-                if text.starts_with('\t') && self.open_line.is_open() {
+                // own; like Soar's, they begin on a fresh line after `Firing ...`. So do the
+                // assertion messages (after a decision line).
+                let fresh_line = text.starts_with('\t')
+                    || matches!(
+                        event,
+                        TraceEvent::MatchAsserted { .. } | TraceEvent::InstantiationAsserted { .. }
+                    );
+                if fresh_line && self.open_line.is_open() {
                     text.insert(0, '\n');
                 }
                 self.open_line.wrote(&text);

@@ -877,6 +877,7 @@ impl Agent {
             saved_firing_type: None,
             preferences: Vec::new(),
             dependencies: Vec::new(),
+            traced_own_dependencies: Vec::new(),
             has_dependency_set: false,
             context_changed: false,
             allow_bottom_up: true,

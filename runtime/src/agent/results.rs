@@ -553,6 +553,11 @@ impl Agent {
         for found_wme in found {
             let level_of_found = self.symbols.identifiers.level(self.memory.wme(found_wme).id);
             if level_of_found >= level {
+                // Soar puts the substate's own architecture WMEs in the set too; they go only
+                // with the goal, so Tern leaves them out, but traces them as Soar does.
+                if self.settings.trace.gds_wmes {
+                    self.trace_own_dependency(found_wme, level);
+                }
                 continue;
             }
             if let Some(Some(info)) = self.wme_info.get_mut(found_wme.index()) {
@@ -572,6 +577,30 @@ impl Agent {
                 }
             }
         }
+    }
+
+    /// `trace --gds-wmes` for a WME of the goal at `level` itself, once a goal.
+    #[cold]
+    fn trace_own_dependency(&mut self, wme: WmeId, level: u32) {
+        let is_architecture = matches!(
+            self.wme_info.get(wme.index()).copied().flatten().map(|info| info.origin),
+            Some(WmeOrigin::Architecture)
+        );
+        let data = *self.memory.wme(wme);
+        let goal = &mut self.goals[level as usize - 1];
+        // The selected operator's WME is the architecture's too, but Soar leaves it out.
+        let selected = goal.selected.is_some_and(|(_, selected)| selected == wme);
+        if !is_architecture
+            || selected
+            || data.id != goal.id
+            || goal.traced_own_dependencies.contains(&data.timetag)
+        {
+            return;
+        }
+        goal.traced_own_dependencies.push(data.timetag);
+        let state = self.symbols.display(goal.id);
+        let wme = self.wme_text(wme);
+        self.emit(TraceEvent::GdsWmeAdded { state, wme });
     }
 
     /// The superstate's acceptable-preference WME behind a substate's `^item` WME.

@@ -518,6 +518,9 @@ pub struct Goal {
     pub preferences: Vec<PrefId>,
     /// The goal dependency set: superstate WMEs the substate's persistent results depend on.
     pub dependencies: Vec<WmeId>,
+    /// The time tags of the goal's own WMEs that Soar also counts in the set (its
+    /// architecture WMEs, which go only with the goal), kept for `trace --gds-wmes` alone.
+    pub traced_own_dependencies: Vec<u64>,
     pub has_dependency_set: bool,
     /// The operator slot changed since it was last decided.
     pub context_changed: bool,
