@@ -43,6 +43,19 @@ const KNOWN_DIFFERENCES: &[Exception] = &[
         reason: "Soar takes `preferences ID` of an operator to mean the support of the WMEs \
                  whose value it is; Tern looks for ID's own ^operator slot and refuses",
     },
+    Exception {
+        case: "31-result-support",
+        item: "after: print --depth 3 s1",
+        reason: "Soar's printer counts columns from where the kernel's last output left its \
+                 line (here the last decision's trace line), so a `print` right after a run \
+                 wraps its first line early; Tern's printer starts each reply at column 1",
+    },
+    Exception {
+        case: "31-result-support",
+        item: "after: print --depth 1 s2",
+        reason: "Soar says `There is no identifier S2.` for a removed state; Tern prints \
+                 nothing for an identifier that is no longer in working memory",
+    },
 ];
 
 macro_rules! differential {
@@ -76,4 +89,7 @@ differential! {
     excise_and_source => "27-excise-and-source",
     halt_interrupt_limits => "28-halt-interrupt-limits",
     reject_and_requeue => "29-reject-and-requeue",
+    wm_commands => "30-wm-commands",
+    result_support => "31-result-support",
+    goal_depth => "32-goal-depth",
 }

@@ -104,6 +104,8 @@ pub enum TraceEvent {
     /// A rule that tests the selected operator changed both the operator and something else,
     /// so the firing is i-supported (Soar 9.6.3 warns in its own words).
     MixedSupport { rule: String },
+    /// A no-change impasse took the goal stack past `max-goal-depth`: the run stops.
+    GoalDepthExceeded { depth: u32 },
     /// A rule fired (watch 3).
     Firing { rule: String, wmes: Vec<String> },
     /// An instantiation was retracted (watch 3).

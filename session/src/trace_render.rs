@@ -394,6 +394,12 @@ pub fn render_text(event: &TraceEvent) -> String {
         // As Soar prints a rule's error: the message alone (the JSON event names the rule).
         TraceEvent::Error { message, .. } => format!("\n{message}\n"),
         TraceEvent::Warning { message } => format!("\nWarning: {message}\n"),
+        // Soar 9.6.3's words (with its trailing spaces).
+        TraceEvent::GoalDepthExceeded { depth } => format!(
+            "\nGoal stack depth exceeded {depth} on a no-change impasse.\nSoar appears to be in \
+             an infinite loop.  \nContinuing to subgoal may cause Soar to \nexceed the program \
+             stack of your system.\n"
+        ),
         // Soar 9.6.3's words, glued to the line before.
         TraceEvent::MixedSupport { rule } => format!(
             "WARNING:  Operator elaborations mixed with operator applications\nAssigning \

@@ -27,7 +27,8 @@ impl TraceSink for Recorder {
             TraceEvent::Write { text } => recorded.written.push_str(&text),
             TraceEvent::Warning { .. }
             | TraceEvent::Error { .. }
-            | TraceEvent::MixedSupport { .. } => {
+            | TraceEvent::MixedSupport { .. }
+            | TraceEvent::GoalDepthExceeded { .. } => {
                 recorded.messages.push(tern_session::render_text(&event).trim().to_owned())
             }
             _ => {}

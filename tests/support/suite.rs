@@ -243,13 +243,15 @@ fn live_part(text: &str) -> &str {
     &text[start..end]
 }
 
-/// The errors and warnings in `text`, from their `Error:`/`Warning:`/`WARNING:` to the end of
-/// their line (Soar glues a message to the trace line before it).
+/// The errors and warnings in `text`, from their `Error:`/`Warning:`/`WARNING:` (or `Goal
+/// stack depth exceeded`) to the end of their line (Soar glues a message to the trace line
+/// before it).
 fn message_lines(text: &str) -> Vec<String> {
     let mut messages = Vec::new();
     for line in text.lines() {
-        let starts =
-            ["Error:", "Warning:", "WARNING:"].iter().filter_map(|prefix| line.find(prefix));
+        let starts = ["Error:", "Warning:", "WARNING:", "Goal stack depth exceeded"]
+            .iter()
+            .filter_map(|prefix| line.find(prefix));
         if let Some(start) = starts.min() {
             messages.push(line[start..].trim_end().to_owned());
         }

@@ -949,12 +949,7 @@ impl Agent {
         self.goals.push(goal);
         self.update_impasse_items(level, candidates, slot);
         if kind == ImpasseKind::NoChange && level > self.settings.max_goal_depth {
-            self.emit(TraceEvent::Warning {
-                message: format!(
-                    "Goal stack depth exceeded {} on a no-change impasse.\nSoar appears to be in an infinite loop.",
-                    self.settings.max_goal_depth
-                ),
-            });
+            self.emit(TraceEvent::GoalDepthExceeded { depth: self.settings.max_goal_depth });
             self.stop_requested = true;
             self.cycle.stop_reason = Some(super::StopReason::GoalDepth);
         }
