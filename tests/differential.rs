@@ -28,6 +28,11 @@ const KNOWN_DIFFERENCES: &[Exception] = &[
     },
     Exception {
         case: "26-structure-printing",
+        item: "after: print --internal --depth 4 d1",
+        reason: "the copy's time tags, as above",
+    },
+    Exception {
+        case: "26-structure-printing",
         item: "after: preferences s1 operator --names",
         reason: "`preferences` has Tern's layout (docs/LANGUAGE.md): no trailing spaces, one \
                  blank line between sections, no `selection probabilities` section",
