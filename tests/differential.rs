@@ -97,4 +97,60 @@ differential! {
     wm_commands => "30-wm-commands",
     result_support => "31-result-support",
     goal_depth => "32-goal-depth",
+    rhs_errors => "33-rhs-errors",
+}
+
+/// 34-init-soar: `init-soar` between runs, with the commands given one by one (see the
+/// case's README): the decision trace (with Soar's `0: ==>S: S1` line for the new top
+/// state), the writes, each run's reply, the decision count after `init-soar` and the firing
+/// counts (which `init-soar` resets) are Soar's.
+#[test]
+fn init_soar() {
+    use std::sync::{Arc, Mutex};
+    let dir = suite::case_dir("differential", "34-init-soar");
+    let soar =
+        std::fs::read_to_string(dir.join("expected.txt")).expect("the case has expected.txt");
+    let recorded = Arc::new(Mutex::new(recorder::Recorded::default()));
+    let buffer = Arc::new(Mutex::new(Vec::<u8>::new()));
+    let output: tern_session::SharedOutput = buffer.clone();
+    let mut session = tern_session::Session::builder(output)
+        .trace_sink(Box::new(recorder::Recorder(recorded.clone())))
+        .build();
+    let commands =
+        std::fs::read_to_string(dir.join("commands.txt")).expect("the case has commands.txt");
+    let agent = dir.join("agent.soar").display().to_string();
+    let mut replies = Vec::new();
+    for command in commands.lines() {
+        buffer.lock().unwrap().clear();
+        let command = command.replace("source agent.soar", &format!("source {agent}"));
+        assert!(session.execute_line(&command), "{command} runs");
+        replies.push(String::from_utf8_lossy(&buffer.lock().unwrap()).into_owned());
+    }
+    let is_trace = |line: &str| {
+        let rest = line.trim_start();
+        let digits = rest.chars().take_while(char::is_ascii_digit).count();
+        digits > 0
+            && rest[digits..].starts_with(':')
+            && (line.contains("O: ") || line.contains("==>S: "))
+    };
+    let soar_trace: Vec<&str> = soar.lines().filter(|line| is_trace(line)).collect();
+    let recorded = recorded.lock().unwrap();
+    assert_eq!(recorded.decisions, soar_trace, "the decision trace");
+    let soar_writes: Vec<&str> = soar.lines().filter(|line| line.starts_with("value ")).collect();
+    let ours: Vec<&str> = recorded.written.lines().filter(|line| !line.is_empty()).collect();
+    assert_eq!(ours, soar_writes, "the writes");
+    let runs: Vec<(u64, u64)> =
+        session.runs().iter().map(|run| (run.decisions, run.firings)).collect();
+    assert_eq!(runs, vec![(3, 7), (5, 7)], "the run replies: {soar}");
+    assert!(soar.contains("--> 3 decision cycles executed. 7 rules fired."), "{soar}");
+    assert!(soar.contains("--> 5 decision cycles executed. 7 rules fired."), "{soar}");
+    // `stats -d` and `production firing-counts` are the last two commands.
+    let soar_tail: Vec<&str> =
+        soar.lines().rev().take(5).collect::<Vec<_>>().into_iter().rev().collect();
+    assert_eq!(replies[replies.len() - 2].trim_end(), soar_tail[0], "stats -d");
+    let mut ours: Vec<String> = replies[replies.len() - 1].lines().map(str::to_owned).collect();
+    let mut theirs: Vec<String> = soar_tail[1..].iter().map(|line| line.to_string()).collect();
+    ours.sort();
+    theirs.sort();
+    assert_eq!(ours, theirs, "production firing-counts");
 }

@@ -215,7 +215,8 @@ pub fn format_decision(cycle: u64, depth: u32, decision: &Decision) -> String {
             (Some(attribute), Some(impasse)) => {
                 format!("{cycle:>6}: {indent}==>S: {state} ({attribute} {impasse})")
             }
-            _ => format!("{cycle:>6}: {indent}==>S: {state}"),
+            // Soar 9.6.3 leaves the space before the missing impasse, as for an operator.
+            _ => format!("{cycle:>6}: {indent}==>S: {state} "),
         },
     }
 }

@@ -586,6 +586,14 @@ impl Agent {
         self.effects.output.clear();
         self.long_term_reinit();
         self.create_top_state();
+        // Soar 9.6.3 traces the new top state as decision 0 (`     0: ==>S: S1 `).
+        if self.watching(1)
+            && let Some(top) = self.goals.first()
+        {
+            let state = self.symbols.display(top.id);
+            let decision = crate::trace::Decision::State { state, attribute: None, impasse: None };
+            self.emit(TraceEvent::Decision { cycle: 0, depth: 0, decision });
+        }
         self.restart_collector();
     }
 
