@@ -211,7 +211,11 @@ fn saved_chunks_make_a_fresh_agent_repeat_the_task_as_the_learned_agent_does() {
         let mut learned = learn(&case);
         let saved = learned.session.agent().learned_rules_source();
         let n_chunks = learned.session.agent().productions().count_of(RuleKind::Chunk);
-        learned.source("<repeat>", &format!("init\nsrand 1\n{}", case.task));
+        learned.source("<init>", "init");
+        // `init-soar` traces the new top state as decision 0, as Soar does; the fresh agent
+        // has no such line.
+        learned.take_trace();
+        learned.source("<repeat>", &format!("srand 1\n{}", case.task));
         let learned_trace = learned.take_trace();
 
         let mut fresh = Recorded::new();
