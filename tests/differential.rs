@@ -61,6 +61,18 @@ const KNOWN_DIFFERENCES: &[Exception] = &[
         reason: "Soar says `There is no identifier S2.` for a removed state; Tern prints \
                  nothing for an identifier that is no longer in working memory",
     },
+    Exception {
+        case: "24-nested-removal",
+        item: "after: run 2",
+        reason: "a run of a halted agent: Soar's reply ends `fired. ` with a space and says \
+                 `An agent halted during the run.`; Tern's has no trailing space and says \
+                 `The agent has halted; use `init` before running it again.` (docs/LANGUAGE.md)",
+    },
+    Exception {
+        case: "28-halt-interrupt-limits",
+        item: "after: run 2",
+        reason: "a run of a halted agent, as in 24",
+    },
 ];
 
 macro_rules! differential {
