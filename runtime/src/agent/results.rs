@@ -553,6 +553,11 @@ impl Agent {
         for found_wme in found {
             let level_of_found = self.symbols.identifiers.level(self.memory.wme(found_wme).id);
             if level_of_found >= level {
+                // Soar puts the substate's own architecture WMEs in the set too; they go only
+                // with the goal, so Tern leaves them out, but traces them as Soar does.
+                if self.settings.trace.gds_wmes {
+                    self.trace_own_dependency(found_wme, level);
+                }
                 continue;
             }
             if let Some(Some(info)) = self.wme_info.get_mut(found_wme.index()) {
@@ -565,8 +570,37 @@ impl Agent {
             let goal = &mut self.goals[level as usize - 1];
             if !goal.dependencies.contains(&found_wme) {
                 goal.dependencies.push(found_wme);
+                if self.settings.trace.gds_wmes {
+                    let state = self.symbols.display(self.goals[level as usize - 1].id);
+                    let wme = self.wme_text(found_wme);
+                    self.emit(TraceEvent::GdsWmeAdded { state, wme });
+                }
             }
         }
+    }
+
+    /// `trace --gds-wmes` for a WME of the goal at `level` itself, once a goal.
+    #[cold]
+    fn trace_own_dependency(&mut self, wme: WmeId, level: u32) {
+        let is_architecture = matches!(
+            self.wme_info.get(wme.index()).copied().flatten().map(|info| info.origin),
+            Some(WmeOrigin::Architecture)
+        );
+        let data = *self.memory.wme(wme);
+        let goal = &mut self.goals[level as usize - 1];
+        // The selected operator's WME is the architecture's too, but Soar leaves it out.
+        let selected = goal.selected.is_some_and(|(_, selected)| selected == wme);
+        if !is_architecture
+            || selected
+            || data.id != goal.id
+            || goal.traced_own_dependencies.contains(&data.timetag)
+        {
+            return;
+        }
+        goal.traced_own_dependencies.push(data.timetag);
+        let state = self.symbols.display(goal.id);
+        let wme = self.wme_text(wme);
+        self.emit(TraceEvent::GdsWmeAdded { state, wme });
     }
 
     /// The superstate's acceptable-preference WME behind a substate's `^item` WME.
@@ -608,16 +642,13 @@ impl Agent {
         if level as usize > self.goals.len() || level <= 1 {
             return;
         }
-        if self.watching(2) {
+        if self.settings.trace.gds || self.watching(2) {
             let state = self.symbols.display(self.goals[level as usize - 1].id);
-            let text = self.wme_text(wme);
-            self.emit(TraceEvent::StateRemoved {
-                state,
-                reason: format!("an element of its dependency set changed: {text}"),
-            });
+            let wme = self.wme_text(wme);
+            self.emit(TraceEvent::GdsViolation { state, wme });
         }
         let above = level - 1;
-        self.remove_goals_below(above, "an element of its dependency set changed");
+        self.remove_goals_below(above, crate::trace::GDS_REMOVAL_REASON);
         if let Some(goal) = self.goals.get_mut(above as usize - 1) {
             goal.context_changed = true;
         }
