@@ -9,7 +9,8 @@ sources each FILE, then runs each COMMAND, and prints what the CLI prints: the b
 live output (trace, writes) as it happens, and each command's reply after it. With neither
 files nor commands it reads commands from stdin, one a line.
 
-Checked against this suite (`SOAR=$PWD/tests/differential/tools/soar_sml_cli.py python3 tests/conformance/tools/soar_record.py check`):
+Checked against the conformance suite, from tests/differential,
+`SOAR=$PWD/tools/soar_sml_cli.py python3 tools/soar_record.py --root ../conformance check`:
 every recorded file reproduces except 16-parse-corner-cases/expected.txt, where the bindings
 print the empty symbol as nothing instead of `||`.
 """
