@@ -26,6 +26,8 @@ use super::state::{InstId, Instantiation, MatchedWme, NO_ACTION, PrefId, Prefere
 use super::{Agent, Loaded};
 use crate::trace::TraceEvent;
 
+mod formation;
+
 /// `chunk always|never|only|except`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LearningMode {
@@ -110,6 +112,13 @@ pub(crate) struct Namer {
 }
 
 impl Namer {
+    /// Gives every name its new name (see `formation::Renaming`).
+    fn rename(&mut self, renaming: &formation::Renaming) {
+        for name in self.by_symbol.values_mut().chain(self.by_identity.values_mut()) {
+            *name = renaming.name(name);
+        }
+    }
+
     fn fresh(&mut self, hint: char) -> String {
         let letter = if hint.is_ascii_alphabetic() { hint.to_ascii_lowercase() } else { 'v' };
         let slot = (letter as u8 - b'a') as usize;
@@ -538,18 +547,22 @@ impl Agent {
         let extra = self.enforce_constraints(
             &backtrace.grounds,
             &backtrace.ground_identities,
+            &backtrace.sources,
             &backtrace.constraints,
             &rows,
             &namer,
             identities,
         );
 
-        // Conditions, grouped per identifier. The deepest state tested is the chunk's root and
-        // tests `state`; so does any other state it does not reach through the conditions.
+        // Conditions, one a ground (and one a negation kept), to be ordered as Soar orders
+        // the learned rule and then grouped per identifier (see `formation`). The deepest
+        // state tested is the chunk's root and tests `state`; so does any other state it
+        // does not reach through the conditions.
         let roots = self.chunk_roots(&backtrace.grounds);
-        let mut blocks: Vec<(Term, ast::ConditionBlock)> = Vec::new();
-        // What `explain` shows: the condition each ground became.
-        let mut ground_conditions: Vec<String> = Vec::with_capacity(rows.len());
+        let mut pieces: Vec<ast::Condition> = Vec::new();
+        // What `explain` shows: the condition each ground became (named as the chunk's
+        // variables are named once the rule has its form).
+        let mut ground_pieces: Vec<ast::Condition> = Vec::with_capacity(rows.len());
         // Soar's "Merging Redundant Conditions": conditions whose three elements came out the
         // same (the same identity sets or constants) are one condition.
         let mut placed: rustc_hash::FxHashSet<(&[Term; 3], bool)> = Default::default();
@@ -575,44 +588,15 @@ impl Agent {
                 }],
                 span: Span::SYNTHETIC,
             };
-            ground_conditions.push(condition_text(&ast::Condition::Positive(
-                ast::ConditionBlock {
-                    goal_kind: roots.contains(&ground.id).then_some(ast::GoalKind::State),
-                    id: with_extra(&row[0], &extra[index][0]),
-                    attributes: vec![attribute.clone()],
-                    span: Span::SYNTHETIC,
-                },
-            )));
-            if merged {
-                continue;
-            }
-            if let Some((_, block)) = blocks.iter_mut().find(|(id, _)| *id == row[0]) {
-                block.attributes.push(attribute);
-                if !extra[index][0].is_empty() {
-                    block.id = with_extra(&row[0], &extra[index][0]);
-                }
-                continue;
-            }
             let goal_kind = roots.contains(&ground.id).then_some(ast::GoalKind::State);
-            blocks.push((
-                row[0].clone(),
-                ast::ConditionBlock {
-                    goal_kind,
-                    id: with_extra(&row[0], &extra[index][0]),
-                    attributes: vec![attribute],
-                    span: Span::SYNTHETIC,
-                },
-            ));
+            let piece =
+                formation::single(goal_kind, with_extra(&row[0], &extra[index][0]), attribute);
+            ground_pieces.push(piece.clone());
+            if !merged {
+                pieces.push(piece);
+            }
         }
-        // The root's block comes first, as the first condition must test a state.
-        if let Some(position) = blocks.iter().position(|(_, block)| block.goal_kind.is_some())
-            && position > 0
-        {
-            let block = blocks.remove(position);
-            blocks.insert(0, block);
-        }
-        let mut negations: Vec<ast::Condition> = Vec::new();
-        let mut negation_conditions: Vec<String> = Vec::new();
+        let mut negation_pieces: Vec<ast::Condition> = Vec::new();
         for (negation_index, &(instantiation, index)) in
             backtrace.connected_negations.iter().enumerate()
         {
@@ -658,28 +642,9 @@ impl Agent {
             let negation = single_negation(self.condition_syntax(condition, &|var| {
                 terms.get(&var).cloned().unwrap_or(Term::Variable("v*".into()))
             }));
-            negation_conditions.push(condition_text(&negation));
-            // A negated condition on an identifier a block tests goes in that block
-            // (`(<s1> ^operator <o1> -^test-item 20)`), as Soar writes a learned rule.
-            if let ast::Condition::Negative { block: negated, .. } = &negation
-                && negated.goal_kind.is_none()
-                && let ast::Test::Variable(variable) = &negated.id
-                && let Some((_, block)) = blocks
-                    .iter_mut()
-                    .find(|(term, _)| *term == Term::Variable(variable.name.to_string()))
-            {
-                for attribute in &negated.attributes {
-                    block
-                        .attributes
-                        .push(ast::AttributeTest { negated: true, ..attribute.clone() });
-                }
-                continue;
-            }
-            negations.push(negation);
+            negation_pieces.push(negation.clone());
+            pieces.push(negation);
         }
-        let mut conditions: Vec<ast::Condition> =
-            blocks.into_iter().map(|(_, block)| ast::Condition::Positive(block)).collect();
-        conditions.extend(negations);
 
         // Actions: the results, variablized the same way; new objects get new variables.
         let mut new_names: FxHashMap<Symbol, String> = FxHashMap::default();
@@ -690,6 +655,24 @@ impl Agent {
                 self.result_action(firing, &record, &mut namer, &mut new_names, identities);
             actions.push(ast::Action::Make(action));
         }
+
+        // The form Soar gives the rule: its conditions in the order the matcher joins them,
+        // grouped per identifier, the actions on one identifier together, and the variables
+        // named in the order they are printed.
+        let ordered = self.learned_order(pieces);
+        let mut conditions = formation::group_by_identifier(ordered);
+        let mut actions = formation::merge_actions(actions);
+        let renaming = formation::Renaming::of(&conditions, &actions);
+        for condition in conditions.iter_mut().chain(&mut ground_pieces).chain(&mut negation_pieces) {
+            renaming.condition(condition);
+        }
+        for action in &mut actions {
+            renaming.action(action);
+        }
+        namer.rename(&renaming);
+        let ground_conditions: Vec<String> = ground_pieces.iter().map(condition_text).collect();
+        let negation_conditions: Vec<String> =
+            negation_pieces.iter().map(condition_text).collect();
 
         let super::learning_controls::LearnedName { name, depth, original } =
             self.learned_rule_name(firing, super::learning_controls::LearnedKind::Chunk, true);
@@ -710,6 +693,40 @@ impl Agent {
         })
     }
 
+    /// The conditions of a learned rule, one a WME or a negation, in the order the matcher
+    /// would join them: Soar reorders a learned rule before adding it, and prints it in that
+    /// order. Conditions that do not lower one to one (never the case for what chunking
+    /// builds) keep the order given.
+    fn learned_order(&mut self, pieces: Vec<ast::Condition>) -> Vec<ast::Condition> {
+        let probe = ast::Production {
+            name: ast::Name { text: "chunk*order".into(), span: Span::SYNTHETIC },
+            doc: None,
+            flags: Vec::new(),
+            conditions: pieces,
+            actions: Vec::new(),
+            span: Span::SYNTHETIC,
+        };
+        let (rule, _) = self.lower(&probe);
+        let mut pieces = probe.conditions;
+        let Some(rule) = rule else { return pieces };
+        if rule.conditions.len() != pieces.len() {
+            return pieces;
+        }
+        let order = tern_compiler::order::order_conditions(
+            &rule.conditions,
+            &tern_compiler::order::VarSet::default(),
+            self.network.ordering(),
+        );
+        let mut slots: Vec<Option<ast::Condition>> = pieces.drain(..).map(Some).collect();
+        let mut ordered: Vec<ast::Condition> = order
+            .iter()
+            .filter_map(|placement| slots.get_mut(placement.index).and_then(Option::take))
+            .collect();
+        // Anything the order left out keeps its place at the end.
+        ordered.extend(slots.into_iter().flatten());
+        ordered
+    }
+
     /// Soar's "Enforcement of constraints" and "Polishing conditions": each constraint the
     /// explanation placed on an identity becomes a test on the field of the chunk's
     /// conditions that carries the identity, whichever rule and condition it came from.
@@ -725,14 +742,22 @@ impl Agent {
         &self,
         grounds: &[MatchedWme],
         ground_identities: &[[Option<u32>; 3]],
+        sources: &[Option<super::backtrace::GroundSource>],
         constraints: &[Constraint],
         rows: &[[Term; 3]],
         namer: &Namer,
         identities: &mut super::backtrace::Identities,
     ) -> Vec<[Vec<ast::Test>; 3]> {
-        let mut extra: Vec<[Vec<ast::Test>; 3]> = vec![Default::default(); rows.len()];
-        let push = |extra: &mut Vec<[Vec<ast::Test>; 3]>, (index, field): (usize, Field), test| {
-            let tests = &mut extra[index][field as usize];
+        // Each field's tests in two lists: those of the ground's own condition, in the order
+        // written, and those the rest of the explanation placed on its identity.
+        let mut own: Vec<[Vec<ast::Test>; 3]> = vec![Default::default(); rows.len()];
+        let mut added: Vec<[Vec<ast::Test>; 3]> = vec![Default::default(); rows.len()];
+        let mut push = |constraint: &Constraint, (index, field): (usize, Field), test| {
+            let from_ground = sources.get(index).copied().flatten().is_some_and(|source| {
+                source.instantiation == constraint.instantiation && source.level == constraint.level
+            });
+            let list = if from_ground { &mut own } else { &mut added };
+            let tests = &mut list[index][field as usize];
             if !tests.contains(&test) {
                 tests.push(test);
             }
@@ -764,7 +789,7 @@ impl Agent {
                         operand: self.term_operand(Term::Symbol(constraint.value)),
                         span: Span::SYNTHETIC,
                     };
-                    push(&mut extra, (index, field), test);
+                    push(constraint, (index, field), test);
                 }
                 continue;
             }
@@ -772,8 +797,15 @@ impl Agent {
             let test = match &constraint.test {
                 ConstraintTest::Relation { relation, identity, value } => {
                     let node = Some(identities.find(*identity));
-                    let Some(term) = self.referent_term(node, *value, namer, identities) else {
-                        continue;
+                    // A referent the chunk has no variable for (ungrounded) is tested as the
+                    // value it had, as Soar does (`^size { <s2> > 2 }`); an ungrounded
+                    // identifier cannot be, and the test is left out.
+                    let term = match self.referent_term(node, *value, namer, identities) {
+                        Some(term) => term,
+                        None => match value {
+                            Some(value) if !value.is_identifier() => Term::Symbol(*value),
+                            _ => continue,
+                        },
                     };
                     ast::Test::Relation {
                         relation: *relation,
@@ -795,9 +827,16 @@ impl Agent {
                     span: Span::SYNTHETIC,
                 },
             };
-            push(&mut extra, target, test);
+            push(constraint, target, test);
         }
-        for tests in extra.iter_mut().flatten() {
+        // Soar adds each constraint in front of the tests already there, after the equality
+        // test: the last one found comes first, and the ground's own tests last
+        // (`{ <d1> > <f1> > 5 >= 23 }`, `{ <w1> <> object <> nothing }`).
+        let mut extra = own;
+        for (tests, added) in extra.iter_mut().flatten().zip(added.into_iter().flatten()) {
+            let mut all: Vec<ast::Test> = added.into_iter().rev().collect();
+            all.append(tests);
+            *tests = all;
             merge_disjunctions(tests);
         }
         extra

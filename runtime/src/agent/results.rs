@@ -73,10 +73,12 @@ impl Agent {
             return;
         }
         // Soar's correctness filters: a chunk that may be wrong is learned as a
-        // justification instead (Soar prints nothing; `chunk stats` counts it).
+        // justification instead (Soar prints nothing; `chunk stats` counts it). Soar 9.6.3
+        // accepts `chunk allow-opaque off` but learns the same chunk as with it on (the
+        // recalled values are constants of the chunk either way), so the setting does not
+        // filter here; `chunk stats` counts the chunk as having tested a retrieval.
         let correctness_risk = backtrace.tested_quiescence
-            || (backtrace.local_negation && !self.learning.allow_local_negations)
-            || (backtrace.tested_ltm_recall && !self.learning.allow_opaque);
+            || (backtrace.local_negation && !self.learning.allow_local_negations);
         let as_chunk = learn && !correctness_risk;
         if learn && backtrace.local_negation && !self.learning.allow_local_negations {
             self.learning_warning("Chunking failure:  Problem-solving contained negated reasoning about sub-state structures.");
