@@ -54,11 +54,22 @@ pub struct OrderOptions {
     /// declared first (the order Soar lists them in). Agents declare a handful, so a scan
     /// finds one faster than a hash map would.
     multi_attributes: Vec<(Symbol, u32)>,
+    /// Constants that rank below every other in the canonical order, first lowest: the
+    /// symbols Soar creates before any rule is loaded, for ordering a learned rule as Soar
+    /// orders it. Empty for the rules an agent is given, whose order stays Tern's.
+    predefined: Vec<Symbol>,
 }
 
 impl OrderOptions {
     /// The number of values `multi-attributes ATTR` declares when no number is given.
     pub const DEFAULT_VALUES: u32 = 10;
+
+    /// The same options, with `predefined` ranking below every other constant when costs
+    /// tie (see `predefined`).
+    pub fn with_predefined(mut self, predefined: Vec<Symbol>) -> OrderOptions {
+        self.predefined = predefined;
+        self
+    }
 
     /// Declares an attribute to have about `values` values (at least 1). A second
     /// declaration of the same attribute changes its number and keeps its place.
@@ -330,7 +341,8 @@ impl<'a> Orderer<'a> {
         else {
             return false;
         };
-        let key = |triple: &Triple| (canonical_rank(&triple.attr), canonical_rank(&triple.value));
+        let rank = |tests: &[FieldTest]| canonical_rank(tests, &self.options.predefined);
+        let key = |triple: &Triple| (rank(&triple.attr), rank(&triple.value));
         key(a) > key(b)
     }
 
@@ -401,13 +413,19 @@ fn is_simple(tests: &[FieldTest]) -> bool {
         && !tests.iter().any(|test| matches!(test, FieldTest::IsLti | FieldTest::IsNotLti))
 }
 
-/// A field's place in the canonical order: its constant's position in the constant table
-/// (plus one) when the field is a single constant, 0 otherwise.
-fn canonical_rank(tests: &[FieldTest]) -> u64 {
+/// A field's place in the canonical order when the field is a single constant: its place
+/// among the `predefined` constants (plus one), else its position in the constant table
+/// after all of those; 0 for a field that is not a single constant.
+fn canonical_rank(tests: &[FieldTest], predefined: &[Symbol]) -> u64 {
     let mut kept = kept_tests(tests);
     match (kept.next(), kept.next()) {
         (Some(FieldTest::Constant(symbol)), None) => {
-            symbol.constant_index().map_or(0, |index| u64::from(index) + 1)
+            if let Some(place) = predefined.iter().position(|known| known == symbol) {
+                return place as u64 + 1;
+            }
+            symbol
+                .constant_index()
+                .map_or(0, |index| u64::from(index) + 1 + predefined.len() as u64)
         }
         _ => 0,
     }

@@ -394,8 +394,125 @@ fn write_action(out: &mut String, indent: usize, action: &Action) {
     }
 }
 
-/// A production as `sp {...}` text, without a trailing newline.
+/// The column Soar's printer breaks a condition or action line before: a piece that would
+/// reach it goes on the next line.
+const SOAR_LINE_WIDTH: usize = 79;
+
+/// Writes `head piece piece ... close` as Soar's printer lays out a condition or action:
+/// broken before a piece that would reach `SOAR_LINE_WIDTH`, continuation lines indented
+/// `continuation` columns.
+fn write_soar_broken(
+    out: &mut String,
+    indent: usize,
+    continuation: usize,
+    head: &str,
+    pieces: &[String],
+    close: &str,
+) {
+    out.push_str(head);
+    let mut column = indent + head.chars().count();
+    for piece in pieces {
+        let width = piece.chars().count();
+        if column + 1 + width >= SOAR_LINE_WIDTH && column > continuation {
+            out.push('\n');
+            out.push_str(&" ".repeat(continuation));
+            column = continuation;
+        } else {
+            out.push(' ');
+            column += 1;
+        }
+        out.push_str(piece);
+        column += width;
+    }
+    out.push_str(close);
+}
+
+/// A condition of a learned rule in Soar's layout, starting at column `indent`.
+fn write_soar_condition(out: &mut String, indent: usize, condition: &Condition) {
+    let block_head = |prefix: &str, block: &ConditionBlock| {
+        let mut head = String::from(prefix);
+        head.push('(');
+        match block.goal_kind {
+            Some(GoalKind::State) => head.push_str("state "),
+            Some(GoalKind::Impasse) => head.push_str("impasse "),
+            None => {}
+        }
+        head.push_str(&format_test(&block.id));
+        head
+    };
+    match condition {
+        Condition::Positive(block) | Condition::Negative { block, .. } => {
+            let prefix = if matches!(condition, Condition::Negative { .. }) { "-" } else { "" };
+            let pieces: Vec<String> = block.attributes.iter().map(format_attribute_test).collect();
+            write_soar_broken(out, indent, indent + 6, &block_head(prefix, block), &pieces, ")");
+        }
+        Condition::Group { negated, conditions, .. } => {
+            out.push_str(if *negated { "-{ " } else { "{ " });
+            let inner_indent = indent + 3;
+            for (index, inner) in conditions.iter().enumerate() {
+                if index > 0 {
+                    out.push('\n');
+                    out.push_str(&" ".repeat(inner_indent));
+                }
+                write_soar_condition(out, inner_indent, inner);
+            }
+            out.push('}');
+        }
+    }
+}
+
+/// A learned rule (one with the `:chunk` flag) as Soar 9.6.3 prints one: conditions at four
+/// columns, a conjunctive negation at three (`   -{ (<p1> ^block <b2>)`), the next lines of a
+/// condition at ten and of an action at eleven, broken before the piece that would reach
+/// column 79. User rules keep Tern's own layout (`print_production`).
+fn print_learned_production(production: &Production) -> String {
+    let mut out = String::from("sp {");
+    out.push_str(&format_symbol(&production.name.text));
+    out.push('\n');
+    if let Some(doc) = &production.doc {
+        out.push_str("    ");
+        out.push_str(&format_doc_string(&doc.text));
+        out.push('\n');
+    }
+    for flag in &production.flags {
+        out.push_str("    ");
+        out.push_str(flag.flag.as_str());
+        out.push('\n');
+    }
+    for condition in &production.conditions {
+        if matches!(condition, Condition::Group { .. }) {
+            out.push_str("   ");
+            write_soar_condition(&mut out, 3, condition);
+        } else {
+            out.push_str("    ");
+            write_soar_condition(&mut out, 4, condition);
+        }
+        out.push('\n');
+    }
+    out.push_str("    -->\n");
+    for action in &production.actions {
+        out.push_str("    ");
+        match action {
+            Action::Make(make) => {
+                let head = format!("({}", format_rhs_value(&make.id));
+                let pieces: Vec<String> =
+                    make.attributes.iter().map(format_rhs_attribute).collect();
+                write_soar_broken(&mut out, 4, 11, &head, &pieces, ")");
+            }
+            Action::Call(call) => out.push_str(&format_function_call(call)),
+        }
+        out.push('\n');
+    }
+    out.push('}');
+    out
+}
+
+/// A production as `sp {...}` text, without a trailing newline. A learned rule (`:chunk`) is
+/// laid out as Soar prints it.
 pub fn print_production(production: &Production) -> String {
+    if production.flags.iter().any(|item| item.flag == Flag::Chunk) {
+        return print_learned_production(production);
+    }
     let mut out = String::from("sp {");
     out.push_str(&format_symbol(&production.name.text));
     out.push('\n');

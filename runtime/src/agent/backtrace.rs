@@ -507,16 +507,10 @@ impl Agent {
         self.trace_bt_instantiation(instantiation, false);
         let inst = self.instantiations.get(instantiation.0).expect("just marked").clone();
         let production = self.network.get_production(inst.production).cloned();
-        // The conditions are visited in the order the rule was written, not the order the
-        // network matches them in, so a chunk's conditions and variable names do not depend
-        // on how the rules it came from were ordered.
-        let mut positions: Vec<usize> = (0..inst.wmes.len()).collect();
-        if let Some(production) = &production {
-            positions.sort_by_key(|&position| {
-                production.order.get(position).map_or(usize::MAX, |placed| placed.index)
-            });
-        }
-        for position in positions {
+        // The conditions are visited in the order the network matches them in, as Soar visits
+        // an instantiation's conditions in its rule's reordered order: which of two equal
+        // conditions of a chunk comes first (and so which variable is which) follows it.
+        for position in 0..inst.wmes.len() {
             let matched = &inst.wmes[position];
             let level = position as u16 + 1;
             let placed = production.as_ref().and_then(|p| p.order.get(position));

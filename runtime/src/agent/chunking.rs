@@ -628,11 +628,15 @@ impl Agent {
                         }
                     }
                     None => {
+                        // A variable of the negation alone is named, as every variable of a
+                        // chunk, after the attribute that leads to it.
+                        let letter = local_hint(condition, var)
+                            .map(|attr| self.hint_of(attr))
+                            .or_else(|| rule.variable(var).name.chars().next())
+                            .unwrap_or('v');
                         let name = local_names
                             .entry(var)
-                            .or_insert_with(|| {
-                                format!("{}*n{negation_index}", rule.variable(var).name)
-                            })
+                            .or_insert_with(|| format!("{letter}*n{negation_index}"))
                             .clone();
                         Term::Variable(name)
                     }
@@ -642,9 +646,9 @@ impl Agent {
             let negation = single_negation(self.condition_syntax(condition, &|var| {
                 terms.get(&var).cloned().unwrap_or(Term::Variable("v*".into()))
             }));
-            negation_pieces.push(negation.clone());
-            pieces.push(negation);
+            negation_pieces.push(negation);
         }
+        pieces.extend(negation_pieces.iter().cloned());
 
         // Actions: the results, variablized the same way; new objects get new variables.
         let mut new_names: FxHashMap<Symbol, String> = FxHashMap::default();
@@ -712,10 +716,15 @@ impl Agent {
         if rule.conditions.len() != pieces.len() {
             return pieces;
         }
+        let predefined: Vec<Symbol> = formation::SOAR_PREDEFINED
+            .iter()
+            .filter_map(|name| self.symbols.constants.find_symbol(name))
+            .collect();
+        let options = self.network.ordering().clone().with_predefined(predefined);
         let order = tern_compiler::order::order_conditions(
             &rule.conditions,
             &tern_compiler::order::VarSet::default(),
-            self.network.ordering(),
+            &options,
         );
         let mut slots: Vec<Option<ast::Condition>> = pieces.drain(..).map(Some).collect();
         let mut ordered: Vec<ast::Condition> = order
@@ -1196,6 +1205,23 @@ impl Agent {
             self.matcher.fire(match_id, instantiation.0);
         }
         instantiation
+    }
+}
+
+/// The constant attribute of a condition (or of a condition inside it) whose value is `var`.
+fn local_hint(condition: &tern_compiler::ir::Condition, var: VarId) -> Option<Symbol> {
+    use tern_compiler::ir::{Condition, FieldTest};
+    match condition {
+        Condition::Positive(triple) | Condition::Negative(triple) => {
+            let leads = triple.value.iter().any(|test| *test == FieldTest::Variable(var));
+            match triple.attr.first() {
+                Some(FieldTest::Constant(attr)) if leads => Some(*attr),
+                _ => None,
+            }
+        }
+        Condition::Conjunctive { conditions, .. } => {
+            conditions.iter().find_map(|inner| local_hint(inner, var))
+        }
     }
 }
 

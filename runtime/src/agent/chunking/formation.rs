@@ -13,8 +13,8 @@ use tern_grammar::{Span, ast};
 
 /// Groups conditions, given one condition a WME (or a negation) in match order, into
 /// blocks, one an identifier in the order the identifiers first appear: each later condition
-/// on an identifier already shown joins its block, a negated one as `-^attr`. Conjunctive
-/// negations, and negations on an identifier no block tests, stay where they are.
+/// on an identifier already shown joins its block, and a negated one is written `-^attr` in
+/// its identifier's block. Conjunctive negations stay where they are.
 pub(super) fn group_by_identifier(ordered: Vec<ast::Condition>) -> Vec<ast::Condition> {
     let mut grouped: Vec<ast::Condition> = Vec::with_capacity(ordered.len());
     // For each block so far, the variable of its identifier and its place in `grouped`.
@@ -23,11 +23,7 @@ pub(super) fn group_by_identifier(ordered: Vec<ast::Condition>) -> Vec<ast::Cond
         let (block, negated) = match condition {
             ast::Condition::Positive(block) => (block, false),
             ast::Condition::Negative { block, span } => {
-                let Some(name) = identifier_variable(&block.id) else {
-                    grouped.push(ast::Condition::Negative { block, span });
-                    continue;
-                };
-                if !blocks.iter().any(|(known, _)| *known == name) {
+                if identifier_variable(&block.id).is_none() {
                     grouped.push(ast::Condition::Negative { block, span });
                     continue;
                 }
@@ -62,6 +58,13 @@ pub(super) fn group_by_identifier(ordered: Vec<ast::Condition>) -> Vec<ast::Cond
             None => {
                 if let Some(name) = name {
                     blocks.push((name, grouped.len()));
+                }
+                let mut block = block;
+                if negated {
+                    // Soar prints a negated condition as `(<b1> -^painted yes)`.
+                    for attribute in &mut block.attributes {
+                        attribute.negated = true;
+                    }
                 }
                 grouped.push(ast::Condition::Positive(block));
             }
@@ -353,3 +356,85 @@ pub(super) fn single(
         span: Span::SYNTHETIC,
     })
 }
+
+/// The symbolic constants Soar 9.6.3 creates when an agent is made, in the order it creates
+/// them. Its reorderer breaks a tie between two conditions by their constants' creation
+/// order, the newest first, so a condition on one of these (`^name`, `^goal`, `^value`,
+/// `^yes`) goes after one on a constant of the agent's own; learned rules are ordered with
+/// them ranked first (see `tern_compiler::order::OrderOptions::with_predefined`).
+pub(super) const SOAR_PREDEFINED: &[&str] = &[
+    "@",
+    "problem-space",
+    "state",
+    "operator",
+    "superstate",
+    "io",
+    "object",
+    "attribute",
+    "impasse",
+    "choices",
+    "none",
+    "constraint-failure",
+    "no-change",
+    "multiple",
+    "item-count",
+    "non-numeric-count",
+    "conflict",
+    "tie",
+    "item",
+    "non-numeric",
+    "quiescence",
+    "t",
+    "nil",
+    "type",
+    "goal",
+    "name",
+    "input-link",
+    "output-link",
+    "reward-link",
+    "reward",
+    "value",
+    "epmem",
+    "command",
+    "result",
+    "retrieved",
+    "status",
+    "match-score",
+    "cue-size",
+    "normalized-match-score",
+    "match-cardinality",
+    "memory-id",
+    "present-id",
+    "no-memory",
+    "graph-match",
+    "mapping",
+    "node",
+    "cue",
+    "success",
+    "failure",
+    "bad-cmd",
+    "retrieve",
+    "next",
+    "previous",
+    "query",
+    "neg-query",
+    "before",
+    "after",
+    "prohibit",
+    "yes",
+    "no",
+    "smem",
+    "depth-retrieved",
+    "depth",
+    "store-new",
+    "link-to-new-ltm",
+    "link-to-ltm",
+    "store",
+    "math-query",
+    "less",
+    "greater",
+    "less-or-equal",
+    "greater-or-equal",
+    "max",
+    "min",
+];
