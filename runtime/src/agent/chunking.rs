@@ -165,6 +165,24 @@ impl Agent {
             namer,
         } = source;
         let name = production.name.text.clone();
+        // Soar refuses a rule whose function calls are given a variable no condition binds
+        // (a new identifier made in the substate), and says so; it then makes a
+        // justification, and says so again when the justification is formed.
+        let ungrounded = formation::ungrounded_calls(&production);
+        if !ungrounded.is_empty() {
+            let mut message = String::from(
+                "Attempted to add rule with ungrounded action(s).\nThe following RHS actions \
+                 contain variables that are not tested\nin a positive condition on the LHS: \n",
+            );
+            for action in &ungrounded {
+                message.push_str("\n        ");
+                message.push_str(action);
+            }
+            for _ in 0..2 {
+                self.emit(TraceEvent::Warning { message: message.clone() });
+            }
+            return ChunkOutcome::Failed;
+        }
         // Watch level 2 shows a rejected rule as it was built, as Soar's does; the agent keeps
         // the tree it adds, so a copy is kept for that, and only when it may be shown.
         let kept = self.watching(2).then(|| production.clone());

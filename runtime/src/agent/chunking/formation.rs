@@ -438,3 +438,43 @@ pub(super) const SOAR_PREDEFINED: &[&str] = &[
     "max",
     "min",
 ];
+
+/// The actions of a learned rule that pass a function a variable no positive condition
+/// tests (`(<s1> ^label (concat <n1> -tag) +)`), as Soar lists them when it refuses such a
+/// rule: an unbound variable may stand for a new identifier as an action's value, but a
+/// function cannot be given one.
+pub(super) fn ungrounded_calls(production: &ast::Production) -> Vec<String> {
+    let mut tested = Renaming::default();
+    for condition in &production.conditions {
+        if let ast::Condition::Positive(block) = condition {
+            tested.see_test(&block.id);
+            for attribute in block.attributes.iter().filter(|attribute| !attribute.negated) {
+                tested.see_attribute(attribute);
+            }
+        }
+    }
+    let mut found = Vec::new();
+    for action in &production.actions {
+        let ast::Action::Make(make) = action else { continue };
+        for attribute in &make.attributes {
+            for item in &attribute.values {
+                let ast::RhsValue::Call(call) = &item.value else { continue };
+                let mut used = Renaming::default();
+                for arg in &call.args {
+                    used.see_rhs(arg);
+                }
+                if used.names.keys().any(|name| !tested.names.contains_key(name)) {
+                    let path: Vec<String> =
+                        attribute.path.iter().map(tern_grammar::printer::format_rhs_value).collect();
+                    found.push(format!(
+                        "({} ^{} {} +)",
+                        tern_grammar::printer::format_rhs_value(&make.id),
+                        path.join("."),
+                        tern_grammar::printer::format_function_call(call)
+                    ));
+                }
+            }
+        }
+    }
+    found
+}
