@@ -36,9 +36,8 @@ fn removing_a_singleton_pattern_gives_the_chunk_its_second_condition_back() {
     take(&buffer);
     let with_pattern = execute(&mut session, &buffer, "print --full --chunks");
     assert_eq!(colour_tests(&with_pattern), 1, "one condition with the pattern:\n{with_pattern}");
-    assert!(
-        with_pattern.contains("(<s1> ^painted <c1>)") && with_pattern.contains("(<s1> ^also <c1>)")
-    );
+    // The actions on one identifier print together, as Soar prints them.
+    assert!(with_pattern.contains("(<s1> ^painted <c1> ^also <c1>)"), "{with_pattern}");
 
     let removed = execute(&mut session, &buffer, "chunk singleton -r state colour constant");
     assert!(removed.starts_with("Removed."), "{removed}");
@@ -46,5 +45,7 @@ fn removing_a_singleton_pattern_gives_the_chunk_its_second_condition_back() {
     assert!(session.agent().is_halted(), "the agent halts again");
     let without = execute(&mut session, &buffer, "print --full --chunks");
     assert_eq!(colour_tests(&without), 2, "two conditions without the pattern:\n{without}");
-    assert!(without.contains("(<s1> ^painted <c2>)") && without.contains("(<s1> ^also <c1>)"));
+    // Soar's chunk for the same agent without a pattern (tests/fixtures/ebc/soar/
+    // singleton-off.txt): `^painted` comes from the first `^colour` condition printed.
+    assert!(without.contains("(<s1> ^painted <c1> ^also <c2>)"), "{without}");
 }

@@ -109,7 +109,10 @@ fn check_equivalent(label: &str, session: &mut Session, soar: &[String], tern: &
             stem(our_name) == stem(&name) && tern_compiler::equivalence::equivalent(our_rule, &rule)
         });
         let Some(found) = found else {
-            panic!("{label}: Tern learned no rule like Soar's\n{text}\nTern learned:\n{}", tern.join("\n"))
+            panic!(
+                "{label}: Tern learned no rule like Soar's\n{text}\nTern learned:\n{}",
+                tern.join("\n")
+            )
         };
         ours.remove(found);
     }

@@ -685,7 +685,8 @@ impl Agent {
         let mut conditions = formation::group_by_identifier(ordered);
         let mut actions = formation::merge_actions(actions);
         let renaming = formation::Renaming::of(&conditions, &actions);
-        for condition in conditions.iter_mut().chain(&mut ground_pieces).chain(&mut negation_pieces) {
+        for condition in conditions.iter_mut().chain(&mut ground_pieces).chain(&mut negation_pieces)
+        {
             renaming.condition(condition);
         }
         for action in &mut actions {
@@ -693,8 +694,7 @@ impl Agent {
         }
         namer.rename(&renaming);
         let ground_conditions: Vec<String> = ground_pieces.iter().map(condition_text).collect();
-        let negation_conditions: Vec<String> =
-            negation_pieces.iter().map(condition_text).collect();
+        let negation_conditions: Vec<String> = negation_pieces.iter().map(condition_text).collect();
 
         let super::learning_controls::LearnedName { name, depth, original } =
             self.learned_rule_name(firing, super::learning_controls::LearnedKind::Chunk, true);

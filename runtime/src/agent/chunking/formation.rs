@@ -48,12 +48,9 @@ pub(super) fn group_by_identifier(ordered: Vec<ast::Condition>) -> Vec<ast::Cond
                 if block.goal_kind.is_some() {
                     target.goal_kind = block.goal_kind;
                 }
-                target.attributes.extend(
-                    block
-                        .attributes
-                        .into_iter()
-                        .map(|attribute| ast::AttributeTest { negated: negated || attribute.negated, ..attribute }),
-                );
+                target.attributes.extend(block.attributes.into_iter().map(|attribute| {
+                    ast::AttributeTest { negated: negated || attribute.negated, ..attribute }
+                }));
             }
             None => {
                 if let Some(name) = name {
@@ -464,8 +461,11 @@ pub(super) fn ungrounded_calls(production: &ast::Production) -> Vec<String> {
                     used.see_rhs(arg);
                 }
                 if used.names.keys().any(|name| !tested.names.contains_key(name)) {
-                    let path: Vec<String> =
-                        attribute.path.iter().map(tern_grammar::printer::format_rhs_value).collect();
+                    let path: Vec<String> = attribute
+                        .path
+                        .iter()
+                        .map(tern_grammar::printer::format_rhs_value)
+                        .collect();
                     found.push(format!(
                         "({} ^{} {} +)",
                         tern_grammar::printer::format_rhs_value(&make.id),
