@@ -563,9 +563,11 @@ impl Agent {
         }
         // The constraints of the explanation, each on the chunk's variable of its identity.
         let extra = self.enforce_constraints(
-            &backtrace.grounds,
-            &backtrace.ground_identities,
-            &backtrace.sources,
+            Grounds {
+                wmes: &backtrace.grounds,
+                identities: &backtrace.ground_identities,
+                sources: &backtrace.sources,
+            },
             &backtrace.constraints,
             &rows,
             &namer,
@@ -767,9 +769,7 @@ impl Agent {
     /// * Disjunctions on one field become one disjunction of the values they share.
     fn enforce_constraints(
         &self,
-        grounds: &[MatchedWme],
-        ground_identities: &[[Option<u32>; 3]],
-        sources: &[Option<super::backtrace::GroundSource>],
+        Grounds { wmes: grounds, identities: ground_identities, sources }: Grounds<'_>,
         constraints: &[Constraint],
         rows: &[[Term; 3]],
         namer: &Namer,
@@ -1226,12 +1226,21 @@ impl Agent {
     }
 }
 
+/// A backtrace's grounds: the WMEs, the identities of their fields, and the conditions they
+/// matched.
+#[derive(Clone, Copy)]
+struct Grounds<'a> {
+    wmes: &'a [MatchedWme],
+    identities: &'a [[Option<u32>; 3]],
+    sources: &'a [Option<super::backtrace::GroundSource>],
+}
+
 /// The constant attribute of a condition (or of a condition inside it) whose value is `var`.
 fn local_hint(condition: &tern_compiler::ir::Condition, var: VarId) -> Option<Symbol> {
     use tern_compiler::ir::{Condition, FieldTest};
     match condition {
         Condition::Positive(triple) | Condition::Negative(triple) => {
-            let leads = triple.value.iter().any(|test| *test == FieldTest::Variable(var));
+            let leads = triple.value.contains(&FieldTest::Variable(var));
             match triple.attr.first() {
                 Some(FieldTest::Constant(attr)) if leads => Some(*attr),
                 _ => None,
