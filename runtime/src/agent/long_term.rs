@@ -25,7 +25,7 @@ use super::Agent;
 use super::state::{ARCHITECTURAL, InstId, Instantiation, MatchedWme, WmeOrigin};
 use crate::memory::epmem::{
     Bounds, Cue, CueLiteral, CueTarget, EpisodeContents, EpisodeWme, EpisodicMemory, Force,
-    Trigger, WmValue,
+    Trigger, WalkGroup, WmValue,
 };
 use crate::memory::smem::{CueElement, CueValue, MathTest, Query, SemanticMemory, SmemValue};
 use crate::memory::store::{MemoryKind, StoreError, same_file};
@@ -153,10 +153,48 @@ pub struct LongTermMemories {
     names: Option<Names>,
     /// Reused by each episode's walk.
     episode_buffer: Vec<EpisodeWme>,
+    /// What the last episode's walk found, and which identifiers changed since.
+    walk: EpisodeWalkCache,
     /// While a substate's command is answered, the instantiation its results hang from.
     support: Option<InstId>,
     /// Store failures of this run not yet taken by the embedder ([`Agent::take_store_failures`]).
     failures: Vec<StoreFailure>,
+}
+
+/// What each identifier held in the last episode's walk, so that the next walk takes the WMEs
+/// of an identifier that did not change from here (in the order it found them) instead of
+/// ordering them anew, and tells episodic memory they did not change.
+///
+/// Working memory marks the identifiers whose WMEs it adds or removes ([`Agent::add_wme`],
+/// [`Agent::remove_wme`] call [`LongTermMemories::note_wm_change`]). An identifier's place in
+/// the walk's order depends only on its WMEs and its slots (which are compared), and on the
+/// operator selected, which is a WME of its own; so an identifier that is not marked, whose
+/// slots are as they were and that the last walk reached, has the WMEs it had then.
+#[derive(Debug, Default)]
+struct EpisodeWalkCache {
+    /// By identifier index: whether the identifier's WMEs changed since the last walk.
+    changed: Vec<bool>,
+    /// The indexes marked in `changed`.
+    marked: Vec<u32>,
+    /// Each identifier's WMEs in the walk that found them, its slots then, and that walk.
+    found: FxHashMap<Symbol, FoundWmes>,
+    /// The walks made so far.
+    walks: u64,
+    /// The episode the next walk records, if the last one was recorded (else nothing found
+    /// is used).
+    valid_for: Option<u64>,
+    /// The exclusions the walks were made with.
+    exclusions: Vec<Symbol>,
+    /// Reused by each walk.
+    groups: Vec<WalkGroup>,
+}
+
+/// The WMEs a walk found under one identifier.
+#[derive(Debug, Default)]
+struct FoundWmes {
+    wmes: Vec<EpisodeWme>,
+    slots: smallvec::SmallVec<[super::state::SlotId; 4]>,
+    walk: u64,
 }
 
 /// A memory's database failed during a decision: a write or the commit. The decision's writes
@@ -221,10 +259,25 @@ impl LongTermMemories {
         self.epmem.visit_symbols(visit);
     }
 
+    /// Notes that working memory added or removed a WME of `id`, for the next episode's walk.
+    #[inline]
+    pub(crate) fn note_wm_change(&mut self, id: Symbol) {
+        let Some(index) = id.identifier_index() else { return };
+        let walk = &mut self.walk;
+        let at = index as usize;
+        if walk.changed.len() <= at {
+            walk.changed.resize(at + 1, false);
+        }
+        if !std::mem::replace(&mut walk.changed[at], true) {
+            walk.marked.push(index);
+        }
+    }
+
     /// Forgets freed identifiers.
     pub(crate) fn forget_identifiers(&mut self, freed: &[Symbol]) {
         for id in freed {
             self.states.remove(id);
+            self.walk.found.remove(id);
         }
         self.epmem.forget_identifiers(freed);
     }
@@ -346,6 +399,8 @@ impl Agent {
     /// been seen. The memories themselves stay.
     pub(crate) fn long_term_reinit(&mut self) {
         self.long_term.states.clear();
+        self.long_term.walk.found.clear();
+        self.long_term.walk.valid_for = None;
         self.long_term.epmem.last_output_timetag = 0;
         if let Err(error) = self.long_term.epmem.forget_bindings() {
             self.emit(TraceEvent::Error { rule: None, message: error.to_string() });
@@ -788,34 +843,91 @@ impl Agent {
             .collect();
         let mut wmes = std::mem::take(&mut self.long_term.episode_buffer);
         wmes.clear();
+        let mut walk = std::mem::take(&mut self.long_term.walk);
+        // What the last walk found is used only if that walk's episode was the last one
+        // recorded, with the same exclusions.
+        let time = self.long_term.epmem.time();
+        if walk.valid_for != Some(time) || walk.exclusions != exclusions {
+            walk.found.clear();
+            walk.exclusions.clone_from(&exclusions);
+        }
+        walk.walks += 1;
+        let this_walk = walk.walks;
+        let mut groups = std::mem::take(&mut walk.groups);
+        groups.clear();
         let mut visited: FxHashSet<Symbol> = FxHashSet::default();
         visited.insert(root);
         let mut queue = VecDeque::from([root]);
         let mut children = Vec::new();
         let mut keyed = Vec::new();
         while let Some(id) = queue.pop_front() {
-            self.episode_order(id, &names, &mut keyed, &mut children);
-            for &wme in &children {
-                let data = *self.memory.wme(wme);
-                if exclusions.contains(&data.attr) {
-                    continue;
+            let start = wmes.len();
+            let changed = id
+                .identifier_index()
+                .is_none_or(|index| walk.changed.get(index as usize).copied().unwrap_or(false));
+            let slots = self.slots_of_id.get(&id).map_or(&[][..], |list| list.as_slice());
+            let found = walk.found.get_mut(&id).filter(|found| {
+                !changed && found.walk + 1 == this_walk && found.slots[..] == *slots
+            });
+            let unchanged = found.is_some();
+            if let Some(found) = found {
+                found.walk = this_walk;
+                for &wme in &found.wmes {
+                    let value = match wme.value {
+                        WmValue::Identifier { id: value, .. } => {
+                            if visited.insert(value) {
+                                queue.push_back(value);
+                            }
+                            WmValue::Identifier {
+                                id: value,
+                                lti: self.symbols.identifiers.lti(value),
+                            }
+                        }
+                        constant => constant,
+                    };
+                    wmes.push(EpisodeWme { value, ..wme });
                 }
-                let attr = if data.acceptable { names.operator_star } else { data.attr };
-                let value = if data.value.is_identifier() {
-                    if visited.insert(data.value) {
-                        queue.push_back(data.value);
+            } else {
+                self.episode_order(id, &names, &mut keyed, &mut children);
+                for &wme in &children {
+                    let data = *self.memory.wme(wme);
+                    if exclusions.contains(&data.attr) {
+                        continue;
                     }
-                    WmValue::Identifier {
-                        id: data.value,
-                        lti: self.symbols.identifiers.lti(data.value),
-                    }
-                } else {
-                    WmValue::Constant(data.value)
-                };
-                wmes.push(EpisodeWme { parent: id, attr, value });
+                    let attr = if data.acceptable { names.operator_star } else { data.attr };
+                    let value = if data.value.is_identifier() {
+                        if visited.insert(data.value) {
+                            queue.push_back(data.value);
+                        }
+                        WmValue::Identifier {
+                            id: data.value,
+                            lti: self.symbols.identifiers.lti(data.value),
+                        }
+                    } else {
+                        WmValue::Constant(data.value)
+                    };
+                    wmes.push(EpisodeWme { parent: id, attr, value });
+                }
+                let found = walk.found.entry(id).or_default();
+                found.wmes.clear();
+                found.wmes.extend_from_slice(&wmes[start..]);
+                found.slots = slots.iter().copied().collect();
+                found.walk = this_walk;
             }
+            groups.push(WalkGroup { parent: id, start, end: wmes.len(), unchanged });
         }
-        let result = self.long_term.epmem.record(root, &wmes, &self.symbols.constants);
+        // The marks are for the next walk; so is what this one found (and nothing older).
+        for index in walk.marked.drain(..) {
+            walk.changed[index as usize] = false;
+        }
+        if walk.found.len() > 2 * groups.len() + 16 {
+            walk.found.retain(|_, found| found.walk == this_walk);
+        }
+        let result =
+            self.long_term.epmem.record_walk(root, &wmes, &groups, &self.symbols.constants);
+        walk.valid_for = result.is_ok().then(|| self.long_term.epmem.time());
+        walk.groups = groups;
+        self.long_term.walk = walk;
         self.long_term.episode_buffer = wmes;
         let episode = result?;
         // Every state's ^present-id moves on.

@@ -84,6 +84,7 @@ impl Agent {
         origin: WmeOrigin,
     ) -> WmeId {
         let wme = self.memory.add(id, attr, value, acceptable);
+        self.long_term.note_wm_change(id);
         self.note_singleton_attribute(attr);
         if self.wme_info.len() <= wme.index() {
             self.wme_info.resize(wme.index() + 1, None);
@@ -113,7 +114,8 @@ impl Agent {
         if std::mem::replace(&mut self.buffer.removing[index], true) {
             return;
         }
-        let value = self.memory.wme(wme).value;
+        let crate::wm::Wme { id, value, .. } = *self.memory.wme(wme);
+        self.long_term.note_wm_change(id);
         if let Some(index) = value.identifier_index() {
             self.links[index as usize] -= 1;
             self.buffer.unlinked.push(value);

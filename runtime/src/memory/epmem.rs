@@ -4,8 +4,13 @@
 //! An episode is a graph of *nodes* (identifiers; the top state is node 0) and *elements*:
 //! an edge `(parent node, attribute, child node)` or a constant `(parent node, attribute,
 //! value)`. Each element keeps the intervals of episodes it was in, so an element that stays
-//! in working memory costs nothing per episode: recording touches only what changed (and walks
-//! the top state to find out what did).
+//! in working memory costs nothing per episode. Recording is driven by what changed: the agent
+//! walks the top state and says, for each identifier it reaches, whether its WMEs are the very
+//! ones of the walk before ([`WalkGroup`]; working memory marks the identifiers whose WMEs it
+//! adds or removes). The memory keeps the open elements by the node they hang from, so an
+//! identifier that did not change keeps its elements open without a look at them, one that did
+//! is compared with its node's elements in the episode before, and the nodes no longer reached
+//! end all theirs.
 //!
 //! The episodes live in the memory's [`Database`] and are read where they lie: opening a
 //! database reads three counters, a query reads the elements on the cue's paths and their
@@ -22,8 +27,10 @@
 //! open interval is written when it closes, whole, in one
 //! row; a file database is also given the open ones before each commit (so a killed run
 //! leaves every committed episode in the file), and until then reads take them from the
-//! memory. So recording an episode into a memory database costs a few inserts: the new
-//! elements and the intervals that closed.
+//! memory. An in-memory database, which nothing outlives, is given the intervals that closed
+//! [`PENDING_INTERVALS`] at a time, and reads take those still waiting from the memory too
+//! (they are the newest of their elements). So recording an episode into a memory database
+//! costs an insert for each new element and a share of a batch for each interval that closed.
 //!
 //! A database whose write or commit fails undoes the decision's writes while the agent still
 //! holds them, as the failure's message says: the memory keeps its writes since the last
@@ -185,6 +192,17 @@ pub struct EpisodeWme {
     pub value: WmValue,
 }
 
+/// One identifier of an episode's walk (see [`EpisodicMemory::record_walk`]): its WMEs, the
+/// walk's list from `start` to `end`, and whether they are the very WMEs it had in the walk of
+/// the episode before (same WMEs, same order), which spares recording a look at them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WalkGroup {
+    pub parent: Symbol,
+    pub start: usize,
+    pub end: usize,
+    pub unchanged: bool,
+}
+
 /// What a cue WME's value asks for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CueTarget {
@@ -268,10 +286,27 @@ struct OpenElement {
     written: bool,
 }
 
+/// The open elements that hang from one node (its elements in the last episode recorded).
+#[derive(Debug, Clone)]
+struct NodeElements {
+    /// The identifier that held the node then.
+    parent: Symbol,
+    /// The keys of its elements in `open`.
+    keys: Vec<ElementKey>,
+    /// The last episode they were recorded in (0 once they are no longer known to be the
+    /// identifier's WMEs, see [`EpisodicMemory::forget_identifiers`]).
+    stamp: u64,
+}
+
 /// At most this many elements are kept in [`EpisodicMemory::known`] (about 64 bytes each);
 /// past it the map starts afresh and recording asks the database for elements it does not
 /// know.
 const MAX_KNOWN: usize = 1 << 17;
+
+/// At most this many closed intervals wait in [`EpisodicMemory::pending`] for an in-memory
+/// database, which is given them in one go when there are this many (sixteen rows a
+/// statement) instead of a statement every episode.
+const PENDING_INTERVALS: usize = 1024;
 
 /// An element as the recording knows it: (parent node, attribute, target).
 type ElementKey = (u64, Symbol, Target);
@@ -359,6 +394,22 @@ pub struct EpisodicMemory {
     next_element: u64,
     /// The elements of the last episode recorded.
     open: FxHashMap<ElementKey, OpenElement>,
+    /// The same elements by the node they hang from: every key of `open` is in its node's
+    /// list (unless `sweep` says otherwise), so recording finds the elements that end with an
+    /// episode from the nodes whose WMEs changed, and looks at no other.
+    nodes: FxHashMap<u64, NodeElements>,
+    /// Whether `nodes` may miss some open elements (a recording stopped half-way by a read
+    /// that failed): the next episode then looks at every WME and every open element.
+    sweep: bool,
+    /// The open elements a file database that commits every decision has not been given yet,
+    /// so that [`EpisodicMemory::commit`] looks at those alone.
+    unwritten: Vec<ElementKey>,
+    /// Intervals that closed and that an in-memory database is not given yet, oldest first:
+    /// (element key, element, start, end). Nothing outlives such a database, so they are
+    /// written [`PENDING_INTERVALS`] at a time, and reads take them from here until then.
+    pending: Vec<(ElementKey, u64, u64, u64)>,
+    /// Scratch space for recording: the elements that may end with an episode.
+    ending: Vec<ElementKey>,
     /// Elements made or found since the database opened (at most [`MAX_KNOWN`]), so that
     /// recording asks the database only for those it has not met.
     known: FxHashMap<ElementKey, u64>,
@@ -405,6 +456,11 @@ impl EpisodicMemory {
             next_node: 1,
             next_element: 1,
             open: FxHashMap::default(),
+            nodes: FxHashMap::default(),
+            sweep: false,
+            unwritten: Vec::new(),
+            pending: Vec::new(),
+            ending: Vec::new(),
             known: FxHashMap::default(),
             known_limit: MAX_KNOWN,
             complete: true,
@@ -529,19 +585,27 @@ impl EpisodicMemory {
         if !lasting {
             return Ok(());
         }
-        let mut intervals: Vec<(u64, u64, Option<u64>)> = self
-            .open
-            .values()
-            .filter(|open| !open.written)
-            .map(|open| (open.element, open.start, None))
-            .collect();
+        let mut intervals: Vec<(u64, u64, Option<u64>)> = Vec::new();
+        if closing {
+            self.unwritten.clear();
+            for open in self.open.values_mut().filter(|open| !open.written) {
+                intervals.push((open.element, open.start, None));
+                open.written = true;
+            }
+        } else {
+            // A file that commits every decision: the elements opened since the last commit
+            // (those that closed since were written whole).
+            for key in std::mem::take(&mut self.unwritten) {
+                if let Some(open) = self.open.get_mut(&key).filter(|open| !open.written) {
+                    intervals.push((open.element, open.start, None));
+                    open.written = true;
+                }
+            }
+        }
         if intervals.is_empty() {
             return Ok(());
         }
         intervals.sort_unstable();
-        for open in self.open.values_mut() {
-            open.written = true;
-        }
         self.write(Change::Intervals { intervals })
     }
 
@@ -616,7 +680,8 @@ impl EpisodicMemory {
     /// Calls `visit` with every constant the memory holds (for the symbol collector): those
     /// of the last episode's elements. The rest are in the database, as values.
     pub fn visit_symbols(&self, visit: &mut dyn FnMut(Symbol)) {
-        for &(_, attr, target) in self.open.keys().chain(self.known.keys()) {
+        let pending = self.pending.iter().map(|(key, ..)| key);
+        for &(_, attr, target) in self.open.keys().chain(self.known.keys()).chain(pending) {
             visit(attr);
             if let Target::Constant(value) = target {
                 visit(value);
@@ -633,6 +698,11 @@ impl EpisodicMemory {
         for id in freed {
             if let Some((node, _)) = self.bindings.remove(id) {
                 self.bound_nodes.remove(&node);
+                // Its elements are no longer known to be an identifier's WMEs: the next
+                // episode looks at the node's WMEs, or ends them all.
+                if let Some(record) = self.nodes.get_mut(&node) {
+                    record.stamp = 0;
+                }
             }
         }
     }
@@ -640,8 +710,22 @@ impl EpisodicMemory {
     /// Forgets which working-memory identifiers are which nodes (after `init-soar`, when
     /// identifiers are made anew). Their intervals end with the last episode.
     pub fn forget_bindings(&mut self) -> Result<(), StoreError> {
+        // The intervals that closed before come first in the database, as reads expect.
+        let mut flushed = Ok(());
+        if !self.pending.is_empty() {
+            let mut intervals: Vec<(u64, u64, Option<u64>)> = self
+                .pending
+                .drain(..)
+                .map(|(_, element, start, end)| (element, start, Some(end)))
+                .collect();
+            intervals.sort_unstable_by_key(|&(element, start, end)| (end, start, element));
+            flushed = self.write(Change::Intervals { intervals });
+        }
         self.bindings.clear();
         self.bound_nodes.clear();
+        self.nodes.clear();
+        self.unwritten.clear();
+        self.sweep = false;
         let last = self.time - 1;
         let mut open: Vec<OpenElement> = self.open.drain().map(|(_, open)| open).collect();
         open.sort_unstable_by_key(|open| open.element);
@@ -659,7 +743,7 @@ impl EpisodicMemory {
         if !finished.is_empty() {
             self.write(Change::Intervals { intervals: finished })?;
         }
-        Ok(())
+        flushed
     }
 
     // -----------------------------------------------------------------------------------------
@@ -724,24 +808,85 @@ impl EpisodicMemory {
     /// that fails does not stop the recording: the memory (with its held copy of the
     /// database, see [`EpisodicMemory::hold`]) records the whole episode, as the failure's
     /// message says, and the first failure is returned.
+    ///
+    /// `wmes` is the walk from the top state, breadth first; every WME is looked at (as if
+    /// each identifier's WMEs had changed). [`EpisodicMemory::record_walk`] is told which did
+    /// not.
     pub fn record(
         &mut self,
         root: Symbol,
         wmes: &[EpisodeWme],
         constants: &ConstantTable,
     ) -> Result<u64, StoreError> {
+        // One group for each run of WMEs with the same parent, all of them looked at.
+        let mut groups: Vec<WalkGroup> = Vec::new();
+        for (index, wme) in wmes.iter().enumerate() {
+            match groups.last_mut() {
+                Some(group) if group.parent == wme.parent => group.end = index + 1,
+                _ => groups.push(WalkGroup {
+                    parent: wme.parent,
+                    start: index,
+                    end: index + 1,
+                    unchanged: false,
+                }),
+            }
+        }
+        self.record_walk(root, wmes, &groups, constants)
+    }
+
+    /// Records the next episode from a walk of the top state and returns its number: `wmes`
+    /// breadth first, in `groups`, one for each identifier the walk reached (in the order it
+    /// reached them, the top state first; one with no WMEs too), each with its WMEs. A group
+    /// marked unchanged, whose identifier still holds the node it held in the episode before,
+    /// keeps its elements open without a look at its WMEs; the others are compared with the
+    /// node's elements in the episode before. So an episode costs what changed, and one
+    /// look at each identifier. Failures are as in [`EpisodicMemory::record`].
+    pub fn record_walk(
+        &mut self,
+        root: Symbol,
+        wmes: &[EpisodeWme],
+        groups: &[WalkGroup],
+        constants: &ConstantTable,
+    ) -> Result<u64, StoreError> {
         if self.database.is_none() {
             self.connect()?;
         }
         let time = self.time;
-        // Identifiers that left the episode give up their nodes.
+        let result = self.record_groups(root, wmes, groups, constants);
+        if self.time == time {
+            // Stopped half-way: the next episode looks at everything.
+            self.sweep = true;
+        }
+        result
+    }
+
+    fn record_groups(
+        &mut self,
+        root: Symbol,
+        wmes: &[EpisodeWme],
+        groups: &[WalkGroup],
+        constants: &ConstantTable,
+    ) -> Result<u64, StoreError> {
+        let time = self.time;
+        let sweep = self.sweep;
+        // Identifiers that left the episode give up their nodes. Those it holds are the top
+        // state, the groups' identifiers, and the identifiers among the WMEs looked at (an
+        // unchanged group's identifiers have groups of their own).
         self.bindings.insert(root, (0, time));
         self.bound_nodes.insert(0, root);
-        for wme in wmes {
-            if let WmValue::Identifier { id, .. } = wme.value
-                && let Some(binding) = self.bindings.get_mut(&id)
-            {
+        for group in groups {
+            if let Some(binding) = self.bindings.get_mut(&group.parent) {
                 binding.1 = time;
+            }
+            if group.unchanged && !sweep {
+                continue;
+            }
+            for wme in &wmes[group.start..group.end] {
+                if let WmValue::Identifier { id, .. } = wme.value
+                    && let Some(binding) = self.bindings.get_mut(&id)
+                {
+                    binding.1 = time;
+                }
             }
         }
         let gone: Vec<Symbol> = self
@@ -756,62 +901,134 @@ impl EpisodicMemory {
             }
         }
         // Nodes for new identifiers, and the elements of this episode: those of the last
-        // episode stay open, the others open an interval.
+        // episode stay open, the others open an interval. The elements the nodes had before
+        // and may have lost are gathered in `ending`.
         let mut failure: Option<StoreError> = None;
         let mut made = Vec::new();
-        for wme in wmes {
-            let Some(&(parent, _)) = self.bindings.get(&wme.parent) else { continue };
-            let target = match wme.value {
-                WmValue::Constant(value) => Target::Constant(value),
-                WmValue::Identifier { id, lti } => {
-                    let node = match self.bindings.get(&id) {
-                        Some(&(node, _)) => node,
-                        None => {
-                            let node = self.take_node(parent, wme.attr, constants)?;
-                            self.bindings.insert(id, (node, time));
-                            self.bound_nodes.insert(node, id);
-                            if let Some(lti) = lti
-                                && self.node_lti(node)? != Some(lti)
-                                && let Err(error) =
-                                    self.write(Change::Node { node, lti: Some(lti) })
-                            {
-                                failure.get_or_insert(error);
-                            }
-                            node
-                        }
-                    };
-                    Target::Node(node)
-                }
-            };
-            let key = (parent, wme.attr, target);
-            if let Some(open) = self.open.get_mut(&key) {
-                open.stamp = time;
+        let mut ending = std::mem::take(&mut self.ending);
+        ending.clear();
+        let mut misplaced = false;
+        let lasting_open = self.database.as_ref().is_some_and(|database| {
+            matches!(database.location(), Location::File(_)) && !database.lazy_commit
+        });
+        for group in groups {
+            let Some(&(group_node, _)) = self.bindings.get(&group.parent) else { continue };
+            if group.unchanged
+                && !sweep
+                && let Some(record) = self.nodes.get_mut(&group_node)
+                && record.parent == group.parent
+                && record.stamp + 1 == time
+            {
+                record.stamp = time;
                 continue;
             }
-            let element = self.element(parent, wme.attr, target, constants, &mut made)?;
-            let open = OpenElement { element, start: time, stamp: time, written: false };
-            self.open.insert(key, open);
+            // The node's elements in the episode before may end (a second group of the node
+            // in this episode adds to the first).
+            let mut keys = match self.nodes.get_mut(&group_node) {
+                Some(record) if record.stamp == time => std::mem::take(&mut record.keys),
+                Some(record) => {
+                    ending.append(&mut record.keys);
+                    std::mem::take(&mut record.keys)
+                }
+                None => Vec::new(),
+            };
+            for wme in &wmes[group.start..group.end] {
+                let Some(&(parent, _)) = self.bindings.get(&wme.parent) else { continue };
+                let target = match wme.value {
+                    WmValue::Constant(value) => Target::Constant(value),
+                    WmValue::Identifier { id, lti } => {
+                        let node = match self.bindings.get(&id) {
+                            Some(&(node, _)) => node,
+                            None => {
+                                let node = self.take_node(parent, wme.attr, constants)?;
+                                self.bindings.insert(id, (node, time));
+                                self.bound_nodes.insert(node, id);
+                                if let Some(lti) = lti
+                                    && self.node_lti(node)? != Some(lti)
+                                    && let Err(error) =
+                                        self.write(Change::Node { node, lti: Some(lti) })
+                                {
+                                    failure.get_or_insert(error);
+                                }
+                                node
+                            }
+                        };
+                        Target::Node(node)
+                    }
+                };
+                let key = (parent, wme.attr, target);
+                if parent == group_node {
+                    keys.push(key);
+                } else {
+                    // A WME of another identifier than the group's (a caller's mistake): its
+                    // element is in no node's list, so the next episode looks at everything.
+                    misplaced = true;
+                }
+                if let Some(open) = self.open.get_mut(&key) {
+                    open.stamp = time;
+                    continue;
+                }
+                let element = self.element(parent, wme.attr, target, constants, &mut made)?;
+                let open = OpenElement { element, start: time, stamp: time, written: false };
+                self.open.insert(key, open);
+                if lasting_open {
+                    self.unwritten.push(key);
+                }
+            }
+            let record = NodeElements { parent: group.parent, keys, stamp: time };
+            self.nodes.insert(group_node, record);
         }
+        // The nodes not in this episode lose every element.
+        self.nodes.retain(|_, record| {
+            if record.stamp == time {
+                return true;
+            }
+            ending.append(&mut record.keys);
+            false
+        });
         // The intervals that ended with the episode before: updated if the database holds
         // them open, else written whole.
         let mut closed: Vec<(u64, u64)> = Vec::new();
         let mut finished: Vec<(u64, u64, Option<u64>)> = Vec::new();
         let end = time - 1;
-        self.open.retain(|_, open| {
-            let present = open.stamp == time;
-            if !present {
-                if open.written {
-                    closed.push((open.element, open.start));
-                } else {
-                    finished.push((open.element, open.start, Some(end)));
+        let deferred = self.database.as_ref().is_some_and(|d| d.location() == &Location::Memory);
+        let pending = &mut self.pending;
+        let mut finish = |key: &ElementKey, open: OpenElement| {
+            if open.written {
+                closed.push((open.element, open.start));
+            } else if deferred {
+                pending.push((*key, open.element, open.start, end));
+            } else {
+                finished.push((open.element, open.start, Some(end)));
+            }
+        };
+        if sweep {
+            self.open.retain(|key, open| {
+                let present = open.stamp == time;
+                if !present {
+                    finish(key, *open);
+                }
+                present
+            });
+        } else {
+            for key in ending.drain(..) {
+                if self.open.get(&key).is_some_and(|open| open.stamp != time)
+                    && let Some(open) = self.open.remove(&key)
+                {
+                    finish(&key, open);
                 }
             }
-            present
-        });
+        }
+        self.ending = ending;
+        if self.pending.len() >= PENDING_INTERVALS {
+            let due =
+                self.pending.drain(..).map(|(_, element, start, end)| (element, start, Some(end)));
+            finished.extend(due);
+        }
         closed.sort_unstable();
-        // In the order of the index by end (all end with the episode before), so that the
-        // statement adds them to it one after the other.
-        finished.sort_unstable_by_key(|&(element, start, _)| (start, element));
+        // In the order of the index by end, so that the statements add them to it one after
+        // the other.
+        finished.sort_unstable_by_key(|&(element, start, end)| (end, start, element));
         // A write that fails does not stop the recording (see above).
         if !made.is_empty()
             && let Err(error) = self.write(Change::Elements { elements: made })
@@ -823,6 +1040,7 @@ impl EpisodicMemory {
         {
             failure.get_or_insert(error);
         }
+        self.sweep = misplaced;
         self.time = time + 1;
         let (time_after, next_node) = (self.time, self.next_node);
         let written =
@@ -900,8 +1118,9 @@ impl EpisodicMemory {
         Ok(reached.into_iter().filter_map(|index| present[index].take()).collect())
     }
 
-    /// Every element of episode `episode`, in element order: those the database holds, and
-    /// the open ones it is not given yet (see [`OpenElement::written`]).
+    /// Every element of episode `episode`, in element order: those the database holds, the
+    /// open ones it is not given yet (see [`OpenElement::written`]), and the closed ones it
+    /// is not given yet (see [`EpisodicMemory::pending`]).
     fn present(
         &self,
         view: &Database,
@@ -926,6 +1145,24 @@ impl EpisodicMemory {
                 lti,
                 start: open.start,
                 end: None,
+            });
+        }
+        for &((parent, attr, target), element, start, end) in &self.pending {
+            if start > episode || end < episode {
+                continue;
+            }
+            let lti = match target {
+                Target::Node(child) => view.epmem_node_lti(child)?,
+                Target::Constant(_) => None,
+            };
+            present.push(PresentElement {
+                element,
+                parent,
+                attr: to_stored(constants, attr),
+                target: stored_target(constants, target),
+                lti,
+                start,
+                end: Some(end),
             });
         }
         if present.len() > before {
@@ -1195,6 +1432,10 @@ impl EpisodicMemory {
         let mut timelines: Vec<Timeline> = Vec::new();
         let mut timeline_of: FxHashMap<u64, usize> = FxHashMap::default();
         let unwritten = self.unwritten_starts();
+        let mut pending: FxHashMap<u64, Vec<(u64, u64)>> = FxHashMap::default();
+        for &(_, element, start, end) in self.pending.iter().rev() {
+            pending.entry(element).or_default().push((start, end));
+        }
         let leaves: Vec<(bool, Vec<Vec<usize>>)> = leaves
             .into_iter()
             .map(|(negative, paths)| {
@@ -1205,7 +1446,8 @@ impl EpisodicMemory {
                             .map(|element| {
                                 *timeline_of.entry(element).or_insert_with(|| {
                                     let open = unwritten.get(&element).copied();
-                                    timelines.push(Timeline::new(element, open));
+                                    let closed = pending.remove(&element).unwrap_or_default();
+                                    timelines.push(Timeline::new(element, open, closed));
                                     timelines.len() - 1
                                 })
                             })
@@ -1373,9 +1615,11 @@ struct Timeline {
 
 impl Timeline {
     /// An element's timeline; `open` is the start of its open interval when the database is
-    /// not given it yet (it is the newest, so the pages read from the database come after).
-    fn new(element: u64, open: Option<u64>) -> Timeline {
-        let loaded = open.map(|start| vec![(start, OPEN)]).unwrap_or_default();
+    /// not given it yet, and `closed` the intervals that closed and that it is not given yet,
+    /// newest first. Those are the newest, so the pages read from the database come after.
+    fn new(element: u64, open: Option<u64>, closed: Vec<(u64, u64)>) -> Timeline {
+        let mut loaded = open.map(|start| vec![(start, OPEN)]).unwrap_or_default();
+        loaded.extend(closed);
         Timeline { element, loaded, complete: false }
     }
 
