@@ -5,6 +5,7 @@
 //! * `epmem/agent`: an agent that changes a counter and a few objects every decision, run for
 //!   10,000 decisions with episodic memory recording every decision and without it; the
 //!   difference divided by 10,000 is the recording cost per decision (target: at most 10 µs).
+//!   The same for 2,000 decisions with a world of 100 objects (400 WMEs) that never changes.
 //! * `epmem/record`: recording alone (the memory's bookkeeping and its database writes), one
 //!   episode per iteration, without the agent's walk of working memory.
 //! * `epmem/query`: cue queries over 100,000 stored episodes.
@@ -127,9 +128,26 @@ sp {b*apply*move (state <s> ^operator.name tick ^count <n> ^box <b>) (<b> ^name 
     (<b> ^at <at> - (mod (+ <at> 1) 10))}
 ";
 
+/// The same agent with a world of `objects` objects (a link and three WMEs each) that never
+/// changes, as a robot's map or a task's description would be.
+fn agent_with_world(objects: usize) -> String {
+    let links: String = (0..objects).map(|index| format!(" <o{index}>")).collect();
+    let contents: String = (0..objects)
+        .map(|index| format!(" (<o{index}> ^name o{index} ^x {index} ^y {})", index % 7))
+        .collect();
+    AGENT.replace(
+        "(<b1> ^name a ^at 0)",
+        &format!("(<s> ^world <w>) (<w> ^object{links}){contents} (<b1> ^name a ^at 0)"),
+    )
+}
+
 fn agent(epmem: bool) -> Agent {
+    agent_from(AGENT, epmem)
+}
+
+fn agent_from(source: &str, epmem: bool) -> Agent {
     let mut agent = Agent::new();
-    let (file, _) = tern_grammar::parse(AGENT);
+    let (file, _) = tern_grammar::parse(source);
     for item in file.items {
         if let Item::Production(production) = item {
             agent.add_production(production);
@@ -150,6 +168,24 @@ fn epmem_agent(c: &mut Criterion) {
                 || agent(on),
                 |mut agent| {
                     agent.run(RunUnit::Decisions, Some(10_000));
+                    black_box(agent.epmem().time())
+                },
+                BatchSize::PerIteration,
+            )
+        });
+    }
+    // Recording is driven by what changed: a large world that stays as it is costs a look at
+    // each of its identifiers, not at each of its WMEs.
+    let world = agent_with_world(100);
+    for (label, on) in [
+        ("agent 2,000 decisions, 400 unchanging WMEs, recording", true),
+        ("agent 2,000 decisions, 400 unchanging WMEs, off", false),
+    ] {
+        group.bench_function(label, |b| {
+            b.iter_batched(
+                || agent_from(&world, on),
+                |mut agent| {
+                    agent.run(RunUnit::Decisions, Some(2_000));
                     black_box(agent.epmem().time())
                 },
                 BatchSize::PerIteration,
