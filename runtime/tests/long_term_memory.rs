@@ -891,6 +891,16 @@ fn a_lazy_file_database_dropped_without_closing_keeps_its_open_intervals() {
 /// driver (`expected*.txt`, recorded with `soar -n -s DRIVER "echo END"` as
 /// `tests/conformance/tools/soar_record.py` records a case).
 fn churn(run: &str, expected: &str) -> (Vec<String>, Vec<(String, String)>) {
+    let (written, printed, _) = churn_with(run, expected, |_| {});
+    (written, printed)
+}
+
+/// [`churn`] with the agent configured first; the harness is returned too.
+fn churn_with(
+    run: &str,
+    expected: &str,
+    configure: impl FnOnce(&mut Agent),
+) -> (Vec<String>, Vec<(String, String)>, Harness) {
     const AGENT: &str = include_str!("fixtures/epmem-churn/agent.soar");
     // The harness turns learning on itself and takes no commands.
     let source: String = AGENT
@@ -898,7 +908,7 @@ fn churn(run: &str, expected: &str) -> (Vec<String>, Vec<(String, String)>) {
         .filter(|line| !line.starts_with("epmem --set"))
         .flat_map(|line| [line, "\n"])
         .collect();
-    let mut harness = Harness::new(&source);
+    let mut harness = Harness::configured(&source, configure);
     let decisions: u64 =
         run.lines().find_map(|line| line.strip_prefix("run ")).unwrap().trim().parse().unwrap();
     let written = harness.run(decisions);
@@ -923,7 +933,7 @@ fn churn(run: &str, expected: &str) -> (Vec<String>, Vec<(String, String)>) {
             (tern.trim_end().to_owned(), soar)
         })
         .collect();
-    (written, printed)
+    (written, printed, harness)
 }
 
 #[test]
@@ -961,4 +971,43 @@ fn long_runs_of_changing_working_memory_are_soars() {
     for (tern, soar) in printed {
         assert_eq!(tern, soar);
     }
+}
+
+/// The same on a file that commits every decision, copied while the run still holds it (as a
+/// run killed then would leave it): the copy holds every episode as Soar printed it, so what
+/// each commit gave the file (the intervals opened since the commit before) is whole.
+#[test]
+#[allow(clippy::disallowed_methods, reason = "the test copies its own temporary database")]
+fn a_file_killed_after_changing_working_memory_holds_soars_episodes() {
+    use tern_runtime::memory::epmem::EpisodicMemory;
+    const RUN: &str = include_str!("fixtures/epmem-churn/run.soar");
+    const EXPECTED: &str = include_str!("fixtures/epmem-churn/expected.txt");
+    let file = TempDatabase::new("churn-live");
+    let copy = TempDatabase::new("churn-killed");
+    let path = file.path();
+    let (_, printed, harness) = churn_with(RUN, EXPECTED, |agent: &mut Agent| {
+        let epmem = &mut agent.memories_mut().epmem;
+        epmem.settings.database = DatabaseChoice::File;
+        epmem.settings.path = path.clone();
+    });
+    for (tern, soar) in &printed {
+        assert_eq!(tern, soar);
+    }
+    for suffix in ["", "-wal"] {
+        let from = format!("{}{suffix}", file.path());
+        if std::path::Path::new(&from).exists() {
+            std::fs::copy(&from, format!("{}{suffix}", copy.path())).unwrap();
+        }
+    }
+    let mut epmem = EpisodicMemory::new();
+    epmem.settings.database = DatabaseChoice::File;
+    epmem.settings.path = copy.path();
+    epmem.connect().unwrap();
+    let constants = &harness.agent.symbols().constants;
+    let episodes = RUN.lines().filter_map(|line| line.strip_prefix("epmem --print "));
+    for (number, (_, soar)) in episodes.zip(&printed) {
+        let episode: u64 = number.trim().parse().unwrap();
+        assert_eq!(epmem.print_episode(episode, constants).trim_end(), soar);
+    }
+    drop(harness);
 }
