@@ -921,19 +921,42 @@ fn churn_with(
     let printed = episodes
         .iter()
         .map(|&episode| {
-            // Soar's block: the rule above the centred title, to the blank line after it.
-            let rule = "========================================\n";
-            let title = expected
-                .find(&format!("Episode {episode} "))
-                .unwrap_or_else(|| panic!("Soar printed episode {episode}"));
-            let start = expected[..title].rfind(rule).unwrap();
-            let length = expected[start..].find("\n\n").unwrap();
-            let soar = expected[start..start + length].to_owned();
             let tern = harness.agent.epmem().print_episode(episode, constants);
-            (tern.trim_end().to_owned(), soar)
+            (tern.trim_end().to_owned(), soar_episode(expected, episode))
         })
         .collect();
     (written, printed, harness)
+}
+
+/// Soar's print of an episode in a recorded output: the rule above the centred title, to the
+/// blank line after it.
+fn soar_episode(expected: &str, episode: u64) -> String {
+    let rule = "========================================\n";
+    let title = expected
+        .find(&format!("Episode {episode} "))
+        .unwrap_or_else(|| panic!("Soar printed episode {episode}"));
+    let start = expected[..title].rfind(rule).unwrap();
+    let length = expected[start..].find("\n\n").unwrap();
+    expected[start..start + length].to_owned()
+}
+
+/// Episodic memory turned off for nine decisions and on again (`run-toggle.soar`): the first
+/// episodes after it hold what changed while it was off, as Soar's do. (While it is off, the
+/// walk's marks of what changed are not kept, so what the walk before found must not be
+/// reused.)
+#[test]
+fn episodes_after_epmem_is_turned_off_and_on_again_are_soars() {
+    const EXPECTED: &str = include_str!("fixtures/epmem-churn/expected-toggle.txt");
+    let (_, _, mut harness) = churn_with("run 8\n", EXPECTED, |_| {});
+    harness.agent.memories_mut().epmem.settings.learning = false;
+    harness.run(9);
+    harness.agent.memories_mut().epmem.settings.learning = true;
+    harness.run(6);
+    let constants = &harness.agent.symbols().constants;
+    for episode in [1, 8, 9, 10] {
+        let tern = harness.agent.epmem().print_episode(episode, constants);
+        assert_eq!(tern.trim_end(), soar_episode(EXPECTED, episode), "episode {episode}");
+    }
 }
 
 #[test]

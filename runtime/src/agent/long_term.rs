@@ -187,6 +187,11 @@ struct EpisodeWalkCache {
     exclusions: Vec<Symbol>,
     /// Reused by each walk.
     groups: Vec<WalkGroup>,
+    /// Whether changes are being marked: from the first walk until episodic memory is found
+    /// disabled, when the marks and what the walks found are dropped. So an agent without
+    /// episodic memory pays nothing for them, and one that turns it off and on again does not
+    /// reuse a walk from before.
+    tracking: bool,
 }
 
 /// The WMEs a walk found under one identifier.
@@ -262,8 +267,11 @@ impl LongTermMemories {
     /// Notes that working memory added or removed a WME of `id`, for the next episode's walk.
     #[inline]
     pub(crate) fn note_wm_change(&mut self, id: Symbol) {
-        let Some(index) = id.identifier_index() else { return };
         let walk = &mut self.walk;
+        if !walk.tracking {
+            return;
+        }
+        let Some(index) = id.identifier_index() else { return };
         let at = index as usize;
         if walk.changed.len() <= at {
             walk.changed.resize(at + 1, false);
@@ -444,6 +452,15 @@ impl Agent {
     fn run_long_term_memories(&mut self, epmem: bool, smem: bool) {
         let smem_on = smem && self.long_term.smem.settings.learning;
         let epmem_on = epmem && self.long_term.epmem.settings.learning;
+        if epmem && !epmem_on && self.long_term.walk.tracking {
+            let walk = &mut self.long_term.walk;
+            walk.tracking = false;
+            for index in walk.marked.drain(..) {
+                walk.changed[index as usize] = false;
+            }
+            walk.found.clear();
+            walk.valid_for = None;
+        }
         if !smem_on && !epmem_on && (!smem || self.effects.lti_links.is_empty()) {
             return;
         }
@@ -852,6 +869,7 @@ impl Agent {
             walk.exclusions.clone_from(&exclusions);
         }
         walk.walks += 1;
+        walk.tracking = true;
         let this_walk = walk.walks;
         let mut groups = std::mem::take(&mut walk.groups);
         groups.clear();
