@@ -181,6 +181,10 @@ impl Agent {
     /// Hands the changes commands made to working memory to the matcher now, as Soar's `wm
     /// add` and `wm remove` do, rather than at the next elaboration wave.
     pub fn apply_command_changes(&mut self) {
+        // Soar's `wm add` and `wm remove` change working memory without tracing it.
+        let level = self.settings.watch_level;
+        self.settings.watch_level = level.min(3);
         self.do_buffered_changes();
+        self.settings.watch_level = level;
     }
 }

@@ -32,7 +32,7 @@ impl Phase {
     pub fn banner(self) -> &'static str {
         match self {
             Phase::Input => "Input Phase",
-            Phase::Propose => "Proposal Phase",
+            Phase::Propose => "Propose Phase",
             Phase::Decide => "Decision Phase",
             Phase::Apply => "Application Phase",
             Phase::Output => "Output Phase",
@@ -88,8 +88,14 @@ pub enum TraceEvent {
     Wave { firing: FiringType, depth: u32 },
     /// The wave's changes go into working memory (watch 2).
     WaveChanges { firing: FiringType },
-    /// A substate was removed (watch 2).
+    /// A substate was removed (watch 2; the text trace says why with the events below).
     StateRemoved { state: String, reason: String },
+    /// The selected operator lost its acceptable preference, so it leaves its slot, with the
+    /// substate below it if there is one (watch 2): `wme` is the acceptable preference's WME.
+    OperatorRemoved { wme: String, substate: Option<String> },
+    /// The consistency check found a goal's decision no longer supported by its preferences:
+    /// its operator, if it had one, and its substates go (watch 2).
+    InconsistentDecision { goal: String, had_operator: bool },
     /// A WME joined a substate's goal dependency set (`trace --gds-wmes`): `wme` as
     /// `(18: S1 ^fuel 3)`.
     GdsWmeAdded { state: String, wme: String },

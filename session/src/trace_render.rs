@@ -89,7 +89,7 @@ impl WatchCategories {
             epmem: false,
             smem: false,
             indifferent_selection: false,
-            waterfall: false,
+            waterfall: level >= 3,
             gds: level >= 2,
             gds_wmes: false,
             assertions: false,
@@ -110,7 +110,9 @@ impl WatchCategories {
             TraceEvent::Phase { .. }
             | TraceEvent::Wave { .. }
             | TraceEvent::WaveChanges { .. }
-            | TraceEvent::StateRemoved { .. } => self.phases,
+            | TraceEvent::StateRemoved { .. }
+            | TraceEvent::OperatorRemoved { .. }
+            | TraceEvent::InconsistentDecision { .. } => self.phases,
             TraceEvent::GdsViolation { .. } => self.gds,
             TraceEvent::GdsWmeAdded { .. } => self.gds_wmes,
             TraceEvent::MatchAsserted { .. } | TraceEvent::InstantiationAsserted { .. } => {
@@ -266,11 +268,12 @@ impl TraceSink for RenderingSink {
                 // The wave banners are the trace lines that start without a newline of their
                 // own; like Soar's, they begin on a fresh line after `Firing ...`. So do the
                 // assertion messages (after a decision line).
-                let fresh_line = text.starts_with('\t')
-                    || matches!(
-                        event,
-                        TraceEvent::MatchAsserted { .. } | TraceEvent::InstantiationAsserted { .. }
-                    );
+                let fresh_line = matches!(
+                    event,
+                    TraceEvent::MatchAsserted { .. }
+                        | TraceEvent::InstantiationAsserted { .. }
+                        | TraceEvent::Preference { .. }
+                );
                 if fresh_line && self.open_line.is_open() {
                     text.insert(0, '\n');
                 }
@@ -305,14 +308,35 @@ pub fn render_text(event: &TraceEvent) -> String {
         TraceEvent::WaveChanges { firing } => {
             format!("\t--- Change Working Memory ({}) ---\n", firing.label())
         }
-        // A removal by the goal dependency set is shown as Soar shows it, by `GdsViolation`.
-        TraceEvent::StateRemoved { reason, .. }
-            if reason == tern_runtime::trace::GDS_REMOVAL_REASON =>
-        {
-            String::new()
+        // Soar says why states go with the messages of the events that remove them
+        // (`OperatorRemoved`, `InconsistentDecision`, `GdsViolation`), and nothing for each.
+        TraceEvent::StateRemoved { .. } => String::new(),
+        // Soar 9.6.3's words (consistency.cpp).
+        TraceEvent::OperatorRemoved { wme, substate } => {
+            let mut text = format!(
+                "\n        REMOVING: Operator from context slot (proposal no longer matches): {wme}\n"
+            );
+            if let Some(substate) = substate {
+                text.push_str(&format!(
+                    "Removing state {substate} because of an operator removal.\n"
+                ));
+            }
+            text
         }
-        TraceEvent::StateRemoved { state, reason } => {
-            format!("\nRemoving state {state} because {reason}.\n")
+        TraceEvent::InconsistentDecision { goal, had_operator } => {
+            let mut text = format!(
+                "Removing substates of {goal} because the operator last selected in {goal} is not\n\
+                 consistent with the current preferences.\n"
+            );
+            if !had_operator {
+                text.push_str(&format!(
+                    "\n       REMOVING CONTEXT SLOT: Slot Identifier [{goal}] and attribute [operator]\n"
+                ));
+            }
+            text.push_str(&format!(
+                "\n          Decision for goal [{goal}] is inconsistent.  Replacing it with....\n"
+            ));
+            text
         }
         // Soar 9.6.3's two messages, the first glued to the line before.
         TraceEvent::GdsViolation { state, wme } => format!(
@@ -330,17 +354,17 @@ pub fn render_text(event: &TraceEvent) -> String {
         ),
         TraceEvent::Firing { rule, wmes } => {
             if wmes.is_empty() {
-                format!("\nFiring {rule}")
+                format!("\nFiring {rule}\n")
             } else {
-                format!("\nFiring {rule} {}", wmes.join(" "))
+                format!("\nFiring {rule} {}\n", wmes.join(" "))
             }
         }
-        TraceEvent::Retraction { rule } => format!("\nRetracting {rule}"),
-        TraceEvent::WmeAdded { wme } => format!("\n=>WM: {wme}"),
-        TraceEvent::WmeRemoved { wme } => format!("\n<=WM: {wme}"),
+        TraceEvent::Retraction { rule } => format!("\nRetracting {rule}\n"),
+        TraceEvent::WmeAdded { wme } => format!("=>WM: {wme}\n"),
+        TraceEvent::WmeRemoved { wme } => format!("<=WM: {wme}\n"),
         TraceEvent::Preference { preference, retracted } => {
-            let arrow = if *retracted { "<--" } else { "-->" };
-            format!("\n  {arrow} {preference}")
+            let sign = if *retracted { '-' } else { '+' };
+            format!("{sign} {preference}\n")
         }
         TraceEvent::Learned { rule } => format!("\nLearned {rule}"),
         TraceEvent::LearnedSource { source, .. } => format!("\n{}\n", source.trim_end()),

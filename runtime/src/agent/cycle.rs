@@ -343,6 +343,8 @@ impl Agent {
                 self.stats.pe_cycles += 1;
             }
             if self.effects.halt {
+                // The phase ends where the halt was, and Soar says so before `System halted.`
+                self.phase_banner(Phase::Apply, true);
                 break;
             }
             self.decide_level_apply();
@@ -564,8 +566,12 @@ impl Agent {
             // The wave's lists reuse the room of the previous wave's (see `recycle`).
             let mut newly: Vec<InstId> = std::mem::take(&mut self.buffer.newly);
             let mut assertions_existed = false;
-            if level > 0 && self.settings.trace.waterfall {
-                let goal = self.symbols.display(self.goals[level as usize - 1].id);
+            if self.settings.trace.waterfall {
+                // With no active goal (only retractions left to do), Soar names the goal `#`.
+                let goal = match level {
+                    0 => "#".to_owned(),
+                    _ => self.symbols.display(self.goals[level as usize - 1].id).to_string(),
+                };
                 self.emit(TraceEvent::InnerElaboration { level, goal });
             }
             if level > 0 {
@@ -679,25 +685,40 @@ impl Agent {
         })
     }
 
-    /// Puts the wave's new preferences into preference memory (the last fired first), then
-    /// applies persistent rejects, which remove every preference for their value.
+    /// Applies the wave's persistent rejects, which remove every preference already in
+    /// preference memory for their value (first fired first, each in its rule's action
+    /// order), then puts the wave's other new preferences into preference memory (the last
+    /// fired first), as Soar 9.6.3 does (its rejects go first): a reject does not take away a
+    /// preference made in its own wave.
     fn assert_new_preferences(&mut self, newly: &[InstId]) {
         let mut rejects: SmallVec<[PrefId; 4]> = SmallVec::new();
+        for &instantiation in newly {
+            let Some(inst) = self.instantiations.get(instantiation.0) else { continue };
+            for &preference in &inst.preferences {
+                let record = self.pref(preference);
+                if record.o_supported && record.kind == PreferenceKind::Reject {
+                    rejects.push(preference);
+                }
+            }
+        }
+        if !rejects.is_empty() {
+            self.apply_persistent_rejects(&rejects);
+        }
         for &instantiation in newly.iter().rev() {
             let Some(inst) = self.instantiations.get(instantiation.0) else { continue };
             let preferences: SmallVec<[PrefId; 4]> = SmallVec::from_slice(&inst.preferences);
             for &preference in preferences.iter().rev() {
                 let record = self.pref(preference);
-                if record.o_supported && record.kind == PreferenceKind::Reject {
-                    rejects.push(preference);
-                } else {
+                if !(record.o_supported && record.kind == PreferenceKind::Reject) {
                     self.add_preference(preference);
                 }
             }
         }
-        if rejects.is_empty() {
-            return;
-        }
+    }
+
+    /// Removes, for each persistent reject in `rejects`, every preference in its slot for its
+    /// value.
+    fn apply_persistent_rejects(&mut self, rejects: &[PrefId]) {
         // Each reject removes its slot's preferences for its value, of every kind; a value
         // rejected twice goes with the first reject. A slot is read once for all the rejects on
         // it, not once per reject (a wave that rejects many values of one wide slot was

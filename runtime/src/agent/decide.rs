@@ -617,13 +617,26 @@ impl Agent {
                 .copied()
                 .partition(|&(value, _)| wanted.contains(value));
             let had: ValueSet = kept.iter().map(|&(value, _)| value).collect();
-            let mut deselect = false;
             if !gone.is_empty() {
                 self.slot_mut(slot).acceptable_wmes = kept;
                 for &(value, wme) in &gone {
-                    self.remove_wme(wme);
                     let selected = self.goals[level - 1].selected;
-                    deselect |= selected.is_some_and(|(selected, _)| selected == value);
+                    if selected.is_some_and(|(selected, _)| selected == value) {
+                        // Soar's order: the operator goes, then its substates, then the
+                        // acceptable preference's WME.
+                        let substate = self.goals.get(level).map(|goal| goal.id);
+                        if self.watching(2) {
+                            let wme = self.wme_text(wme);
+                            let substate = substate.map(|id| self.symbols.display(id).to_string());
+                            self.emit(TraceEvent::OperatorRemoved { wme, substate });
+                        }
+                        self.deselect_operator(level as u32);
+                        self.remove_goals_below(
+                            level as u32,
+                            "its superstate's operator was removed",
+                        );
+                    }
+                    self.remove_wme(wme);
                 }
             }
             let (id, attr) = (self.slot_ref(slot).id, self.slot_ref(slot).attr);
@@ -632,10 +645,6 @@ impl Agent {
                     let wme = self.add_wme(id, attr, value, true, WmeOrigin::Acceptable(slot));
                     self.slot_mut(slot).acceptable_wmes.push((value, wme));
                 }
-            }
-            if deselect {
-                self.deselect_operator(level as u32);
-                self.remove_goals_below(level as u32, "its superstate's operator was removed");
             }
         }
     }
@@ -1125,6 +1134,11 @@ impl Agent {
             };
             if !consistent {
                 let level = index as u32 + 1;
+                if self.watching(2) {
+                    let goal = self.symbols.display(self.goals[index].id).to_string();
+                    let had_operator = selected.is_some();
+                    self.emit(TraceEvent::InconsistentDecision { goal, had_operator });
+                }
                 self.deselect_operator(level);
                 self.remove_goals_below(level, "its superstate's decision is no longer supported");
                 self.do_buffered_changes();

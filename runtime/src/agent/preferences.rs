@@ -112,7 +112,7 @@ impl Agent {
         }
         self.mark_slot_changed(slot, kind, Some(preference));
         if self.watching(5) {
-            let text = self.preference_text(preference);
+            let text = self.preference_trace_text(preference);
             self.emit(TraceEvent::Preference { preference: text, retracted: false });
         }
     }
@@ -163,7 +163,7 @@ impl Agent {
             return;
         }
         if self.watching(5) {
-            let text = self.preference_text(preference);
+            let text = self.preference_trace_text(preference);
             self.emit(TraceEvent::Preference { preference: text, retracted: true });
         }
         let record = self.preferences.get_mut(preference.0).expect("checked above");
@@ -250,8 +250,8 @@ impl Agent {
         let count = inst.preferences.len();
         let mut retracted_any = false;
         // The instantiation stays while its preferences leave (`free_if_unused` below frees
-        // it), so its list is read in place.
-        for index in 0..count {
+        // it), so its list is read in place: the last made first, as Soar lists them.
+        for index in (0..count).rev() {
             let Some(inst) = self.instantiations.get(instantiation.0) else { break };
             let Some(&preference) = inst.preferences.get(index) else { break };
             let Some(record) = self.preferences.get(preference.0) else { continue };
@@ -329,6 +329,36 @@ impl Agent {
         text.push(')');
         if record.o_supported {
             text.push_str("  :O ");
+        }
+        text
+    }
+
+    /// A preference as Soar 9.6.3's preference trace shows it: `(S1 ^count 3 +  :O )`, then
+    /// ` [level 2]` when its instantiation matched in a substate, then the rule in
+    /// parentheses.
+    pub(crate) fn preference_trace_text(&self, preference: PrefId) -> String {
+        let record = self.pref(preference);
+        let mut text = String::from("(");
+        self.symbols.write_symbol(&mut text, record.id);
+        text.push_str(" ^");
+        self.symbols.write_symbol(&mut text, record.attr);
+        text.push(' ');
+        self.symbols.write_symbol(&mut text, record.value);
+        text.push(' ');
+        text.push_str(record.kind.symbol());
+        if let Some(referent) = record.referent {
+            text.push(' ');
+            self.symbols.write_symbol(&mut text, referent);
+        }
+        if record.o_supported {
+            text.push_str("  :O ");
+        }
+        text.push(')');
+        if record.level > 1 {
+            text.push_str(&format!(" [level {}]", record.level));
+        }
+        if let Some(inst) = self.instantiations.get(record.instantiation.0) {
+            text.push_str(&format!(" ({})", inst.rule));
         }
         text
     }

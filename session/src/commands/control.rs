@@ -355,13 +355,14 @@ impl Session {
             epmem: kept(was.epmem),
             smem: kept(was.smem),
             indifferent_selection: kept(was.indifferent_selection),
-            waterfall: kept(was.waterfall),
             gds_wmes: kept(was.gds_wmes),
             assertions: kept(was.assertions),
             ..WatchCategories::up_to(level)
         });
-        // Level 2 and above trace the goal dependency set's removals, as in Soar.
+        // Level 2 and above trace the goal dependency set's removals, and level 3 and above
+        // each pass of a wave's inner loop (`--waterfall`), as in Soar.
         self.agent.settings_mut().trace.gds = level >= 2;
+        self.agent.settings_mut().trace.waterfall = level >= 3;
         if level == 0 {
             self.agent.settings_mut().trace.gds_wmes = false;
             self.agent.settings_mut().trace.assertions = false;
