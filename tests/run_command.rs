@@ -73,11 +73,11 @@ fn init_soar_at_watch_5_replies_on_a_line_of_its_own() {
     let output = tern(&["--color", "never", "run", file.to_str().unwrap()]);
     assert_eq!(output.status.code(), Some(0), "stderr: {}", stderr(&output));
     let text = stdout(&output);
-    // init-soar at watch 5 traces the top state's WMEs made anew, each `=>WM: ...` left open
-    // as Soar leaves it, and the new top state as decision 0 (Soar's line, with its trailing
+    // init-soar at watch 5 traces the top state's WMEs made anew, a line each as Soar
+    // prints them, and the new top state as decision 0 (Soar's line, with its trailing
     // space); the reply comes after them, on a line of its own.
     assert!(
-        text.contains("=>WM: (1: S1 ^type state)\n     0: ==>S: S1 \nAgent reinitialized.\n"),
+        text.contains("=>WM: (1: S1 ^type state)\n\n     0: ==>S: S1 \nAgent reinitialized.\n"),
         "the reply is on a line of its own:\n{text}"
     );
 }

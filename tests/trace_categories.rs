@@ -349,16 +349,17 @@ fn waterfall_shows_each_pass_of_a_wave_and_the_firings_it_holds_back() {
     let row = table.lines().find(|l| l.starts_with("Firings inhibited")).expect(&table);
     assert!(row.ends_with(" on     -W"), "{table}");
 
-    // Off by default, and `watch 0` turns it off.
+    // On from level 3, as in Soar (`watch 3` shows the passes); off below it, and a level
+    // sets it.
     let (mut session, memory) = new_session();
     source(&mut session, &memory, WATERFALL);
-    let quiet = trace_of(&mut session, &memory, "watch 3\nrun 2");
-    assert!(quiet.contains("Firing sub*see-flag"), "{quiet}");
+    let level_3 = trace_of(&mut session, &memory, "watch 3\nrun 2");
+    assert!(level_3.contains(top) && level_3.contains(held), "{level_3}");
+    let (mut session, memory) = new_session();
+    source(&mut session, &memory, WATERFALL);
+    let quiet = trace_of(&mut session, &memory, "watch -W\nwatch 2\nrun 2");
+    assert!(quiet.contains("--- Application Phase ---"), "{quiet}");
     assert!(!quiet.contains("Inner Elaboration") && !quiet.contains("Waterfall"), "{quiet}");
-    let (mut session, memory) = new_session();
-    source(&mut session, &memory, WATERFALL);
-    let quiet = trace_of(&mut session, &memory, "watch -W\nwatch 0\nwatch 3\nrun 2");
-    assert!(!quiet.contains("Inner Elaboration"), "{quiet}");
 }
 
 fn soar_trace_fixture(name: &str) -> (String, String) {

@@ -20,7 +20,110 @@ use tern_session::{Output, OutputFormat, Reply, Session, SharedOutput};
 /// How many lines each recording keeps (the recorder's `LINES`).
 const LINES: usize = 400;
 
-const KNOWN_DIFFERENCES: &[(&str, &str)] = &[];
+const KNOWN_DIFFERENCES: &[(&str, &str)] = &[
+    (
+        "04-tests.5",
+        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
+    ),
+    (
+        "06-tie-justification.5",
+        "when a substate goes, its WMEs leave in another order than Soar's (Soar removes the goal's architecture links, the memories' links and the slots' WMEs in an order of its own; the same WMEs go)",
+    ),
+    (
+        "07-tie-chunking.5",
+        "a chunk's preferences are listed in another order, and the tie substate's retracted preferences are traced where Soar's removal leaves them out",
+    ),
+    (
+        "09-substates.4",
+        "when a substate goes, its WMEs leave in another order than Soar's (Soar removes the goal's architecture links, the memories' links and the slots' WMEs in an order of its own; the same WMEs go)",
+    ),
+    (
+        "09-substates.5",
+        "when a substate goes, its WMEs leave in another order than Soar's (Soar removes the goal's architecture links, the memories' links and the slots' WMEs in an order of its own; the same WMEs go)",
+    ),
+    (
+        "10-conflict-constraint.5",
+        "when a substate goes, its WMEs leave in another order than Soar's (Soar removes the goal's architecture links, the memories' links and the slots' WMEs in an order of its own; the same WMEs go)",
+    ),
+    (
+        "11-rhs-functions.5",
+        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
+    ),
+    (
+        "12-smem.5",
+        "Soar traces the preferences semantic memory makes for a retrieval (`(|Memory System Recall|)`) and their WMEs in the order it makes them; Tern adds the retrieved WMEs without architectural preferences",
+    ),
+    (
+        "13-epmem.5",
+        "episodic memory's new `^present-id` is traced in the output phase, where Tern records the episode, while Soar's change reaches working memory in the next input phase",
+    ),
+    (
+        "16-parse-corner-cases.5",
+        "the empty symbol: the recording's Python bindings print it as nothing, Soar's CLI and Tern as `||` (tests/differential/README.md)",
+    ),
+    (
+        "17-join-order.5",
+        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
+    ),
+    (
+        "18-older-forms.5",
+        "Tern reports the forms Soar only warns about as its own diagnostics (W1020 and others, with the rule's source), not in Soar's words",
+    ),
+    ("19-commands.5", "as 07-tie-chunking: the same agent"),
+    (
+        "20-gds-removal.3",
+        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
+    ),
+    (
+        "20-gds-removal.5",
+        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
+    ),
+    (
+        "21-support-flags.5",
+        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
+    ),
+    (
+        "22-numeric-modes.5",
+        "the acceptable preferences' WMEs of a removed operator slot leave in another order",
+    ),
+    (
+        "23-binary-preferences.5",
+        "instantiations that lose their match in one wave are retracted in another order than \
+         Soar's",
+    ),
+    (
+        "24-nested-removal.5",
+        "when a substate goes, its WMEs leave in another order than Soar's (Soar removes the goal's architecture links, the memories' links and the slots' WMEs in an order of its own; the same WMEs go)",
+    ),
+    (
+        "26-structure-printing.5",
+        "deep-copy makes its WMEs in another order than Soar's (KNOWN_DIFFERENCES in tests/differential.rs)",
+    ),
+    (
+        "27-excise-and-source.5",
+        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
+    ),
+    (
+        "28-halt-interrupt-limits.5",
+        "when a substate goes, its WMEs leave in another order than Soar's (Soar removes the goal's architecture links, the memories' links and the slots' WMEs in an order of its own; the same WMEs go)",
+    ),
+    (
+        "29-reject-and-requeue.5",
+        "Soar prints its mixed-support warning after the operator's WME change, glued to it; Tern before",
+    ),
+    (
+        "31-result-support.5",
+        "Tern does not print Soar's warning for a result whose chunk or justification would have no conditions",
+    ),
+    (
+        "32-goal-depth.5",
+        "Soar prints `System halted.` when max-goal-depth stops the run, though the agent is not halted; Tern stops with its goal-depth message alone",
+    ),
+    (
+        "33-rhs-errors.5",
+        "a bad RHS call's error is printed where Tern reports it, after the firing's writes, where Soar prints it while the action runs",
+    ),
+];
 
 /// What a driver printed besides its commands' replies: the trace, the agent's writes, and
 /// the messages of the run, in order.

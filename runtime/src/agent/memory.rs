@@ -351,19 +351,14 @@ impl Agent {
         found
     }
 
-    /// Removes every WME of an object and the preferences of its slots.
+    /// Removes every WME of an object and the preferences of its slots, in Soar's order: slot
+    /// by slot, the newest slot first, its preferences and then its WMEs (the newest first);
+    /// then the object's other WMEs.
     fn remove_object(&mut self, id: Symbol) {
-        // Most objects are small: the lists below are inline.
-        let wmes: SmallVec<[WmeId; 8]> = self.memory.of_id(id).collect();
-        for wme in wmes {
-            if !self.is_being_removed(wme) {
-                self.remove_wme(wme);
-            }
-        }
         let slots: SmallVec<[super::state::SlotId; 4]> = self
             .slots_of_id
             .get(&id)
-            .map(|list| list.iter().copied().collect())
+            .map(|list| list.iter().rev().copied().collect())
             .unwrap_or_default();
         for slot in slots {
             let preferences: SmallVec<[super::state::PrefId; 4]> = self
@@ -376,10 +371,30 @@ impl Agent {
                     agent.remove_preference(preference);
                 }
             });
+            let wmes: SmallVec<[WmeId; 8]> = self
+                .slots
+                .get(slot.0)
+                .map(|s| {
+                    let held = s.wmes.iter().rev().map(|&(wme, _)| wme);
+                    held.chain(s.acceptable_wmes.iter().rev().map(|&(_, wme)| wme)).collect()
+                })
+                .unwrap_or_default();
+            for wme in wmes {
+                if !self.is_being_removed(wme) {
+                    self.remove_wme(wme);
+                }
+            }
             if let Some(record) = self.slots.get_mut(slot.0) {
                 record.wmes.clear();
                 record.values = None;
                 record.acceptable_wmes.clear();
+            }
+        }
+        // Most objects are small: the list is inline.
+        let wmes: SmallVec<[WmeId; 8]> = self.memory.of_id(id).collect();
+        for wme in wmes {
+            if !self.is_being_removed(wme) {
+                self.remove_wme(wme);
             }
         }
     }
