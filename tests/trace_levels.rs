@@ -183,8 +183,7 @@ fn tern_live(name: &str, level: u32) -> String {
     let mut session = Session::builder(output.clone()).errors(output).build();
     let _ = session.source_path(&scratch.join("run.soar"));
     drop(session);
-    let text = std::mem::take(&mut live.lock().unwrap().0);
-    text
+    std::mem::take(&mut live.lock().unwrap().0)
 }
 
 fn first_lines(text: &str, count: usize) -> String {
