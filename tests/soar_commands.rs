@@ -786,3 +786,32 @@ sp {propose*b (state <s> ^superstate nil) --> (<s> ^operator <o> +) (<o> ^name b
         assert_eq!(selected_operator(&session), Some(first.trim_end().to_owned()), "seed {seed}");
     }
 }
+
+#[test]
+fn decide_alone_prints_soars_summary() {
+    let (mut session, memory) = new_session();
+    // Soar 9.6.3's reply to `decide` on a new agent.
+    let soar = "=======================================================\n                     Decide \
+                Summary\n=======================================================\nNumeric \
+                indifference mode:                          \
+                sum\n-------------------------------------------------------\nExploration \
+                Policy:                             softmax\nAutomatic Policy Parameter \
+                Reduction:               off\nEpsilon:                                       \
+                0.100000\nEpsilon Reduction Policy:                   \
+                exponential\nTemperature:                                  25.000000\nTemperature \
+                Reduction Policy:               \
+                exponential\n-------------------------------------------------------\n\nUse \
+                'decide ?' for a command overview or 'help decide' for the manual page.\n";
+    assert_eq!(ok(&mut session, &memory, "decide"), soar);
+    ok(&mut session, &memory, "decide numeric-indifferent-mode --avg");
+    ok(&mut session, &memory, "decide indifferent-selection --epsilon-greedy");
+    let changed = ok(&mut session, &memory, "decide");
+    assert!(
+        changed.contains("Numeric indifference mode:                          avg\n"),
+        "{changed}"
+    );
+    assert!(
+        changed.contains("Exploration Policy:                      epsilon-greedy\n"),
+        "{changed}"
+    );
+}

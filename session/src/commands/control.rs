@@ -493,8 +493,36 @@ impl Session {
                 name: format!("decide {other}"),
                 instead: "the decision procedure chooses from preferences; write a rule that prefers the operator".into(),
             }),
-            None => Err(parsed.error("give a subcommand")),
+            None => {
+                self.reply(&self.decide_summary());
+                Ok(())
+            }
         }
+    }
+
+    /// `decide` alone: Soar 9.6.3's summary of the decision settings. Tern never reduces the
+    /// policy parameters, so automatic reduction is off and the reduction policies are the
+    /// ones Soar shows while it is off.
+    fn decide_summary(&self) -> String {
+        let settings = self.agent.settings();
+        let bar = "=".repeat(55);
+        let rule = "-".repeat(55);
+        let row = |what: &str, value: &str| format!("{what:<40}{value:>15}\n");
+        let mode = if settings.numeric_average { "avg" } else { "sum" };
+        let mut text = format!("{bar}\n{:>35}\n{bar}\n", "Decide Summary");
+        text.push_str(&row("Numeric indifference mode:", mode));
+        text.push_str(&format!("{rule}\n"));
+        text.push_str(&row("Exploration Policy:", settings.selection.name()));
+        text.push_str(&row("Automatic Policy Parameter Reduction:", "off"));
+        text.push_str(&row("Epsilon:", &format!("{:.6}", settings.epsilon)));
+        text.push_str(&row("Epsilon Reduction Policy:", "exponential"));
+        text.push_str(&row("Temperature:", &format!("{:.6}", settings.temperature)));
+        text.push_str(&row("Temperature Reduction Policy:", "exponential"));
+        text.push_str(&format!("{rule}\n\n"));
+        text.push_str(
+            "Use 'decide ?' for a command overview or 'help decide' for the manual page.\n",
+        );
+        text
     }
 
     /// `decide select [ID]` (`select`): forces operator ID in the next decision phase; alone,
