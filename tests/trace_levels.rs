@@ -54,10 +54,6 @@ const KNOWN_DIFFERENCES: &[(&str, &str)] = &[
         "Soar traces the preferences semantic memory makes for a retrieval (`(|Memory System Recall|)`) and their WMEs in the order it makes them; Tern adds the retrieved WMEs without architectural preferences",
     ),
     (
-        "13-epmem.5",
-        "episodic memory's new `^present-id` is traced in the output phase, where Tern records the episode, while Soar's change reaches working memory in the next input phase",
-    ),
-    (
         "16-parse-corner-cases.5",
         "the empty symbol: the recording's Python bindings print it as nothing, Soar's CLI and Tern as `||` (tests/differential/README.md)",
     ),
@@ -109,15 +105,12 @@ const KNOWN_DIFFERENCES: &[(&str, &str)] = &[
     ),
     (
         "29-reject-and-requeue.5",
-        "Soar prints its mixed-support warning after the operator's WME change, glued to it; Tern before",
+        "instantiations that lose their match in one wave are retracted in another order than \
+         Soar's",
     ),
     (
         "31-result-support.5",
         "Tern does not print Soar's warning for a result whose chunk or justification would have no conditions",
-    ),
-    (
-        "32-goal-depth.5",
-        "Soar prints `System halted.` when max-goal-depth stops the run, though the agent is not halted; Tern stops with its goal-depth message alone",
     ),
     (
         "33-rhs-errors.5",

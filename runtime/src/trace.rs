@@ -80,7 +80,8 @@ pub enum TraceEvent {
     Decision { cycle: u64, depth: u32, decision: Decision },
     /// Text written by the agent (`write`), always shown.
     Write { text: String },
-    /// The agent stopped itself with `(halt)`.
+    /// The agent stopped itself with `(halt)`, or a no-change impasse passed max-goal-depth
+    /// (Soar says `System halted.` then too, though the agent may run again).
     Halted,
     /// A phase begins or ends (watch 2).
     Phase { phase: Phase, end: bool },

@@ -424,10 +424,10 @@ pub fn render_text(event: &TraceEvent) -> String {
              an infinite loop.  \nContinuing to subgoal may cause Soar to \nexceed the program \
              stack of your system.\n"
         ),
-        // Soar 9.6.3's words, glued to the line before.
+        // Soar 9.6.3's words, glued to the line before, its line left open.
         TraceEvent::MixedSupport { rule } => format!(
             "WARNING:  Operator elaborations mixed with operator applications\nAssigning \
-             i_support to prod {rule}\n"
+             i_support to prod {rule}"
         ),
         TraceEvent::Backtrace { text } => text.clone(),
     }

@@ -208,6 +208,7 @@ impl Agent {
     /// Runs the current phase.
     pub fn do_one_phase(&mut self) {
         let phase = self.phase;
+        let goal_depth_before = self.cycle.stop_reason == Some(StopReason::GoalDepth);
         match phase {
             Phase::Input => self.input_phase(),
             Phase::Propose => self.propose_phase(),
@@ -231,7 +232,11 @@ impl Agent {
         self.stats.wm_size_samples += 1;
         self.stats.wm_size_total += size;
         self.stats.wm_size_max = self.stats.wm_size_max.max(size);
-        if self.halted {
+        // Soar halts the agent when max-goal-depth is passed and says `System halted.`; its
+        // command interface lets the agent run again, and so does Tern (the agent is not
+        // halted: the run stops).
+        let goal_depth_now = self.cycle.stop_reason == Some(StopReason::GoalDepth);
+        if self.halted || (goal_depth_now && !goal_depth_before) {
             self.emit(TraceEvent::Halted);
         }
     }

@@ -696,8 +696,10 @@ impl Agent {
         let mut changed = false;
         if self.epmem_should_record() {
             match self.record_episode(names) {
+                // The states' new `^present-id`s stay buffered until working memory next
+                // changes (the next input phase, or this phase if a command is answered), as
+                // Soar 9.6.3's do.
                 Ok(episode) => {
-                    changed = true;
                     if self.settings.trace.epmem {
                         self.emit(TraceEvent::EpmemRecorded { episode });
                     }

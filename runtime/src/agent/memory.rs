@@ -172,16 +172,17 @@ impl Agent {
         }
         self.stats.wme_additions += adds.len() as u64;
         self.stats.wme_removals += removes.len() as u64;
-        if self.watching(4) {
-            for &wme in adds.iter().rev() {
-                let text = self.wme_text(wme);
-                self.emit(TraceEvent::WmeAdded { wme: text });
-            }
-            for &wme in removes.iter().rev() {
-                let text = self.wme_text(wme);
-                self.emit(TraceEvent::WmeRemoved { wme: text });
-            }
-        }
+        // The WME trace comes after what the matcher says of the changes (new matches'
+        // warnings, `trace --assertions`), as Soar prints it after the rete has them all.
+        let traced: Vec<TraceEvent> = if self.watching(4) {
+            let added =
+                adds.iter().rev().map(|&wme| TraceEvent::WmeAdded { wme: self.wme_text(wme) });
+            let removed =
+                removes.iter().rev().map(|&wme| TraceEvent::WmeRemoved { wme: self.wme_text(wme) });
+            added.chain(removed).collect()
+        } else {
+            Vec::new()
+        };
         for &wme in removes.iter().rev() {
             self.forget_wme(wme);
         }
@@ -196,6 +197,9 @@ impl Agent {
             self.buffer.removes = removes;
         }
         self.sync_matcher();
+        for event in traced {
+            self.emit(event);
+        }
     }
 
     /// Drops a removed WME from memory and from every record that names it.
