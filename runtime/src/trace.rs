@@ -161,6 +161,10 @@ pub enum TraceEvent {
     Error { rule: Option<String>, message: String },
     /// A warning, such as reaching max-elaborations.
     Warning { message: String },
+    /// A substate's results depend on nothing in the superstate, so no chunk or
+    /// justification is made for them (Soar's chunking warning, shown from level 2): `rule`
+    /// is the rule whose firing made them.
+    NoConditionsLearned { rule: String },
     /// One step of chunking's dependency analysis (`trace --backtracing`), as Soar prints it.
     Backtrace { text: String },
 }

@@ -112,7 +112,8 @@ impl WatchCategories {
             | TraceEvent::WaveChanges { .. }
             | TraceEvent::StateRemoved { .. }
             | TraceEvent::OperatorRemoved { .. }
-            | TraceEvent::InconsistentDecision { .. } => self.phases,
+            | TraceEvent::InconsistentDecision { .. }
+            | TraceEvent::NoConditionsLearned { .. } => self.phases,
             TraceEvent::GdsViolation { .. } => self.gds,
             TraceEvent::GdsWmeAdded { .. } => self.gds_wmes,
             TraceEvent::MatchAsserted { .. } | TraceEvent::InstantiationAsserted { .. } => {
@@ -417,7 +418,16 @@ pub fn render_text(event: &TraceEvent) -> String {
         ),
         // As Soar prints a rule's error: the message alone (the JSON event names the rule).
         TraceEvent::Error { message, .. } => format!("\n{message}\n"),
-        TraceEvent::Warning { message } => format!("\nWarning: {message}\n"),
+        // Soar prints its warnings as `\nWarning: ...`, the line left open.
+        TraceEvent::Warning { message } => format!("\nWarning: {message}"),
+        // Soar 9.6.3's words.
+        TraceEvent::NoConditionsLearned { rule } => format!(
+            "\nWarning: Soar has created a chunk or justification with no conditions.  \
+             Ignoring.\n\n         Any results created will lose support when the sub-state \
+             disappears.\n         To avoid this issue, the problem-solving in the sub-state \
+             must\n         positively test at least one item in the super-state.\n\nRule \
+             firing that led to invalid chunk: {rule}\n"
+        ),
         // Soar 9.6.3's words (with its trailing spaces).
         TraceEvent::GoalDepthExceeded { depth } => format!(
             "\nGoal stack depth exceeded {depth} on a no-change impasse.\nSoar appears to be in \

@@ -530,11 +530,20 @@ impl Agent {
                 self.phase = Phase::Output;
                 return;
             }
-            let saved = self
-                .goals
-                .get_mut(active as usize - 1)
-                .and_then(|goal| goal.saved_firing_type.take());
-            self.cycle.firing_type = saved.unwrap_or_else(|| self.firing_type_at(active));
+            // Back at a level that was interrupted: Soar restores the firing type it had there
+            // and decides again, now at the same level (its recursive call): the saved type
+            // only chooses whether the level is at minor quiescence, and the wave's type comes
+            // from what is pending there. The saved type stays with the goal.
+            let saved = self.goals.get(active as usize - 1).and_then(|goal| goal.saved_firing_type);
+            if let Some(saved) = saved {
+                self.cycle.firing_type = saved;
+                self.cycle.previous_active_level = active;
+                if self.minor_quiescence_at(active) && !self.check_consistency(active) {
+                    self.phase = Phase::Output;
+                    return;
+                }
+            }
+            self.cycle.firing_type = self.firing_type_at(active);
         } else {
             let firing = self.cycle.firing_type;
             if let Some(goal) = self.goals.get_mut(previous as usize - 1) {

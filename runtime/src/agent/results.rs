@@ -69,6 +69,12 @@ impl Agent {
         if backtrace.grounds.is_empty() {
             // Nothing in the superstate supports the results: they live and die with the
             // substate, and no rule is learned.
+            if self.watching(2)
+                && let Some(inst) = self.instantiations.get(instantiation.0)
+            {
+                let rule = inst.rule.to_string();
+                self.emit(TraceEvent::NoConditionsLearned { rule });
+            }
             self.learning_warning("Chunking failure:  Rule learned had no conditions.");
             return;
         }
