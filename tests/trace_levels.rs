@@ -112,10 +112,6 @@ const KNOWN_DIFFERENCES: &[(&str, &str)] = &[
         "31-result-support.5",
         "Tern does not print Soar's warning for a result whose chunk or justification would have no conditions",
     ),
-    (
-        "33-rhs-errors.5",
-        "a bad RHS call's error is printed where Tern reports it, after the firing's writes, where Soar prints it while the action runs",
-    ),
 ];
 
 /// What a driver printed besides its commands' replies: the trace, the agent's writes, and

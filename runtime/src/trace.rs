@@ -161,6 +161,9 @@ pub enum TraceEvent {
     Error { rule: Option<String>, message: String },
     /// A warning, such as reaching max-elaborations.
     Warning { message: String },
+    /// A message of the chunker's, printed as Soar prints it, on lines of its own and
+    /// without `Warning:` (a learned rule whose actions would use unbound variables).
+    LearningMessage { message: String },
     /// A substate's results depend on nothing in the superstate, so no chunk or
     /// justification is made for them (Soar's chunking warning, shown from level 2): `rule`
     /// is the rule whose firing made them.

@@ -234,6 +234,8 @@ pub struct RenderingSink {
     watch: WatchFilter,
     /// Whether the output's last line is open, so that a wave banner starts a fresh one.
     open_line: OpenLine,
+    /// Whether the last text written was a decision's line.
+    after_decision: bool,
 }
 
 impl std::fmt::Debug for RenderingSink {
@@ -244,7 +246,13 @@ impl std::fmt::Debug for RenderingSink {
 
 impl RenderingSink {
     pub fn new(output: SharedOutput, format: OutputFormat, watch: WatchFilter) -> RenderingSink {
-        RenderingSink { output, format, watch, open_line: OpenLine::default() }
+        RenderingSink {
+            output,
+            format,
+            watch,
+            open_line: OpenLine::default(),
+            after_decision: false,
+        }
     }
 
     /// Shares the state of the output's last line with whatever else writes to the output.
@@ -274,10 +282,17 @@ impl TraceSink for RenderingSink {
                     TraceEvent::MatchAsserted { .. }
                         | TraceEvent::InstantiationAsserted { .. }
                         | TraceEvent::Preference { .. }
+                        | TraceEvent::LearningMessage { .. }
                 );
+                // A rule's error starts a fresh line too, except after a decision's line:
+                // Soar's output does not count that line's text, and glues the error to it.
+                let fresh_line = fresh_line
+                    || (matches!(event, TraceEvent::Error { rule: Some(_), .. })
+                        && !self.after_decision);
                 if fresh_line && self.open_line.is_open() {
                     text.insert(0, '\n');
                 }
+                self.after_decision = matches!(event, TraceEvent::Decision { .. });
                 self.open_line.wrote(&text);
                 text
             }
@@ -416,10 +431,13 @@ pub fn render_text(event: &TraceEvent) -> String {
         TraceEvent::WaterfallHeld { identifier, level, change_level } => format!(
             "*** Waterfall: aborting firing because ({identifier} * *) level {level} is on or higher (lower int) than change level {change_level}\n"
         ),
-        // As Soar prints a rule's error: the message alone (the JSON event names the rule).
-        TraceEvent::Error { message, .. } => format!("\n{message}\n"),
+        // As Soar prints a rule's error: the message alone (the JSON event names the rule),
+        // where the trace left off, as the action runs; other errors on a line of their own.
+        TraceEvent::Error { rule: Some(_), message } => format!("{message}\n"),
+        TraceEvent::Error { rule: None, message } => format!("\n{message}\n"),
         // Soar prints its warnings as `\nWarning: ...`, the line left open.
         TraceEvent::Warning { message } => format!("\nWarning: {message}"),
+        TraceEvent::LearningMessage { message } => format!("{message}\n\n"),
         // Soar 9.6.3's words.
         TraceEvent::NoConditionsLearned { rule } => format!(
             "\nWarning: Soar has created a chunk or justification with no conditions.  \

@@ -179,7 +179,7 @@ impl Agent {
                 message.push_str(action);
             }
             for _ in 0..2 {
-                self.emit(TraceEvent::Warning { message: message.clone() });
+                self.emit(TraceEvent::LearningMessage { message: message.clone() });
             }
             return ChunkOutcome::Failed;
         }

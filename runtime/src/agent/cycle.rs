@@ -347,12 +347,13 @@ impl Agent {
             if persistent {
                 self.stats.pe_cycles += 1;
             }
+            // As Soar's loop: the next level is decided after every wave, and a halt stops
+            // the loop after that (so the phase ends, with its banner, only when nothing
+            // more was pending).
+            self.decide_level_apply();
             if self.effects.halt {
-                // The phase ends where the halt was, and Soar says so before `System halted.`
-                self.phase_banner(Phase::Apply, true);
                 break;
             }
-            self.decide_level_apply();
             if self.cycle.by_elaborations {
                 break;
             }

@@ -29,7 +29,9 @@ struct Evaluator<'a> {
     bindings: Vec<Option<Symbol>>,
     level: u32,
     decisions: u64,
-    errors: Vec<String>,
+    /// Each bad call's message, with where the firing's written text stood when it was
+    /// made, so that the two are shown in the order the actions ran.
+    errors: Vec<(usize, String)>,
 }
 
 impl Evaluator<'_> {
@@ -76,7 +78,7 @@ impl Evaluator<'_> {
                 match self.functions.call(call.function, &mut rhs_call, &args) {
                     Ok(result) => result,
                     Err(message) => {
-                        self.errors.push(message);
+                        self.errors.push((self.effects.output.len(), message));
                         None
                     }
                 }
@@ -436,8 +438,20 @@ impl Agent {
         if self.watching(3) {
             self.emit(TraceEvent::Firing { rule: rule_name.to_string(), wmes: Vec::new() });
         }
-        self.flush_output();
-        for message in errors.into_iter().chain(messages) {
+        // The firing's writes and its bad calls' errors, in the order its actions ran.
+        let output = std::mem::take(&mut self.effects.output);
+        let mut written = 0;
+        for (at, message) in errors {
+            if at > written && output.is_char_boundary(at) {
+                self.emit(TraceEvent::Write { text: output[written..at].to_owned() });
+                written = at;
+            }
+            self.emit(TraceEvent::Error { rule: Some(rule_name.to_string()), message });
+        }
+        if written < output.len() {
+            self.emit(TraceEvent::Write { text: output[written..].to_owned() });
+        }
+        for message in messages {
             self.emit(TraceEvent::Error { rule: Some(rule_name.to_string()), message });
         }
         instantiation

@@ -526,14 +526,6 @@ impl Agent {
         self.settings.watch_level >= level
     }
 
-    /// Sends text written by RHS functions to the trace.
-    pub(crate) fn flush_output(&mut self) {
-        if !self.effects.output.is_empty() {
-            let text = std::mem::take(&mut self.effects.output);
-            self.emit(TraceEvent::Write { text });
-        }
-    }
-
     /// Reinitializes the agent as `init-soar` does: working memory, the goal stack and the
     /// counters start afresh; production memory stays (justifications go with their
     /// instantiations).
