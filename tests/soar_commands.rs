@@ -199,6 +199,18 @@ fn chunk_settings_are_a_table_with_their_values() {
 }
 
 #[test]
+fn trace_alone_prints_soars_table_on_a_new_agent() {
+    let (mut session, memory) = new_session();
+    ok(&mut session, &memory, "trace --learning noprint");
+    // Soar 9.6.3's reply to `trace` on a new agent (recorded with tests/differential/tools/
+    // soar_sml_cli.py from a file holding `trace`), here with the learned-rule trace off, as
+    // Soar's is by default.
+    let soar =
+        std::fs::read_to_string(fixtures().join("trace-table.txt")).expect("the fixture reads");
+    assert_eq!(ok(&mut session, &memory, "trace"), soar);
+}
+
+#[test]
 fn trace_categories_are_accepted_and_listed() {
     let (mut session, memory) = new_session();
     let note = ok(
@@ -213,11 +225,24 @@ fn trace_categories_are_accepted_and_listed() {
     assert!(!note.contains("--waterfall"), "{note}");
     ok(&mut session, &memory, "trace --gds remove\ntrace --learning noprint");
     let table = ok(&mut session, &memory, "trace ?");
+    // Soar 9.6.3's table, with a note after it for what Tern records and does not trace.
     let epmem_row = table.lines().find(|l| l.starts_with("Episodic memory recording")).unwrap();
-    assert!(epmem_row.ends_with(" on     -e"), "{table}");
-    assert!(table.contains("Reinforcement learning value updates (not traced)"), "{table}");
-    assert!(!table.contains("Episodic memory recording and queries (not traced)"), "{table}");
-    assert!(table.contains("noprint"), "{table}");
+    assert_eq!(
+        epmem_row, "Episodic memory recording and queries                     on     -e, --epmem",
+        "{table}"
+    );
+    let rl_row = table.lines().find(|l| l.starts_with("Reinforcement learning")).unwrap();
+    assert!(rl_row.ends_with(" on     -R, --rl"), "{table}");
+    assert!(
+        table.ends_with(
+            "Note: Tern's runtime emits no trace for --rl, --wma; the setting is recorded.\n"
+        ),
+        "{table}"
+    );
+    let learning_row = table.lines().find(|l| l.starts_with("Rules learned")).unwrap();
+    assert!(learning_row.contains(" none (0)     -L, --learning [0-2]"), "{table}");
+    let gds_row = table.lines().find(|l| l.starts_with("State removals caused by GDS")).unwrap();
+    assert!(gds_row.contains(" off     -g, --gds"), "{table}");
     assert_eq!(ok(&mut session, &memory, "trace"), table);
     let error = refused(&mut session, &memory, "trace --bogus");
     assert!(

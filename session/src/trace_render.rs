@@ -74,6 +74,12 @@ pub struct WatchCategories {
     pub gds_wmes: bool,
     /// New matches and their instantiations (`watch --assertions`).
     pub assertions: bool,
+    /// Warnings when learning a rule goes wrong (`watch --chunk-warnings`, on from level 2
+    /// as in Soar).
+    pub chunk_warnings: bool,
+    /// Operator proposal consistency messages and the states they remove (`watch
+    /// --consistency`, on from level 2 as in Soar).
+    pub consistency: bool,
 }
 
 impl WatchCategories {
@@ -93,15 +99,19 @@ impl WatchCategories {
             gds: level >= 2,
             gds_wmes: false,
             assertions: false,
+            chunk_warnings: level >= 2,
+            consistency: level >= 2,
         }
     }
 
-    /// The agent's watch level that produces every category shown.
+    /// The agent's watch level that produces every category shown (the chunking warnings
+    /// and the consistency messages are made from level 2).
     pub fn deepest_level(self) -> u8 {
-        [self.decisions, self.phases, self.productions, self.wmes, self.preferences]
+        let level = [self.decisions, self.phases, self.productions, self.wmes, self.preferences]
             .iter()
             .rposition(|&on| on)
-            .map_or(0, |index| index as u8 + 1)
+            .map_or(0, |index| index as u8 + 1);
+        if self.chunk_warnings || self.consistency { level.max(2) } else { level }
     }
 
     fn shows(self, event: &TraceEvent) -> bool {
@@ -110,10 +120,11 @@ impl WatchCategories {
             TraceEvent::Phase { .. }
             | TraceEvent::Wave { .. }
             | TraceEvent::WaveChanges { .. }
-            | TraceEvent::StateRemoved { .. }
-            | TraceEvent::OperatorRemoved { .. }
-            | TraceEvent::InconsistentDecision { .. }
-            | TraceEvent::NoConditionsLearned { .. } => self.phases,
+            | TraceEvent::StateRemoved { .. } => self.phases,
+            TraceEvent::OperatorRemoved { .. } | TraceEvent::InconsistentDecision { .. } => {
+                self.consistency
+            }
+            TraceEvent::NoConditionsLearned { .. } => self.chunk_warnings,
             TraceEvent::GdsViolation { .. } => self.gds,
             TraceEvent::GdsWmeAdded { .. } => self.gds_wmes,
             TraceEvent::MatchAsserted { .. } | TraceEvent::InstantiationAsserted { .. } => {
@@ -158,6 +169,8 @@ impl WatchCategories {
             self.gds,
             self.gds_wmes,
             self.assertions,
+            self.chunk_warnings,
+            self.consistency,
         ]
         .iter()
         .enumerate()
@@ -180,6 +193,8 @@ impl WatchCategories {
             gds: on(10),
             gds_wmes: on(11),
             assertions: on(12),
+            chunk_warnings: on(13),
+            consistency: on(14),
         }
     }
 }

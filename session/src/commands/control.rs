@@ -258,31 +258,19 @@ impl Session {
                 "all" => self.set_watch_level(parsed, "5")?,
                 "decisions" => categories.decisions = on,
                 "phases" => categories.phases = on,
-                // Soar 9.6.3's replies for these two.
+                "chunk-warnings" => categories.chunk_warnings = on,
+                "consistency" => categories.consistency = on,
                 "gds" => {
                     categories.gds = on;
                     self.agent.settings_mut().trace.gds = on;
-                    let will = if on { "Now printing" } else { "Will not print" };
-                    self.reply(&format!(
-                        "{will} when a state is removed because of a GDS violation.\n"
-                    ));
                 }
                 "assertions" => {
                     categories.assertions = on;
                     self.agent.settings_mut().trace.assertions = on;
-                    let will = if on { "Now printing" } else { "Will not print" };
-                    self.reply(&format!(
-                        "{will} assertions of rule instantiations and the preferences they \
-                         generate.\n"
-                    ));
                 }
                 "gds-wmes" => {
                     categories.gds_wmes = on;
                     self.agent.settings_mut().trace.gds_wmes = on;
-                    let will = if on { "Now printing" } else { "Will not print" };
-                    self.reply(&format!(
-                        "{will} all WMEs added or removed from the Goal Dependency Set.\n"
-                    ));
                 }
                 "productions" | "default" | "user" | "chunks" | "justifications" | "template" => {
                     categories.productions = on
@@ -324,6 +312,9 @@ impl Session {
                         untraced.push(format!("--{other}"));
                     }
                 }
+            }
+            if let Some(reply) = category_reply(option, on, values.first().copied()) {
+                self.reply(&reply);
             }
             if matches!(*option, "level" | "none" | "all") {
                 categories = self.watch.get();
@@ -396,73 +387,125 @@ impl Session {
         Ok(())
     }
 
-    /// `trace` alone and `trace ?`: every category, whether it is on, and its option.
+    /// `trace` alone and `trace ?`: every category, whether it is on, and its options, in
+    /// Soar 9.6.3's table. Tern traces neither reinforcement learning nor working memory
+    /// activation: their rows show what was set, and a note after the table says so.
     fn trace_table(&self) -> String {
         let categories = self.watch.get();
         let on_off = |on: bool| if on { "on" } else { "off" };
         let recorded = |name: &str| {
             self.recorded.get(&("watch", name.to_owned())).map_or("off", String::as_str).to_owned()
         };
-        let row = |text: &mut String, what: &str, value: &str, option: &str| {
-            text.push_str(&format!("{what:<56}{value:>4}     {option}\n"));
-        };
         let mut text = String::new();
+        let row = |text: &mut String, what: &str, value: &str, options: &str| {
+            let width = 60usize.saturating_sub(value.len());
+            text.push_str(&format!("{what:<width$}{value}     {options}\n"));
+        };
+        let heading = |text: &mut String, title: &str| {
+            text.push_str(&format!("{:-^60}\n", format!(" {title} ")));
+        };
         let bar = "=".repeat(60);
         text.push_str(&format!("{bar}\n{:^60}\n{bar}\n", "Soar Trace Messages"));
-        text.push_str(&format!("Trace level {}\n", self.agent.settings().watch_level));
-        text.push_str(&format!("{:-^60}\n", " Level 1 "));
-        row(&mut text, "Operator decisions and states", on_off(categories.decisions), "-d");
-        text.push_str(&format!("{:-^60}\n", " Level 2 "));
-        row(&mut text, "Phases", on_off(categories.phases), "-p");
-        row(&mut text, "State removals caused by GDS violation", on_off(categories.gds), "-g");
-        text.push_str(&format!("{:-^60}\n", " Level 3: Rule firings "));
-        for (what, option) in [
-            ("Default rules", "-D"),
-            ("User rules", "-u"),
-            ("Chunks", "-c"),
-            ("Justifications", "-j"),
-            ("Templates", "-T"),
+        heading(&mut text, "Level 1");
+        row(
+            &mut text,
+            "Operator decisions and states",
+            on_off(categories.decisions),
+            "-d, --decisions",
+        );
+        heading(&mut text, "Level 2");
+        row(&mut text, "Phases", on_off(categories.phases), "-p, --phases");
+        row(
+            &mut text,
+            "Chunking warnings",
+            on_off(categories.chunk_warnings),
+            "-C, --chunk-warnings",
+        );
+        row(
+            &mut text,
+            "State removals caused by GDS violation",
+            on_off(categories.gds),
+            "-g, --gds",
+        );
+        row(
+            &mut text,
+            "State removals caused by operator consistency checks",
+            on_off(categories.consistency),
+            "-o, --consistency",
+        );
+        heading(&mut text, "Level 3: Rule firings");
+        for (what, options) in [
+            ("Default rules", "-D, --default"),
+            ("User rules", "-u, --user"),
+            ("Chunks", "-c, --chunks"),
+            ("Justifications", "-j, --justifications"),
+            ("Templates", "-T, --template"),
         ] {
-            row(&mut text, what, on_off(categories.productions), option);
+            row(&mut text, what, on_off(categories.productions), options);
         }
         row(
             &mut text,
             "Firings inhibited by higher-level firings",
             on_off(categories.waterfall),
-            "-W",
+            "-W, --waterfall",
         );
-        text.push_str(&format!("{:-^60}\n", " Level 4 "));
-        row(&mut text, "WME additions and removals", on_off(categories.wmes), "-w");
-        text.push_str(&format!("{:-^60}\n", " Level 5 "));
-        row(&mut text, "Preferences", on_off(categories.preferences), "-r");
-        text.push_str(&format!("{:-^60}\n", " Additional Trace Messages "));
-        row(&mut text, "Assertions of rules and preferences", on_off(categories.assertions), "-A");
-        let backtracing = self.agent.settings().trace.backtracing;
-        row(&mut text, "Chunking dependency analysis", on_off(backtracing), "-b");
-        row(&mut text, "Goal dependency set changes", on_off(categories.gds_wmes), "-G");
-        row(&mut text, "Episodic memory recording and queries", on_off(categories.epmem), "-e");
+        heading(&mut text, "Level 4");
+        row(&mut text, "WME additions and removals", on_off(categories.wmes), "-w, --wmes");
+        heading(&mut text, "Level 5");
+        row(&mut text, "Preferences", on_off(categories.preferences), "-r, --preferences");
+        text.push_str(" \n");
+        heading(&mut text, "Additional General Trace Messages");
+        row(
+            &mut text,
+            "Assertions of rules and preferences",
+            on_off(categories.assertions),
+            "-A, --assertions",
+        );
+        row(
+            &mut text,
+            "Goal dependency set changes",
+            on_off(categories.gds_wmes),
+            "-G, --gds-wmes",
+        );
         row(
             &mut text,
             "Numeric preference calculations",
             on_off(categories.indifferent_selection),
-            "-i",
+            "-i, --indifferent-selection",
         );
+        row(&mut text, "Reinforcement learning value updates", &recorded("rl"), "-R, --rl");
+        row(&mut text, "WME Detail Level", "none", "--nowmes, --timetags, --fullwmes");
+        text.push_str(" \n");
+        heading(&mut text, "Additional Chunking Trace Messages");
+        let backtracing = self.agent.settings().trace.backtracing;
+        row(&mut text, "Dependency analysis", on_off(backtracing), "-b, --backtracing");
         let learning = match (categories.learning, self.agent.settings().trace.learning) {
-            (false, _) | (_, LearningTrace::NoPrint) => "noprint",
-            (true, LearningTrace::Print) => "print",
-            (true, LearningTrace::FullPrint) => "fullprint",
+            (false, _) | (_, LearningTrace::NoPrint) => "none (0)",
+            (true, LearningTrace::Print) => "rule name (1)",
+            (true, LearningTrace::FullPrint) => "full rules (2)",
         };
-        row(&mut text, "Learning level", learning, "-L 0-2");
-        row(&mut text, "Reinforcement learning value updates (not traced)", &recorded("rl"), "-R");
-        row(&mut text, "Semantic memory additions", on_off(categories.smem), "-s");
+        row(&mut text, "Rules learned (verbosity level)", learning, "-L, --learning [0-2]");
+        text.push_str(" \n");
+        heading(&mut text, "Additional Memory System Trace Messages");
         row(
             &mut text,
-            "Working memory activation and forgetting (not traced)",
-            &recorded("wma"),
-            "-a",
+            "Episodic memory recording and queries",
+            on_off(categories.epmem),
+            "-e, --epmem",
         );
-        text.push('\n');
-        row(&mut text, "WME Detail Level", "none", "-n, -t, -f");
+        row(&mut text, "Semantic memory additions", on_off(categories.smem), "-s, --smem");
+        row(&mut text, "Working memory activation and forgetting", &recorded("wma"), "-a, --wma");
+        let untraced: Vec<&str> = [("rl", "--rl"), ("wma", "--wma")]
+            .into_iter()
+            .filter(|(name, _)| recorded(name) == "on")
+            .map(|(_, option)| option)
+            .collect();
+        if !untraced.is_empty() {
+            text.push_str(&format!(
+                "Note: Tern's runtime emits no trace for {}; the setting is recorded.\n",
+                untraced.join(", ")
+            ));
+        }
         text
     }
 
@@ -828,4 +871,64 @@ fn parse_count(value: &str, what: &str) -> Result<u32, CommandError> {
     value.parse::<u32>().ok().filter(|&v| v > 0).ok_or_else(|| {
         CommandError::Usage(format!("{what}: `{value}` is not a positive whole number"))
     })
+}
+
+/// Soar 9.6.3's reply to turning a trace category on or off (`trace --wmes`, `trace -p
+/// remove`, `trace -L 2`); none for the levels and for Tern's own `--productions`.
+fn category_reply(option: &str, on: bool, value: Option<&str>) -> Option<String> {
+    let what = match option {
+        "decisions" => "states created and operators selected",
+        "phases" => "each individual phase",
+        "chunk-warnings" => "warnings when issues detected while learning rules",
+        "gds" => "when a state is removed because of a GDS violation",
+        "consistency" => {
+            "operator proposal consistency messages and any states removed as a result"
+        }
+        "default" => "when rules marked as :default fire",
+        "user" => "when user rules fire",
+        "chunks" => "when chunks fire",
+        "justifications" => "when justifications fire",
+        "template" => "when templates match",
+        "waterfall" => {
+            "when rules do not fire because a higher level rule matches and needs to fire first"
+        }
+        "wmes" => "when working memory elements are added to or removed from memory",
+        "preferences" => "preferences as they are created",
+        "assertions" => "assertions of rule instantiations and the preferences they generate",
+        "gds-wmes" => "all WMEs added or removed from the Goal Dependency Set",
+        "indifferent-selection" => "how Soar calculates and resolves numeric preferences",
+        "rl" => "reinforcement learning value updates and gap intervals",
+        "backtracing" => "chunking's dependency analysis trace messages",
+        "epmem" => "when episodic memory records a new episode or considers an episode in a query",
+        "smem" => "additions to semantic memory",
+        "wma" => {
+            "working memory activations, changed values, and removals caused by forgetting (if \
+             enabled)"
+        }
+        "learning" => {
+            return Some(
+                match value.unwrap_or("print") {
+                    "noprint" | "0" => {
+                        "Will not print any information about chunks or justifications learned."
+                    }
+                    "fullprint" | "2" => {
+                        "Now printing the full chunks and justifications that are learned and any \
+                         chunking issues detected."
+                    }
+                    _ => {
+                        "Now printing the names of chunks and justifications that are learned and \
+                         any chunking issues detected."
+                    }
+                }
+                .to_owned()
+                    + "\n",
+            );
+        }
+        "nowmes" => return Some("Will not print working memory element details.\n".to_owned()),
+        "timetags" => return Some("Will only print working memory element timetags.\n".to_owned()),
+        "fullwmes" => return Some("Will print the full working memory element.\n".to_owned()),
+        _ => return None,
+    };
+    let will = if on { "Now printing" } else { "Will not print" };
+    Some(format!("{will} {what}.\n"))
 }

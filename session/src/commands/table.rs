@@ -383,6 +383,17 @@ pub static COMMANDS: &[CommandSpec] = &[
             trace_category("decisions", 'd', "decisions and states (level 1)"),
             trace_category("phases", 'p', "phases (level 2)"),
             trace_category(
+                "chunk-warnings",
+                'C',
+                "warnings when learning a rule goes wrong (on from level 2)",
+            ),
+            trace_category(
+                "consistency",
+                'o',
+                "operator proposal consistency messages and the states they remove (on from \
+                 level 2)",
+            ),
+            trace_category(
                 "gds",
                 'g',
                 "state removals caused by the goal dependency set (on from level 2)",
