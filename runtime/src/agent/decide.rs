@@ -503,9 +503,10 @@ impl Agent {
         true
     }
 
-    /// Takes the WMEs of values that lost their place in a slot out of working memory.
+    /// Takes the WMEs of values that lost their place in a slot out of working memory, the
+    /// newest first, as Soar walks a slot's WMEs.
     fn remove_losers(&mut self, losers: &[(WmeId, PrefId)]) {
-        for &(wme, _) in losers {
+        for &(wme, _) in losers.iter().rev() {
             self.remove_wme(wme);
             self.check_dependency_set(wme);
         }
@@ -619,7 +620,8 @@ impl Agent {
             let had: ValueSet = kept.iter().map(|&(value, _)| value).collect();
             if !gone.is_empty() {
                 self.slot_mut(slot).acceptable_wmes = kept;
-                for &(value, wme) in &gone {
+                // The newest first, as Soar walks a slot's acceptable preference WMEs.
+                for &(value, wme) in gone.iter().rev() {
                     let selected = self.goals[level - 1].selected;
                     if selected.is_some_and(|(selected, _)| selected == value) {
                         // Soar's order: the operator goes, then its substates, then the
