@@ -174,15 +174,13 @@ impl Agent {
         self.stats.wme_removals += removes.len() as u64;
         // The WME trace comes after what the matcher says of the changes (new matches'
         // warnings, `trace --assertions`), as Soar prints it after the rete has them all.
-        let traced: Vec<TraceEvent> = if self.watching(4) {
+        let traced: Option<Vec<TraceEvent>> = self.watching(4).then(|| {
             let added =
                 adds.iter().rev().map(|&wme| TraceEvent::WmeAdded { wme: self.wme_text(wme) });
             let removed =
                 removes.iter().rev().map(|&wme| TraceEvent::WmeRemoved { wme: self.wme_text(wme) });
             added.chain(removed).collect()
-        } else {
-            Vec::new()
-        };
+        });
         for &wme in removes.iter().rev() {
             self.forget_wme(wme);
         }
@@ -197,7 +195,7 @@ impl Agent {
             self.buffer.removes = removes;
         }
         self.sync_matcher();
-        for event in traced {
+        for event in traced.into_iter().flatten() {
             self.emit(event);
         }
     }
