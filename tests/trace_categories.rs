@@ -74,8 +74,8 @@ fn learning_print_names_each_chunk_and_fullprint_prints_it_as_source() {
     let rule = trace.find("sp {chunk*price*total*t3-1\n").expect(&trace);
     assert!(name < rule, "the name, then the rule:\n{trace}");
     assert!(trace[rule..].contains("-->"), "{trace}");
-    assert!(reply(&mut session, &memory, "trace ?").contains("Learning level"));
-    assert!(reply(&mut session, &memory, "trace ?").contains("fullprint"));
+    assert!(reply(&mut session, &memory, "trace ?").contains("Rules learned (verbosity level)"));
+    assert!(reply(&mut session, &memory, "trace ?").contains(" full rules (2)     -L"));
 
     let (mut session, memory) = new_session();
     let trace = trace_of(
@@ -135,7 +135,7 @@ fn epmem_traces_each_episode_and_each_answer() {
     );
     let table = reply(&mut session, &memory, "trace");
     let row = table.lines().find(|l| l.starts_with("Episodic memory recording")).unwrap();
-    assert!(row.ends_with(" on     -e"), "{table}");
+    assert!(row.ends_with(" on     -e, --epmem"), "{table}");
     let quiet = trace_of(&mut session, &memory, "watch 0\nwatch 1\nrun 2");
     assert!(!quiet.contains("episodic"), "watch 0 turned it off:\n{quiet}");
 }
@@ -279,8 +279,8 @@ fn backtracing_traces_the_dependency_analysis_as_soar_does() {
     let note = reply(&mut session, &memory, "trace --backtracing");
     assert!(!note.contains("--backtracing"), "no note that it is not traced: {note}");
     let table = reply(&mut session, &memory, "trace ?");
-    let row = table.lines().find(|l| l.starts_with("Chunking dependency analysis")).unwrap();
-    assert!(row.ends_with(" on     -b"), "{table}");
+    let row = table.lines().find(|l| l.starts_with("Dependency analysis")).unwrap();
+    assert!(row.ends_with(" on     -b, --backtracing"), "{table}");
     let trace =
         trace_of(&mut session, &memory, "watch 0\ntrace --backtracing\nchunk always\nrun 3");
     // The result, the instantiation that made it, then the local it tested, traced to the
@@ -347,7 +347,7 @@ fn waterfall_shows_each_pass_of_a_wave_and_the_firings_it_holds_back() {
     assert_eq!(trace.matches(held).count(), 1, "{trace}");
     let table = reply(&mut session, &memory, "trace ?");
     let row = table.lines().find(|l| l.starts_with("Firings inhibited")).expect(&table);
-    assert!(row.ends_with(" on     -W"), "{table}");
+    assert!(row.ends_with(" on     -W, --waterfall"), "{table}");
 
     // On from level 3, as in Soar (`watch 3` shows the passes); off below it, and a level
     // sets it.

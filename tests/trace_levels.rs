@@ -26,24 +26,13 @@ const KNOWN_DIFFERENCES: &[(&str, &str)] = &[
         "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
     ),
     (
-        "06-tie-justification.5",
-        "when a substate goes, its WMEs leave in another order than Soar's (Soar removes the goal's architecture links, the memories' links and the slots' WMEs in an order of its own; the same WMEs go)",
-    ),
-    (
         "07-tie-chunking.5",
-        "a chunk's preferences are listed in another order, and the tie substate's retracted preferences are traced where Soar's removal leaves them out",
-    ),
-    (
-        "09-substates.4",
-        "when a substate goes, its WMEs leave in another order than Soar's (Soar removes the goal's architecture links, the memories' links and the slots' WMEs in an order of its own; the same WMEs go)",
+        "a chunk that fires twice in one wave lists its preferences in the other order (the matcher's order of matches), and a removed goal's preferences for a result and for the goal's own objects leave in another order",
     ),
     (
         "09-substates.5",
-        "when a substate goes, its WMEs leave in another order than Soar's (Soar removes the goal's architecture links, the memories' links and the slots' WMEs in an order of its own; the same WMEs go)",
-    ),
-    (
-        "10-conflict-constraint.5",
-        "when a substate goes, its WMEs leave in another order than Soar's (Soar removes the goal's architecture links, the memories' links and the slots' WMEs in an order of its own; the same WMEs go)",
+        "rules that match in one wave fire in another order than Soar's, so a removed goal's \
+         preferences, which leave in the order they came, are listed in another order",
     ),
     (
         "11-rhs-functions.5",
@@ -88,10 +77,6 @@ const KNOWN_DIFFERENCES: &[(&str, &str)] = &[
          Soar's",
     ),
     (
-        "24-nested-removal.5",
-        "when a substate goes, its WMEs leave in another order than Soar's (Soar removes the goal's architecture links, the memories' links and the slots' WMEs in an order of its own; the same WMEs go)",
-    ),
-    (
         "26-structure-printing.5",
         "deep-copy makes its WMEs in another order than Soar's (KNOWN_DIFFERENCES in tests/differential.rs)",
     ),
@@ -100,17 +85,13 @@ const KNOWN_DIFFERENCES: &[(&str, &str)] = &[
         "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
     ),
     (
-        "28-halt-interrupt-limits.5",
-        "when a substate goes, its WMEs leave in another order than Soar's (Soar removes the goal's architecture links, the memories' links and the slots' WMEs in an order of its own; the same WMEs go)",
-    ),
-    (
         "29-reject-and-requeue.5",
         "instantiations that lose their match in one wave are retracted in another order than \
          Soar's",
     ),
     (
         "31-result-support.5",
-        "Tern does not print Soar's warning for a result whose chunk or justification would have no conditions",
+        "a justification keeps the substate rule's persistent reject among its results, where Soar's leaves it out, and a removed goal's preferences leave in another order",
     ),
 ];
 
@@ -200,12 +181,21 @@ fn traces_at_each_level_are_soars() {
             .expect("the recording reads")
             .replace("Interrupt received.", "")
             .replace("This Agent halted.", "");
-        // Tern names each learned rule at level 1 and up (`Learned chunk*...`), where
-        // Soar's default is `--learning noprint` (docs/LANGUAGE.md): those lines are left out.
-        let tern: String = tern_live(name, level)
-            .split_inclusive('\n')
-            .filter(|line| !line.starts_with("Learned "))
-            .collect();
+        // Tern names each learned rule at level 1 and up (`\nLearned chunk*...`), where
+        // Soar's default is `--learning noprint` (docs/LANGUAGE.md): those lines are left out,
+        // with the empty line their newline made after a line that had ended.
+        let mut kept: Vec<&str> = Vec::new();
+        let live = tern_live(name, level);
+        for line in live.split_inclusive('\n') {
+            if line.starts_with("Learned ") {
+                if kept.last() == Some(&"\n") {
+                    kept.pop();
+                }
+                continue;
+            }
+            kept.push(line);
+        }
+        let tern: String = kept.concat();
         let tern = first_lines(&tern, LINES);
         // TERN_TRACE_LEVELS_DUMP=DIR keeps Tern's text of each recording in DIR, to diff.
         if let Some(dir) = std::env::var_os("TERN_TRACE_LEVELS_DUMP") {

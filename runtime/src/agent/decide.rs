@@ -990,16 +990,20 @@ impl Agent {
             } else {
                 (std::mem::take(&mut impasse.items), impasse.item_count.take())
             };
+            // Soar's order: the count, then the items that go, the newest first.
+            if let Some(wme) = count_wme {
+                self.remove_wme(wme);
+            }
             let mut kept = Vec::new();
-            for (value, wme) in list {
-                if wanted.contains(&value) {
-                    kept.push((value, wme));
-                } else {
+            for &(value, wme) in list.iter().rev() {
+                if !wanted.contains(&value) {
                     self.remove_wme(wme);
                 }
             }
-            if let Some(wme) = count_wme {
-                self.remove_wme(wme);
+            for (value, wme) in list {
+                if wanted.contains(&value) {
+                    kept.push((value, wme));
+                }
             }
             for &value in &wanted {
                 if !kept.iter().any(|&(v, _)| v == value) {
@@ -1024,8 +1028,13 @@ impl Agent {
         }
     }
 
-    /// Removes every goal below `level`, the lowest first, with what they made.
+    /// Removes every goal below `level`, the lowest first, with what they made, in Soar's
+    /// order: for each goal its preferences, its operator, its impasse's items and its
+    /// impasse WMEs (the newest first); then the acceptable preference WMEs of their operator
+    /// slots; the states themselves, their links to the memories and what the goals' rules
+    /// made are left to garbage collection, which takes the states in the order they went.
     pub(crate) fn remove_goals_below(&mut self, level: u32, reason: &str) {
+        let mut acceptables: Vec<WmeId> = Vec::new();
         while self.goals.len() > level as usize {
             let goal = self.goals.pop().expect("checked above");
             if self.watching(2) {
@@ -1046,15 +1055,40 @@ impl Agent {
                 self.remove_wme(wme);
             }
             if let Some(impasse) = &goal.impasse {
-                for &(_, wme) in impasse.items.iter().chain(impasse.non_numeric.iter()) {
-                    self.remove_wme(wme);
-                }
-                for wme in [impasse.item_count, impasse.non_numeric_count].into_iter().flatten() {
-                    self.remove_wme(wme);
+                // Each kind's count, then its items, the newest first, as Soar's.
+                for (count, items) in [
+                    (impasse.item_count, &impasse.items),
+                    (impasse.non_numeric_count, &impasse.non_numeric),
+                ] {
+                    if let Some(wme) = count {
+                        self.remove_wme(wme);
+                    }
+                    for &(_, wme) in items.iter().rev() {
+                        self.remove_wme(wme);
+                    }
                 }
             }
-            for &wme in &goal.architecture_wmes {
+            // The impasse WMEs, the newest first; the state's links to the reward and the
+            // memories stay for garbage collection. The superstate is not a candidate for
+            // it: it is a goal that stays, or one removed in its turn.
+            let superstate_attr = self.symbols.constants.symbol("superstate");
+            let mut impasse_wmes: Vec<WmeId> = goal
+                .architecture_wmes
+                .iter()
+                .copied()
+                .filter(|&wme| {
+                    let data = self.memory.wme(wme);
+                    data.id == goal.id && !data.value.is_identifier()
+                        || data.attr == superstate_attr
+                })
+                .collect();
+            impasse_wmes.sort_by_key(|&wme| std::cmp::Reverse(self.memory.wme(wme).timetag));
+            for wme in impasse_wmes {
+                let unlinked = self.buffer.unlinked.len();
                 self.remove_wme(wme);
+                if self.memory.wme(wme).attr == superstate_attr {
+                    self.buffer.unlinked.truncate(unlinked);
+                }
             }
             for &wme in &goal.dependencies {
                 if let Some(Some(info)) = self.wme_info.get_mut(wme.index()) {
@@ -1066,13 +1100,10 @@ impl Agent {
             {
                 self.pending_index.remove(&match_id.0);
             }
-            // The operator slot goes with the state.
+            // The operator slot goes with the state; its acceptable preference WMEs go after
+            // every goal's impasse.
             let slot = goal.operator_slot;
-            let acceptable: Vec<WmeId> =
-                self.slot_ref(slot).acceptable_wmes.iter().map(|&(_, w)| w).collect();
-            for wme in acceptable {
-                self.remove_wme(wme);
-            }
+            acceptables.extend(self.slot_ref(slot).acceptable_wmes.iter().rev().map(|&(_, w)| w));
             let preferences: Vec<PrefId> =
                 self.slot_ref(slot).preferences.iter().flatten().copied().collect();
             self.remove_together(|agent| {
@@ -1087,6 +1118,9 @@ impl Agent {
                 data.is_goal = false;
             }
             self.buffer.unlinked.push(id);
+        }
+        for wme in acceptables {
+            self.remove_wme(wme);
         }
     }
 

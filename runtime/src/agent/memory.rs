@@ -269,30 +269,29 @@ impl Agent {
     /// the identifiers that changed, not the whole of working memory. Removing a garbage
     /// object unlinks its children, which the next round looks at.
     fn collect_garbage(&mut self) {
-        // The two lists trade places each round, so neither is allocated afresh.
-        let mut unlinked = std::mem::take(&mut self.buffer.unlinked_spare);
-        loop {
-            std::mem::swap(&mut unlinked, &mut self.buffer.unlinked);
-            if unlinked.is_empty() {
-                break;
+        // Soar's order: the identifiers in the order they lost links, each garbage one
+        // removed with, depth first, the garbage it leaves (the last unlinked first). The
+        // stack holds the rest, the next on top.
+        let mut stack = std::mem::take(&mut self.buffer.unlinked_spare);
+        stack.clear();
+        stack.extend(self.buffer.unlinked.drain(..).rev());
+        while let Some(id) = stack.pop() {
+            if self.symbols.identifiers.is_goal(id) || self.is_io_link(id) {
+                continue;
             }
-            let mut garbage: SmallVec<[Symbol; 8]> = SmallVec::new();
-            for &id in &unlinked {
-                if self.symbols.identifiers.is_goal(id) || self.is_io_link(id) {
-                    continue;
-                }
-                if self.link_count(id) == 0 || !self.reaches_a_state(id) {
-                    garbage.push(id);
-                }
+            if !self.memory.of_id(id).any(|wme| !self.is_being_removed(wme))
+                && self.slots_of_id.get(&id).is_none()
+            {
+                // Nothing left to remove (already collected, or an empty object).
+                continue;
             }
-            unlinked.clear();
-            garbage.sort();
-            garbage.dedup();
-            for id in garbage {
+            if self.link_count(id) == 0 || !self.reaches_a_state(id) {
                 self.remove_object(id);
+                stack.extend(self.buffer.unlinked.drain(..));
             }
         }
-        self.buffer.unlinked_spare = unlinked;
+        self.buffer.unlinked.clear();
+        self.buffer.unlinked_spare = stack;
     }
 
     fn is_io_link(&self, id: Symbol) -> bool {
