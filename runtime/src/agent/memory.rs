@@ -287,7 +287,7 @@ impl Agent {
             }
             if self.link_count(id) == 0 || !self.reaches_a_state(id) {
                 self.remove_object(id);
-                stack.extend(self.buffer.unlinked.drain(..));
+                stack.append(&mut self.buffer.unlinked);
             }
         }
         self.buffer.unlinked.clear();
