@@ -1034,6 +1034,9 @@ impl Agent {
     /// slots; the states themselves, their links to the memories and what the goals' rules
     /// made are left to garbage collection, which takes the states in the order they went.
     pub(crate) fn remove_goals_below(&mut self, level: u32, reason: &str) {
+        if self.goals.len() <= level as usize {
+            return;
+        }
         let mut acceptables: Vec<WmeId> = Vec::new();
         while self.goals.len() > level as usize {
             let goal = self.goals.pop().expect("checked above");

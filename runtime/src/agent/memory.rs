@@ -31,9 +31,6 @@ pub(crate) struct Buffer {
     pub removing: Vec<bool>,
     /// Identifiers that lost a link in this batch.
     pub unlinked: Vec<Symbol>,
-    /// An empty list with room, swapped with `unlinked` as garbage collection works through
-    /// it (always empty between collections).
-    unlinked_spare: Vec<Symbol>,
     /// Garbage collection: which identifiers (by index) a walk has visited.
     reached: Vec<bool>,
     /// Garbage collection: identifiers still to visit.
@@ -195,8 +192,10 @@ impl Agent {
             self.buffer.removes = removes;
         }
         self.sync_matcher();
-        for event in traced.into_iter().flatten() {
-            self.emit(event);
+        if let Some(traced) = traced {
+            for event in traced {
+                self.emit(event);
+            }
         }
     }
 
@@ -271,27 +270,26 @@ impl Agent {
     fn collect_garbage(&mut self) {
         // Soar's order: the identifiers in the order they lost links, each garbage one
         // removed with, depth first, the garbage it leaves (the last unlinked first). The
-        // stack holds the rest, the next on top.
-        let mut stack = std::mem::take(&mut self.buffer.unlinked_spare);
-        stack.clear();
-        stack.extend(self.buffer.unlinked.drain(..).rev());
-        while let Some(id) = stack.pop() {
+        // list is turned into a stack, the next on top; removing an object pushes what it
+        // unlinked on top.
+        if self.buffer.unlinked.is_empty() {
+            return;
+        }
+        self.buffer.unlinked.reverse();
+        while let Some(id) = self.buffer.unlinked.pop() {
             if self.symbols.identifiers.is_goal(id) || self.is_io_link(id) {
                 continue;
             }
-            if !self.memory.of_id(id).any(|wme| !self.is_being_removed(wme))
-                && self.slots_of_id.get(&id).is_none()
-            {
-                // Nothing left to remove (already collected, or an empty object).
-                continue;
-            }
             if self.link_count(id) == 0 || !self.reaches_a_state(id) {
+                // An identifier met twice is collected once.
+                if self.memory.of_id(id).all(|wme| self.is_being_removed(wme))
+                    && self.slots_of_id.get(&id).is_none()
+                {
+                    continue;
+                }
                 self.remove_object(id);
-                stack.append(&mut self.buffer.unlinked);
             }
         }
-        self.buffer.unlinked.clear();
-        self.buffer.unlinked_spare = stack;
     }
 
     fn is_io_link(&self, id: Symbol) -> bool {
