@@ -16,23 +16,6 @@ use suite::Exception;
 const KNOWN_DIFFERENCES: &[Exception] = &[
     Exception {
         case: "26-structure-printing",
-        item: "after: print --depth 2 --internal s1",
-        reason: "deep-copy makes the same identifiers and WMEs as Soar, but its WMEs get their \
-                 time tags in another order (Soar's: the root's first attribute, then each \
-                 copied object's WMEs in an order its preference list gives)",
-    },
-    Exception {
-        case: "26-structure-printing",
-        item: "after: print --exact (* ^name *)",
-        reason: "a pattern's WMEs are listed by time tag: the deep-copy order above",
-    },
-    Exception {
-        case: "26-structure-printing",
-        item: "after: print --internal --depth 4 d1",
-        reason: "the copy's time tags, as above",
-    },
-    Exception {
-        case: "26-structure-printing",
         item: "after: preferences s1 operator --names",
         reason: "`preferences` has Tern's layout (docs/LANGUAGE.md): no trailing spaces, one \
                  blank line between sections, no `selection probabilities` section",

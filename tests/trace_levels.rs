@@ -78,7 +78,7 @@ const KNOWN_DIFFERENCES: &[(&str, &str)] = &[
     ),
     (
         "26-structure-printing.5",
-        "deep-copy makes its WMEs in another order than Soar's (KNOWN_DIFFERENCES in tests/differential.rs)",
+        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches)",
     ),
     (
         "27-excise-and-source.5",

@@ -29,6 +29,8 @@ struct Evaluator<'a> {
     bindings: Vec<Option<Symbol>>,
     level: u32,
     decisions: u64,
+    /// The attributes of an identifier's slots in the order they were made.
+    slot_order: &'a dyn Fn(Symbol) -> SmallVec<[Symbol; 8]>,
     /// Each bad call's message, with where the firing's written text stood when it was
     /// made, so that the two are shown in the order the actions ran.
     errors: Vec<(usize, String)>,
@@ -74,6 +76,7 @@ impl Evaluator<'_> {
                     effects: self.effects,
                     decisions: self.decisions,
                     level: self.level,
+                    slot_order: Some(self.slot_order),
                 };
                 match self.functions.call(call.function, &mut rhs_call, &args) {
                     Ok(result) => result,
@@ -303,6 +306,15 @@ impl Agent {
             }
             None => None,
         };
+        let (slots_of_id, slots) = (&self.slots_of_id, &self.slots);
+        let slot_order = move |id: Symbol| -> SmallVec<[Symbol; 8]> {
+            slots_of_id
+                .get(&id)
+                .map(|list| {
+                    list.iter().filter_map(|slot| slots.get(slot.0)).map(|s| s.attr).collect()
+                })
+                .unwrap_or_default()
+        };
         let mut evaluator = Evaluator {
             symbols: &mut self.symbols,
             memory: &self.memory,
@@ -312,6 +324,7 @@ impl Agent {
             bindings,
             level: match_level,
             decisions: self.stats.decisions,
+            slot_order: &slot_order,
             errors: Vec::new(),
         };
         let mut made: SmallVec<[Made; 4]> = SmallVec::new();

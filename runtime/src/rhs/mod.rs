@@ -30,6 +30,7 @@ mod tests;
 use std::time::SystemTime;
 
 use rustc_hash::FxHashMap;
+use smallvec::SmallVec;
 use tern_compiler::symbols::Symbol;
 use tern_compiler::{Arity, FunctionId, FunctionSignatures, FunctionUse};
 
@@ -174,6 +175,9 @@ pub struct RhsCall<'a> {
     pub decisions: u64,
     /// The goal level new identifiers are made at (the firing's match goal).
     pub level: u32,
+    /// The attributes of an identifier's slots in the order its slots were made, when the
+    /// caller keeps slots (the agent does): `deep-copy` walks them newest first, as Soar does.
+    pub slot_order: Option<&'a dyn Fn(Symbol) -> SmallVec<[Symbol; 8]>>,
 }
 
 impl std::fmt::Debug for RhsCall<'_> {
@@ -271,8 +275,14 @@ impl RhsCall<'_> {
         for slot in &mut slots {
             slot.wmes.sort_by_key(|wme| std::cmp::Reverse(wme.timetag));
         }
+        // Newest slot first: by when the slot was made where that is known (WMEs outside
+        // slots count as the oldest), else by the time tag of its oldest WME.
+        let made: SmallVec<[Symbol; 8]> =
+            self.slot_order.map(|order| order(id)).unwrap_or_default();
         slots.sort_by_key(|slot| {
-            std::cmp::Reverse(slot.wmes.iter().map(|wme| wme.timetag).min().unwrap_or(0))
+            let rank = made.iter().position(|&attr| attr == slot.attr).map_or(0, |at| at + 1);
+            let oldest = slot.wmes.iter().map(|wme| wme.timetag).min().unwrap_or(0);
+            std::cmp::Reverse((rank, oldest))
         });
         if which == SlotWmes::WithInput && !io.is_empty() {
             io.sort_by_key(|wme| std::cmp::Reverse(wme.timetag));

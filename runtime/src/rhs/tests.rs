@@ -72,6 +72,7 @@ impl Harness {
             effects: &mut self.effects,
             decisions: self.decisions,
             level: 1,
+            slot_order: None,
         };
         self.functions.call(id, &mut call, args)
     }
@@ -110,6 +111,7 @@ impl Harness {
             effects: &mut self.effects,
             decisions: 0,
             level: 1,
+            slot_order: None,
         };
         call.text(symbol)
     }
