@@ -16,18 +16,7 @@ use std::sync::{Arc, Mutex};
 use tern_session::{Session, SessionOptions, SharedOutput, SourceText};
 
 /// Fixtures whose chunks are Soar's only up to renaming and order, with why.
-const NOT_EXACT: &[(&str, &str)] = &[
-    (
-        "ebc/rl-numeric-preference",
-        "the two evaluation rules fire in one wave in the other order than Soar's (the \
-         matcher's order), so the chunks' numbers t1-1 and t1-2 are swapped",
-    ),
-    (
-        "chunks/support",
-        "the two rules returning results fire in one wave in the other order than Soar's (the \
-         matcher's order), so the chunks' numbers t3-1 and t3-2 are swapped",
-    ),
-];
+const NOT_EXACT: &[(&str, &str)] = &[];
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))

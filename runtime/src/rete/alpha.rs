@@ -4,10 +4,15 @@
 //! they fix, and to what). A WME looks up only the key shapes that some memory uses, so a WME
 //! costs at most sixteen hash lookups however many rules there are. Within a group, memories
 //! whose filters include a numeric threshold on the value (`> K`, `<= K`, ...) are kept in
-//! ordered maps by threshold: a WME visits only the memories whose threshold it passes, not one
-//! memory per rule. Every candidate that has filters still checks all of them. A key with one
-//! memory and no threshold (the common case) keeps that memory in the hash map's slot, so a
-//! WME reaches it with one lookup and no further reads.
+//! ordered maps by threshold: a WME is added only to the memories whose threshold it passes,
+//! not to one memory per rule. Every candidate that has filters still checks all of them. A key
+//! with one memory and no threshold (the common case) keeps that memory in the hash map's
+//! slot, so a WME reaches it with one lookup and no further reads.
+//!
+//! Each key is also a *class*: what Soar calls an alpha memory, which tests only the equality
+//! key (Soar's other constant tests are tests of the join nodes). The matcher keeps, per
+//! class, how many WMEs match the key and the list of nodes a WME of the class activates, in
+//! Soar's order, whatever the filters of the key's memories (see the matcher's header).
 
 use std::cmp::Ordering;
 use std::collections::BTreeMap;
@@ -67,6 +72,8 @@ enum Threshold {
 /// memories with a threshold.
 #[derive(Debug, Default)]
 struct Group {
+    /// The key's class.
+    class: u32,
     /// Memories checked one by one, each with whether it has filters to check.
     linear: Vec<(AlphaMemId, bool)>,
     greater: BTreeMap<(NumberKey, u32), ()>,
@@ -101,8 +108,8 @@ impl Group {
 /// kept in the hash map's own slot, so that dispatching a WME to it reads no other memory.
 #[derive(Debug, Clone, Copy)]
 enum KeyEntry {
-    /// The key's only memory, and whether it has filters to check.
-    One(AlphaMemId, bool),
+    /// The key's only memory, whether it has filters to check, and the key's class.
+    One(AlphaMemId, bool, u32),
     /// An index into the groups.
     Group(u32),
 }
@@ -123,13 +130,33 @@ pub(crate) struct AlphaDispatch {
     groups: Vec<Group>,
     free_groups: Vec<u32>,
     placements: FxHashMap<AlphaMemId, Placement>,
+    /// How many class numbers were given out; freed ones are reused.
+    classes: u32,
+    free_classes: Vec<u32>,
 }
 
 /// A candidate memory for a WME, with whether its filters must still be checked.
 pub(crate) type Candidate = (AlphaMemId, bool);
 
+/// A class a WME belongs to, with the end of its memories among the candidates (they are the
+/// candidates after the previous class's end).
+pub(crate) type ClassRun = (u32, u32);
+
+/// What registering a memory did to its key's class.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Registered {
+    pub class: u32,
+    /// The key had no memory before: the class is new.
+    pub new_class: bool,
+}
+
 impl AlphaDispatch {
-    pub(crate) fn register(&mut self, id: AlphaMemId, memory: &AlphaMemory, symbols: &SymbolTable) {
+    pub(crate) fn register(
+        &mut self,
+        id: AlphaMemId,
+        memory: &AlphaMemory,
+        symbols: &SymbolTable,
+    ) -> Registered {
         let filtered = !memory.filters.is_empty();
         let threshold = threshold_of(memory, symbols);
         let placement = match threshold {
@@ -138,11 +165,19 @@ impl AlphaDispatch {
         };
         self.placements.insert(id, placement);
         self.shape_counts[shape_slot(&memory.key)] += 1;
-        if threshold.is_none() && self.keys.get(&memory.key).is_none() {
-            self.keys.insert(memory.key, KeyEntry::One(id, filtered));
-            return;
+        let existing = self.keys.get(&memory.key);
+        let registered = match existing {
+            Some(KeyEntry::One(_, _, class)) => Registered { class, new_class: false },
+            Some(KeyEntry::Group(group)) => {
+                Registered { class: self.groups[group as usize].class, new_class: false }
+            }
+            None => Registered { class: self.new_class(), new_class: true },
+        };
+        if threshold.is_none() && existing.is_none() {
+            self.keys.insert(memory.key, KeyEntry::One(id, filtered, registered.class));
+            return registered;
         }
-        let group = self.group_of(memory.key);
+        let group = self.group_of(memory.key, registered.class);
         let group = &mut self.groups[group as usize];
         match threshold {
             Some((threshold, key)) => {
@@ -150,13 +185,21 @@ impl AlphaDispatch {
             }
             None => group.linear.push((id, filtered)),
         }
+        registered
+    }
+
+    fn new_class(&mut self) -> u32 {
+        self.free_classes.pop().unwrap_or_else(|| {
+            self.classes += 1;
+            self.classes - 1
+        })
     }
 
     /// The group of a key, made from its single memory (or from nothing) if need be.
-    fn group_of(&mut self, key: AlphaKey) -> u32 {
+    fn group_of(&mut self, key: AlphaKey, class: u32) -> u32 {
         let single = match self.keys.get(&key).as_ref() {
             Some(KeyEntry::Group(group)) => return *group,
-            Some(KeyEntry::One(id, filtered)) => Some((*id, *filtered)),
+            Some(KeyEntry::One(id, filtered, _)) => Some((*id, *filtered)),
             None => None,
         };
         let group = match self.free_groups.pop() {
@@ -166,21 +209,25 @@ impl AlphaDispatch {
                 u32::try_from(self.groups.len() - 1).expect("too many alpha groups")
             }
         };
+        self.groups[group as usize].class = class;
         self.groups[group as usize].linear.extend(single);
         self.keys.insert(key, KeyEntry::Group(group));
         group
     }
 
-    pub(crate) fn unregister(&mut self, id: AlphaMemId, memory: &AlphaMemory) {
-        let Some(placement) = self.placements.remove(&id) else { return };
+    /// Takes a memory out; returns its class when it was the key's last memory (the class is
+    /// free from then on).
+    pub(crate) fn unregister(&mut self, id: AlphaMemId, memory: &AlphaMemory) -> Option<u32> {
+        let placement = self.placements.remove(&id)?;
         self.shape_counts[shape_slot(&memory.key)] -= 1;
         let group = match self.keys.get(&memory.key).as_ref() {
-            Some(KeyEntry::One(..)) => {
+            Some(KeyEntry::One(_, _, class)) => {
                 self.keys.remove(&memory.key);
-                return;
+                self.free_classes.push(*class);
+                return Some(*class);
             }
             Some(KeyEntry::Group(group)) => *group,
-            None => return,
+            None => return None,
         };
         let entry = &mut self.groups[group as usize];
         match placement {
@@ -193,63 +240,108 @@ impl AlphaDispatch {
                 entry.map(threshold).remove(&(key, id.0));
             }
         }
+        let class = entry.class;
         if entry.is_empty() {
             self.keys.remove(&memory.key);
             self.free_groups.push(group);
-        } else if entry.linear.len() == 1 && !entry.has_thresholds() {
+            self.free_classes.push(class);
+            return Some(class);
+        }
+        if entry.linear.len() == 1 && !entry.has_thresholds() {
             // Back to the fast path.
             let (single, filtered) = entry.linear[0];
             entry.linear.clear();
-            self.keys.insert(memory.key, KeyEntry::One(single, filtered));
+            self.keys.insert(memory.key, KeyEntry::One(single, filtered, class));
             self.free_groups.push(group);
+        }
+        None
+    }
+
+    /// The entry of the key of one shape (the fields it fixes: id = 1, attr = 2, value = 4)
+    /// that a WME matches, if a memory has that key.
+    #[inline]
+    fn key_entry(&self, wme: &Wme, shape: u8) -> Option<KeyEntry> {
+        if self.shape_counts[usize::from(shape) * 2 + usize::from(wme.acceptable)] == 0 {
+            return None;
+        }
+        let key = AlphaKey {
+            id: (shape & 1 != 0).then_some(wme.id),
+            attr: (shape & 2 != 0).then_some(wme.attr),
+            value: (shape & 4 != 0).then_some(wme.value),
+            acceptable: wme.acceptable,
+        };
+        self.keys.get(&key)
+    }
+
+    /// The classes a WME belongs to, in the order Soar visits its alpha memories: by the
+    /// fields the key fixes, none first, then identifier, attribute, both, value, ... (the
+    /// shape's bits).
+    pub(crate) fn classes_of(&self, wme: &Wme, into: &mut Vec<u32>) {
+        for shape in 0..8u8 {
+            match self.key_entry(wme, shape) {
+                None => {}
+                Some(KeyEntry::One(_, _, class)) => into.push(class),
+                Some(KeyEntry::Group(group)) => into.push(self.groups[group as usize].class),
+            }
         }
     }
 
     /// The memories whose equality key matches the WME and whose threshold (if any) it
-    /// passes, each with whether the caller must check its filters.
-    pub(crate) fn candidates(&self, wme: &Wme, symbols: &SymbolTable, into: &mut Vec<Candidate>) {
+    /// passes, each with whether the caller must check its filters, and the classes of those
+    /// keys in Soar's order, each with the end of its memories among the candidates (a class
+    /// may have none the WME passes).
+    pub(crate) fn candidates(
+        &self,
+        wme: &Wme,
+        symbols: &SymbolTable,
+        into: &mut Vec<Candidate>,
+        classes: &mut Vec<ClassRun>,
+    ) {
+        let end = |into: &Vec<Candidate>| u32::try_from(into.len()).expect("too many candidates");
         for shape in 0..8u8 {
-            if self.shape_counts[usize::from(shape) * 2 + usize::from(wme.acceptable)] == 0 {
-                continue;
-            }
-            let key = AlphaKey {
-                id: (shape & 1 != 0).then_some(wme.id),
-                attr: (shape & 2 != 0).then_some(wme.attr),
-                value: (shape & 4 != 0).then_some(wme.value),
-                acceptable: wme.acceptable,
-            };
-            let group = match self.keys.get(&key).as_ref() {
-                None => continue,
-                Some(KeyEntry::One(id, filtered)) => {
-                    into.push((*id, *filtered));
+            let Some(entry) = self.key_entry(wme, shape) else { continue };
+            let group = match entry {
+                KeyEntry::One(id, filtered, class) => {
+                    into.push((id, filtered));
+                    classes.push((class, end(into)));
                     continue;
                 }
-                Some(KeyEntry::Group(group)) => &self.groups[*group as usize],
+                KeyEntry::Group(group) => &self.groups[group as usize],
             };
             into.extend(group.linear.iter().copied());
-            if !group.has_thresholds() {
-                continue;
+            if group.has_thresholds() {
+                self.passed_thresholds(group, wme, symbols, into);
             }
-            let Some(v) = symbols.number(wme.value).map(NumberKey) else { continue };
-            // Thresholded memories have their threshold among their filters, and may have
-            // more: the caller checks them all.
-            let found = |((_, id), _): (&(NumberKey, u32), &())| (AlphaMemId(*id), true);
-            if !group.greater.is_empty() {
-                let below = (Bound::Unbounded, Bound::Excluded((v, 0)));
-                into.extend(group.greater.range(below).map(found));
-            }
-            if !group.greater_or_equal.is_empty() {
-                let up_to = (Bound::Unbounded, Bound::Included((v, u32::MAX)));
-                into.extend(group.greater_or_equal.range(up_to).map(found));
-            }
-            if !group.less.is_empty() {
-                let above = (Bound::Excluded((v, u32::MAX)), Bound::Unbounded);
-                into.extend(group.less.range(above).map(found));
-            }
-            if !group.less_or_equal.is_empty() {
-                let from = (Bound::Included((v, 0)), Bound::Unbounded);
-                into.extend(group.less_or_equal.range(from).map(found));
-            }
+            classes.push((group.class, end(into)));
+        }
+    }
+
+    fn passed_thresholds(
+        &self,
+        group: &Group,
+        wme: &Wme,
+        symbols: &SymbolTable,
+        into: &mut Vec<Candidate>,
+    ) {
+        let Some(v) = symbols.number(wme.value).map(NumberKey) else { return };
+        // Thresholded memories have their threshold among their filters, and may have more:
+        // the caller checks them all.
+        let found = |((_, id), _): (&(NumberKey, u32), &())| (AlphaMemId(*id), true);
+        if !group.greater.is_empty() {
+            let below = (Bound::Unbounded, Bound::Excluded((v, 0)));
+            into.extend(group.greater.range(below).map(found));
+        }
+        if !group.greater_or_equal.is_empty() {
+            let up_to = (Bound::Unbounded, Bound::Included((v, u32::MAX)));
+            into.extend(group.greater_or_equal.range(up_to).map(found));
+        }
+        if !group.less.is_empty() {
+            let above = (Bound::Excluded((v, u32::MAX)), Bound::Unbounded);
+            into.extend(group.less.range(above).map(found));
+        }
+        if !group.less_or_equal.is_empty() {
+            let from = (Bound::Included((v, 0)), Bound::Unbounded);
+            into.extend(group.less_or_equal.range(from).map(found));
         }
     }
 }

@@ -3,14 +3,23 @@
 //! A new rule's nodes are filled from what is already there: a new alpha memory from the WMEs
 //! that pass its tests (found through working memory's attribute and identifier indexes, not
 //! by scanning everything when the key allows it), a new beta node from its parent's tokens.
-//! Excising a rule drops the memories of the nodes the network removed; the production's
-//! fired matches come back as retractions.
+//! Both in the order Soar's would be filled in, and a new node takes its place among its
+//! parent's entries, its group's joins and its class's successors as Soar's does (see the
+//! matcher's header). Excising a rule drops the memories of the nodes the network removed;
+//! the production's fired matches come back as retractions.
 
+use rustc_hash::FxHashMap;
 use smallvec::SmallVec;
-use tern_compiler::network::{Added, AlphaMemId, Excised, JoinTest, Location, NodeId, NodeKind};
+use tern_compiler::network::{
+    Added, AlphaMemId, Excised, JoinSpec, JoinTest, Location, NodeId, NodeKind, ROOT,
+};
+use tern_grammar::ast::Relation;
 
 use super::alpha::passes_filters;
-use super::{Context, EMPTY_ALPHA, EMPTY_NODE, Matcher, NONE, Tag, TestSet, TokenKey};
+use super::{
+    ClassState, Context, EMPTY_ALPHA, EMPTY_CLASS, EMPTY_NODE, GROUP, GroupKey, GroupState,
+    Matcher, NONE, Tag, TestSet, TokenKey,
+};
 use crate::wm::WmeId;
 
 impl Matcher {
@@ -41,8 +50,13 @@ impl Matcher {
         self.alpha[memory.index()] = EMPTY_ALPHA;
         self.alpha[memory.index()].live = true;
         let definition = context.network.alpha_memory(memory);
-        self.dispatch.register(memory, definition, context.symbols);
-        // The WMEs that belong in it, found through the narrowest index the key allows.
+        let registered = self.dispatch.register(memory, definition, context.symbols);
+        let class = registered.class;
+        self.alpha[memory.index()].class = class;
+        if self.classes.len() <= class as usize {
+            self.classes.resize(class as usize + 1, EMPTY_CLASS);
+        }
+        // The WMEs of the key, found through the narrowest index the key allows.
         let key = definition.key;
         let candidates: Vec<WmeId> = if let Some(attr) = key.attr {
             context.memory.with_attr(attr).collect()
@@ -51,19 +65,42 @@ impl Matcher {
         } else {
             context.memory.iter().map(|(wme_id, _)| wme_id).collect()
         };
-        // Oldest first, as they were added.
-        for wme_id in candidates.into_iter().rev() {
+        let mut of_key: Vec<(WmeId, u64)> = candidates
+            .into_iter()
+            .filter(|&wme_id| {
+                let wme = context.memory.wme(wme_id);
+                wme.acceptable == key.acceptable
+                    && key.id.is_none_or(|id| id == wme.id)
+                    && key.attr.is_none_or(|attr| attr == wme.attr)
+                    && key.value.is_none_or(|value| value == wme.value)
+            })
+            .map(|wme_id| {
+                let entered = self.wme_links.get(wme_id.index()).map_or(0, |links| links.entered);
+                (wme_id, entered)
+            })
+            .collect();
+        if registered.new_class {
+            let count = u32::try_from(of_key.len()).expect("too many WMEs");
+            self.classes[class as usize] =
+                ClassState { count, created: self.entered, ..EMPTY_CLASS };
+        }
+        // Soar fills a new alpha memory from the WMEs already there, newest first, each put
+        // first: it holds them oldest first, the reverse of what arrives later (newest first).
+        // A memory of a class that is not new holds them as the class does: those that came
+        // after the class newest first, then those it was made with, oldest first. Items go in
+        // first, so they are added in the reverse of that order.
+        let created = self.classes[class as usize].created;
+        of_key.sort_unstable_by_key(|&(_, entered)| {
+            if entered <= created { (0, u64::MAX - entered) } else { (1, entered) }
+        });
+        for (wme_id, _) in of_key {
             let wme = *context.memory.wme(wme_id);
-            let key_matches = wme.acceptable == key.acceptable
-                && key.id.is_none_or(|id| id == wme.id)
-                && key.attr.is_none_or(|attr| attr == wme.attr)
-                && key.value.is_none_or(|value| value == wme.value);
-            if key_matches && passes_filters(&definition.filters, &wme, context.symbols) {
+            if passes_filters(&definition.filters, &wme, context.symbols) {
                 if self.wme_links.len() <= wme_id.index() {
                     self.wme_links.resize(wme_id.index() + 1, super::EMPTY_WME_LINKS);
                 }
                 // No node reads the memory yet, so adding the item activates nothing.
-                self.alpha_activation(context, memory, wme_id, &wme);
+                self.add_item(memory, wme_id, &wme);
             }
         }
     }
@@ -78,7 +115,10 @@ impl Matcher {
             NodeKind::Root => Tag::Root,
             NodeKind::Join(_) => Tag::Join,
             NodeKind::Negative(_) => Tag::Negative,
-            NodeKind::Ncc { .. } => Tag::Ncc,
+            NodeKind::Ncc { partner } => {
+                state.aux = partner.0;
+                Tag::Ncc
+            }
             NodeKind::NccPartner { ncc, levels } => {
                 state.aux = ncc.0;
                 state.levels = *levels;
@@ -106,44 +146,231 @@ impl Matcher {
         self.nodes[node.index()] = state;
 
         match &definition.kind {
-            NodeKind::Join(spec) | NodeKind::Negative(spec) => {
-                let memory = spec.alpha;
-                self.alpha[memory.index()].readers.push(node);
-                if let Some(test) = spec.hash_test() {
-                    self.add_alpha_index(context, memory, test.field);
-                    let indexed_node =
-                        if matches!(definition.kind, NodeKind::Join(_)) { parent } else { node.0 };
-                    self.add_token_index(context, indexed_node, test.other);
+            NodeKind::Join(spec) => {
+                self.index_for(context, node, parent, spec, true);
+                self.nodes[node.index()].ancestor = self.nearest_ancestor_of_class(node.0);
+                self.place_in_group(node.0, parent, group_key(spec, definition.level));
+                // As Soar makes a positive join: linked on both sides, then unlinked from its
+                // class if the parent has no token, or else from its group if the class has
+                // no WME.
+                self.link_left(node.0);
+                self.link_right(node.0);
+                if self.nodes[parent as usize].active_count == 0 {
+                    self.unlink_right(node.0);
                 }
-                let is_join = matches!(definition.kind, NodeKind::Join(_));
-                if !is_join || self.alpha[memory.index()].count > 0 {
-                    self.link_left(node.0, parent);
-                }
-                if is_join
-                    && self.alpha[memory.index()].count > 0
-                    && self.nodes[parent as usize].active_count > 0
+                let class = self.alpha[spec.alpha.index()].class;
+                if self.classes[class as usize].count == 0 && self.nodes[node.index()].right_linked
                 {
-                    self.link_right(node.0);
+                    self.unlink_left(node.0);
                 }
-                if is_join && self.alpha[memory.index()].count == 0 {
-                    // Nothing to join with yet.
+                if self.nodes[parent as usize].active_count == 0 {
                     return;
                 }
+                // Its tokens as Soar fills the memory below a new join: each WME of its alpha
+                // memory in turn joined with the parent's tokens.
+                let mut items: SmallVec<[u32; 8]> = SmallVec::new();
+                let mut item = self.alpha[spec.alpha.index()].first_item;
+                while item != NONE {
+                    items.push(self.items[item as usize].wme);
+                    item = self.items[item as usize].next_in_memory;
+                }
+                for wme_id in items {
+                    let wme = *context.memory.wme(WmeId(wme_id));
+                    self.right_activation(context, node, WmeId(wme_id), &wme);
+                }
             }
-            _ => self.link_left(node.0, parent),
-        }
-        // Fill from the parent's tokens that it passes on.
-        let mut parent_tokens: SmallVec<[u32; 8]> = SmallVec::new();
-        let mut token = self.nodes[parent as usize].first_token;
-        while token != NONE {
-            if self.is_active(token) {
-                parent_tokens.push(token);
+            NodeKind::Negative(spec) => {
+                self.index_for(context, node, parent, spec, false);
+                self.nodes[node.index()].ancestor = self.nearest_ancestor_of_class(node.0);
+                self.insert_entry_first(parent, node.0);
+                // Soar links a new negative node to its class, fills it, and unlinks it again
+                // if no token came.
+                self.link_right(node.0);
+                self.fill_from_parent(context, node.0, parent);
+                if self.nodes[node.index()].token_count == 0 {
+                    self.unlink_right(node.0);
+                }
             }
-            token = self.tokens[token as usize].next_in_node;
+            NodeKind::Ncc { partner } => {
+                // The subnetwork's top goes first among the parent's entries, the NCC node
+                // right after it.
+                let bottom = context.network.node(*partner).parent.expect("a partner has one");
+                let mut top = bottom;
+                while let Some(above) = context.network.node(top).parent
+                    && above.0 != parent
+                {
+                    top = above;
+                }
+                let top_entry = match self.nodes[top.index()].tag {
+                    Tag::Join => self.nodes[top.index()].aux | GROUP,
+                    _ => top.0,
+                };
+                self.move_entry_first(parent, top_entry);
+                self.insert_entry_after(top_entry, node.0);
+                self.fill_from_parent(context, node.0, parent);
+            }
+            NodeKind::NccPartner { .. } | NodeKind::Production(_) => {
+                self.insert_entry_first(parent, node.0);
+                self.fill_from_parent(context, node.0, parent);
+            }
+            NodeKind::Root => unreachable!("the root is never made"),
         }
-        // Oldest first.
-        for token in parent_tokens.into_iter().rev() {
-            self.left_activation(context, node.0, token);
+    }
+
+    /// The indexes a new join or negative node looks WMEs and tokens up by.
+    fn index_for(
+        &mut self,
+        context: Context<'_>,
+        node: NodeId,
+        parent: u32,
+        spec: &JoinSpec,
+        is_join: bool,
+    ) {
+        if let Some(test) = spec.hash_test() {
+            self.add_alpha_index(context, spec.alpha, test.field);
+            let indexed_node = if is_join { parent } else { node.0 };
+            self.add_token_index(context, indexed_node, test.other);
+        }
+    }
+
+    /// Left-activates a new node with each token its parent passes on, in the order Soar
+    /// finds them.
+    fn fill_from_parent(&mut self, context: Context<'_>, node: u32, parent: u32) {
+        for token in self.replayed_tokens(parent) {
+            self.left_activation(context, node, token);
+        }
+    }
+
+    /// The tokens a node passes on, in the order Soar hands them to a new child: the root's
+    /// one token; a negative or NCC node's unblocked tokens, newest first; a join's tokens
+    /// as its right activations would make them again, by the WMEs of its alpha memory in
+    /// turn, each with the parent's tokens newest first.
+    fn replayed_tokens(&self, node: u32) -> Vec<u32> {
+        let state = &self.nodes[node as usize];
+        match state.tag {
+            Tag::Root => vec![self.root_token],
+            Tag::Negative | Tag::Ncc => {
+                let mut list = Vec::new();
+                let mut token = state.first_token;
+                while token != NONE {
+                    if self.is_active(token) {
+                        list.push(token);
+                    }
+                    token = self.tokens[token as usize].next_in_node;
+                }
+                list
+            }
+            Tag::Join => {
+                if state.token_count == 0 {
+                    return Vec::new();
+                }
+                let mut position: FxHashMap<u32, u32> = FxHashMap::default();
+                let mut token = self.nodes[state.parent as usize].first_token;
+                let mut index = 0;
+                while token != NONE {
+                    position.insert(token, index);
+                    index += 1;
+                    token = self.tokens[token as usize].next_in_node;
+                }
+                let mut list = Vec::with_capacity(state.token_count as usize);
+                let mut item = self.alpha[state.memory as usize].first_item;
+                while item != NONE {
+                    let wme = self.items[item as usize].wme;
+                    let mut made: SmallVec<[(u32, u32); 4]> = SmallVec::new();
+                    let mut token = self.wme_links[wme as usize].first_token;
+                    while token != NONE {
+                        let record = &self.tokens[token as usize];
+                        if record.node == node {
+                            made.push((position[&record.parent], token));
+                        }
+                        token = record.next_of_wme;
+                    }
+                    made.sort_unstable();
+                    list.extend(made.into_iter().map(|(_, token)| token));
+                    item = self.items[item as usize].next_in_memory;
+                }
+                list
+            }
+            Tag::Partner | Tag::Production => Vec::new(),
+        }
+    }
+
+    /// A join or negative node's nearest ancestor reading the same class. An NCC node's
+    /// ancestors are its subnetwork's, then its parent's, as in Soar.
+    fn nearest_ancestor_of_class(&self, node: u32) -> u32 {
+        let class = self.alpha[self.nodes[node as usize].memory as usize].class;
+        let mut current = node;
+        loop {
+            let state = &self.nodes[current as usize];
+            current = if state.tag == Tag::Ncc {
+                self.nodes[state.aux as usize].parent
+            } else {
+                state.parent
+            };
+            if current == ROOT.0 || current == NONE {
+                return NONE;
+            }
+            let state = &self.nodes[current as usize];
+            if matches!(state.tag, Tag::Join | Tag::Negative)
+                && self.alpha[state.memory as usize].class == class
+            {
+                return current;
+            }
+        }
+    }
+
+    /// Puts a new join in its parent's group of its key: a group that gets its second join
+    /// moves to the front of the parent's entries (Soar splits its merged memory node), a new
+    /// group goes first.
+    fn place_in_group(&mut self, node: u32, parent: u32, key: GroupKey) {
+        let group = match self.group_ids.get(&(parent, key)) {
+            Some(&group) => {
+                if self.groups[group as usize].members == 1 {
+                    self.move_entry_first(parent, group | GROUP);
+                }
+                self.groups[group as usize].members += 1;
+                group
+            }
+            None => {
+                let record = GroupState {
+                    parent,
+                    key,
+                    first_linked: NONE,
+                    members: 1,
+                    next_entry: NONE,
+                    prev_entry: NONE,
+                };
+                let group = match self.free_groups.pop() {
+                    Some(group) => {
+                        self.groups[group as usize] = record;
+                        group
+                    }
+                    None => {
+                        self.groups.push(record);
+                        u32::try_from(self.groups.len() - 1).expect("too many groups")
+                    }
+                };
+                self.group_ids.insert((parent, key), group);
+                self.insert_entry_first(parent, group | GROUP);
+                group
+            }
+        };
+        self.nodes[node as usize].aux = group;
+    }
+
+    /// A join leaves its group: the last one takes the group away, and a group back to one
+    /// join moves to the front (Soar merges its memory node with the join).
+    fn leave_group(&mut self, node: u32) {
+        let group = self.nodes[node as usize].aux;
+        let record = &mut self.groups[group as usize];
+        record.members -= 1;
+        let (parent, key, members) = (record.parent, record.key, record.members);
+        if members == 0 {
+            self.remove_entry(parent, group | GROUP);
+            self.group_ids.remove(&(parent, key));
+            self.free_groups.push(group);
+        } else if members == 1 {
+            self.move_entry_first(parent, group | GROUP);
         }
     }
 
@@ -159,12 +386,17 @@ impl Matcher {
         if state.indexed[field as usize] > 1 {
             return;
         }
+        // Each bucket keeps the memory's order: the items go in last first.
+        let mut items: SmallVec<[u32; 8]> = SmallVec::new();
         let mut item = state.first_item;
         while item != NONE {
+            items.push(item);
+            item = self.items[item as usize].next_in_memory;
+        }
+        for &item in items.iter().rev() {
             let wme = self.items[item as usize].wme;
             let value = context.memory.wme(WmeId(wme)).field(field);
             self.insert_item_in_bucket(item, field, value);
-            item = self.items[item as usize].next_in_memory;
         }
     }
 
@@ -209,11 +441,16 @@ impl Matcher {
         }
         keys.push((location, 1));
         let level = self.nodes[node as usize].level;
+        // Each bucket keeps the node's order: the tokens go in last first.
+        let mut tokens: SmallVec<[u32; 8]> = SmallVec::new();
         let mut token = self.nodes[node as usize].first_token;
         while token != NONE {
+            tokens.push(token);
+            token = self.tokens[token as usize].next_in_node;
+        }
+        for &token in tokens.iter().rev() {
             let value = self.value_in_own_token(context, token, location, level);
             self.insert_token_in_bucket(token, TokenKey { node, location, value });
-            token = self.tokens[token as usize].next_in_node;
         }
     }
 
@@ -293,15 +530,21 @@ impl Matcher {
                 }
                 self.remove_token(context, token);
             }
-            self.unlink_left(node.0);
-            self.unlink_right(node.0);
             let parent = self.nodes[node.index()].parent;
+            match self.nodes[node.index()].tag {
+                Tag::Join => {
+                    self.unlink_left(node.0);
+                    self.unlink_right(node.0);
+                    self.leave_group(node.0);
+                }
+                Tag::Negative => {
+                    self.unlink_right(node.0);
+                    self.remove_entry(parent, node.0);
+                }
+                _ => self.remove_entry(parent, node.0),
+            }
             if let NodeKind::Join(spec) | NodeKind::Negative(spec) = &definition.kind {
                 let memory = spec.alpha;
-                let readers = &mut self.alpha[memory.index()].readers;
-                if let Some(position) = readers.iter().position(|&r| r == *node) {
-                    readers.swap_remove(position);
-                }
                 if let Some(test) = spec.hash_test() {
                     if self.alpha[memory.index()].live {
                         self.remove_alpha_index(context, memory, test.field);
@@ -319,7 +562,9 @@ impl Matcher {
             self.nodes[node.index()] = EMPTY_NODE;
         }
         for (memory, definition) in &excised.removed_alpha_memories {
-            self.dispatch.unregister(*memory, definition);
+            if let Some(class) = self.dispatch.unregister(*memory, definition) {
+                self.classes[class as usize] = EMPTY_CLASS;
+            }
             // Its readers are gone; take its WMEs out quietly.
             let mut item = self.alpha[memory.index()].first_item;
             while item != NONE {
@@ -357,4 +602,16 @@ impl Matcher {
             current = following;
         }
     }
+}
+
+/// A join's group key: the earlier place its identifier must equal, which Soar hashes on.
+fn group_key(spec: &JoinSpec, level: u16) -> GroupKey {
+    spec.tests
+        .iter()
+        .find(|test| {
+            test.field == tern_compiler::ir::Field::Id
+                && test.relation == Relation::Equal
+                && test.other.level < level
+        })
+        .map(|test| test.other)
 }

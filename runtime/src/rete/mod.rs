@@ -11,12 +11,33 @@
 //! * Joins are hashed: an alpha memory indexes its WMEs by the field a join compares, and a
 //!   node indexes its tokens by the value a child join compares, so an activation visits only
 //!   the candidates with the right value.
-//! * Left and right unlinking (Doorenbos' Rete/UL): a join node is in its parent's list of
-//!   children only while its alpha memory has WMEs, and in its alpha memory's list of
-//!   successors only while its parent has tokens. Rules whose memories are empty cost nothing
-//!   when WMEs arrive.
+//! * Left and right unlinking (Doorenbos' Rete/UL), done lazily as Soar does: a join that
+//!   finds its alpha memory empty when a token reaches it leaves its parent's list of linked
+//!   children, and comes back when a WME reaches it; one that finds its parent without tokens
+//!   when a WME reaches it (or when the parent loses its last token) leaves its memory's list
+//!   of successors, and comes back when a token reaches it. A join is never unlinked on both
+//!   sides. Rules whose memories are empty cost nothing when WMEs arrive.
 //! * Alpha memories are found by hashed keys and threshold indexes (see [`alpha`]), never by
 //!   visiting every rule.
+//!
+//! The order in which matches are made is Soar 9.6.3's, because Soar fires a wave's matches
+//! newest first and numbers chunks in that order. So the lists that order activations are kept
+//! as Soar keeps them:
+//!
+//! * A *class* is one of Soar's alpha memories: the WMEs that match an equality key (Tern's
+//!   memories of a key differ only by filters, which are tests of the join in Soar). A WME
+//!   visits its classes in Soar's order (by the fields the key fixes), and a class's
+//!   successors in their list's order; a join or negative node is relinked into that list just
+//!   before its nearest relinked ancestor of the same class, or at its end.
+//! * A node's children are *entries* in the order Soar keeps its children (newest first): a
+//!   negative, NCC or production node, or a *group*, which is Soar's beta memory: the joins
+//!   below the node that hash on the same place of its tokens (or on none). A group's linked
+//!   joins are in the order they were relinked, newest first. A group that gets its second
+//!   join, or is back to one, moves to the front, as Soar splits and merges its memory nodes.
+//! * A new node is filled as Soar fills one: its parent's tokens replayed in the order Soar
+//!   finds them (by the WMEs of the parent's alpha memory, then by the parent's parent
+//!   tokens), and a new alpha memory takes the WMEs already there in the order Soar's would
+//!   hold them.
 //!
 //! NCC nodes are written so that the order in which a token reaches an NCC node and its
 //! subnetwork does not matter: results the partner finds before the NCC node has its token are
@@ -38,9 +59,12 @@ use tern_grammar::ast::Relation;
 use crate::symbols::SymbolTable;
 use crate::wm::{Wme, WmeId, WorkingMemory};
 
-use alpha::{AlphaDispatch, Candidate, passes_filters, relation_holds};
+use alpha::{AlphaDispatch, Candidate, ClassRun, passes_filters, relation_holds};
 
 const NONE: u32 = u32::MAX;
+
+/// Marks an entry of a node's children that is a group, not a node.
+const GROUP: u32 = 1 << 31;
 
 /// A token: a partial match, one WME per positive condition above it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -155,10 +179,12 @@ struct WmeLinks {
     first_item: u32,
     first_token: u32,
     first_result: u32,
+    /// When the WME entered the matcher (a count of the WMEs added before it).
+    entered: u64,
 }
 
 const EMPTY_WME_LINKS: WmeLinks =
-    WmeLinks { first_item: NONE, first_token: NONE, first_result: NONE };
+    WmeLinks { first_item: NONE, first_token: NONE, first_result: NONE, entered: 0 };
 
 #[derive(Debug, Clone)]
 // One state per cache line: an activation reads a node's or memory's state with one miss.
@@ -166,26 +192,55 @@ const EMPTY_WME_LINKS: WmeLinks =
 struct AlphaState {
     first_item: u32,
     count: u32,
-    /// Right-linked join and negative nodes.
-    first_successor: u32,
-    /// Every join and negative node reading this memory.
-    readers: SmallVec<[NodeId; 2]>,
+    /// The class of the memory's key.
+    class: u32,
     /// How many readers hash on each field.
     indexed: [u32; 3],
+    /// The `entered` count of the last WME added to the memory: while a WME is being added,
+    /// whether this memory took it.
+    stamp: u64,
     live: bool,
 }
 
 // Alpha memory states are read on every alpha activation; one fits in a cache line.
 const _: () = assert!(std::mem::size_of::<AlphaState>() <= 64);
 
-const EMPTY_ALPHA: AlphaState = AlphaState {
-    first_item: NONE,
-    count: 0,
-    first_successor: NONE,
-    readers: SmallVec::new_const(),
-    indexed: [0; 3],
-    live: false,
-};
+const EMPTY_ALPHA: AlphaState =
+    AlphaState { first_item: NONE, count: 0, class: NONE, indexed: [0; 3], stamp: 0, live: false };
+
+/// One of Soar's alpha memories: every WME that matches an equality key, whatever the filters
+/// of Tern's memories of the key, and the nodes that read any of them.
+#[derive(Debug, Clone)]
+struct ClassState {
+    /// The WMEs in working memory that match the key.
+    count: u32,
+    /// The right-linked join and negative nodes, in the order a WME activates them.
+    first_successor: u32,
+    last_successor: u32,
+    /// The `entered` count when the class was made: the WMEs that entered before are held in
+    /// the order Soar's new alpha memory holds them (see `create_alpha_memory`).
+    created: u64,
+}
+
+const EMPTY_CLASS: ClassState =
+    ClassState { count: 0, first_successor: NONE, last_successor: NONE, created: 0 };
+
+/// Soar's beta memory: the joins below one node that hash on the same place of its tokens.
+#[derive(Debug, Clone)]
+struct GroupState {
+    parent: u32,
+    key: GroupKey,
+    /// The left-linked joins, the last relinked first.
+    first_linked: u32,
+    members: u32,
+    /// This group in its parent's entries.
+    next_entry: u32,
+    prev_entry: u32,
+}
+
+/// Where a group's joins look up their parent's tokens: the place of the token their
+/// identifier must equal (Soar hashes joins on the identifier only), or none.
+type GroupKey = Option<Location>;
 
 /// A node's kind, cached next to its state for the hot paths.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -206,8 +261,12 @@ struct NodeState {
     parent: u32,
     /// The alpha memory of a join or negative node.
     memory: u32,
-    /// An NCC partner's NCC node; a production node's production.
+    /// A join's group; an NCC node's partner; an NCC partner's NCC node; a production node's
+    /// production.
     aux: u32,
+    /// A join or negative node's nearest ancestor that reads the same class (through an NCC
+    /// node's subnetwork), where it is relinked to its class's successors.
+    ancestor: u32,
     /// An NCC partner's subnetwork length.
     levels: u16,
     /// The node's level in the network (the length of its tokens).
@@ -220,12 +279,15 @@ struct NodeState {
     /// Tokens passed on to children (all of them for joins; unblocked ones for negative and
     /// NCC nodes).
     active_count: u32,
-    first_linked_child: u32,
-    /// This node in its parent's list of linked children.
+    /// The first of the node's children's entries (nodes and groups).
+    first_entry: u32,
+    /// A join: its place in its group's linked joins. Any other node: its place in its
+    /// parent's entries.
     next_linked: u32,
     prev_linked: u32,
+    /// A join: among its group's linked joins.
     left_linked: bool,
-    /// This node in its alpha memory's list of successors.
+    /// This node in its class's list of successors.
     next_successor: u32,
     prev_successor: u32,
     right_linked: bool,
@@ -242,13 +304,14 @@ const EMPTY_NODE: NodeState = NodeState {
     parent: NONE,
     memory: NONE,
     aux: NONE,
+    ancestor: NONE,
     levels: 0,
     level: 0,
     test_set: 0,
     first_token: NONE,
     token_count: 0,
     active_count: 0,
-    first_linked_child: NONE,
+    first_entry: NONE,
     next_linked: NONE,
     prev_linked: NONE,
     left_linked: false,
@@ -331,7 +394,15 @@ pub struct Matcher {
     wme_links: Vec<WmeLinks>,
     alpha: Vec<AlphaState>,
     dispatch: AlphaDispatch,
+    /// Soar's alpha memories, by class number.
+    classes: Vec<ClassState>,
     nodes: Vec<NodeState>,
+    groups: Vec<GroupState>,
+    free_groups: Vec<u32>,
+    /// The group of each (parent node, key).
+    group_ids: FxHashMap<(u32, GroupKey), u32>,
+    /// How many WMEs entered the matcher.
+    entered: u64,
     /// Interned join tests; 0 is the empty set, which is never freed.
     test_sets: Vec<TestSet>,
     free_test_sets: Vec<u32>,
@@ -356,8 +427,11 @@ pub struct Matcher {
     /// list on top, walks it by position and truncates it back, so nested activations share
     /// the room without allocating.
     scratch: Vec<u32>,
-    /// The alpha memories a WME being added goes to (kept for its room).
+    /// The alpha memories a WME being added goes to, and their classes (kept for their
+    /// room).
     candidates: Vec<Candidate>,
+    class_runs: Vec<ClassRun>,
+    class_list: Vec<u32>,
 }
 
 impl Matcher {
@@ -388,22 +462,36 @@ impl Matcher {
         if self.wme_links.len() <= wme_id.index() {
             self.wme_links.resize(wme_id.index() + 1, EMPTY_WME_LINKS);
         }
-        self.wme_links[wme_id.index()] = EMPTY_WME_LINKS;
+        self.entered += 1;
+        let entered = self.entered;
+        self.wme_links[wme_id.index()] = WmeLinks { entered, ..EMPTY_WME_LINKS };
         let mut candidates = std::mem::take(&mut self.candidates);
+        let mut class_runs = std::mem::take(&mut self.class_runs);
         candidates.clear();
-        self.dispatch.candidates(&wme, context.symbols, &mut candidates);
-        for &(memory, filtered) in &candidates {
-            if !filtered
-                || passes_filters(
-                    &context.network.alpha_memory(memory).filters,
-                    &wme,
-                    context.symbols,
-                )
-            {
-                self.alpha_activation(context, memory, wme_id, &wme);
+        class_runs.clear();
+        self.dispatch.candidates(&wme, context.symbols, &mut candidates, &mut class_runs);
+        // Class by class, as Soar adds a WME to one alpha memory and activates its successors
+        // before the next: first into each of the class's memories whose filters it passes,
+        // then to the class's successors.
+        let mut start = 0;
+        for &(class, end) in &class_runs {
+            for &(memory, filtered) in &candidates[start..end as usize] {
+                if !filtered
+                    || passes_filters(
+                        &context.network.alpha_memory(memory).filters,
+                        &wme,
+                        context.symbols,
+                    )
+                {
+                    self.add_item(memory, wme_id, &wme);
+                    self.alpha[memory.index()].stamp = entered;
+                }
             }
+            start = end as usize;
+            self.class_activation(context, class, wme_id, &wme);
         }
         self.candidates = candidates;
+        self.class_runs = class_runs;
     }
 
     /// Unmatches a WME that is about to be removed from working memory (it must still be
@@ -418,6 +506,19 @@ impl Matcher {
             item = next;
         }
         self.wme_links[wme_id.index()].first_item = NONE;
+        // A class it leaves empty left-unlinks the joins that read it.
+        let wme = *context.memory.wme(wme_id);
+        let mut classes = std::mem::take(&mut self.class_list);
+        classes.clear();
+        self.dispatch.classes_of(&wme, &mut classes);
+        for &class in &classes {
+            let state = &mut self.classes[class as usize];
+            state.count -= 1;
+            if state.count == 0 {
+                self.unlink_class_left(class);
+            }
+        }
+        self.class_list = classes;
         // Then the tokens that contain it, with their descendants.
         loop {
             let token = self.wme_links[wme_id.index()].first_token;
@@ -443,16 +544,10 @@ impl Matcher {
         self.wme_links[wme_id.index()] = EMPTY_WME_LINKS;
     }
 
-    fn alpha_activation(
-        &mut self,
-        context: Context<'_>,
-        memory: AlphaMemId,
-        wme_id: WmeId,
-        wme: &Wme,
-    ) {
+    /// Puts a WME in an alpha memory (activating nothing).
+    fn add_item(&mut self, memory: AlphaMemId, wme_id: WmeId, wme: &Wme) {
         let item = self.alloc_item(wme_id.0, memory.0);
         let state = &mut self.alpha[memory.index()];
-        let was_empty = state.count == 0;
         // Link into the memory and the WME.
         let head = state.first_item;
         state.first_item = item;
@@ -471,19 +566,39 @@ impl Matcher {
             }
         }
         self.stats.alpha_items += 1;
-        if was_empty {
-            self.relink_readers_left(memory);
-        }
-        // The successors are listed first: activating one can link another into the list.
+    }
+
+    /// A WME of the class arrived: each right-linked node of the class hears of it, in the
+    /// list's order; those whose memory took it join it.
+    fn class_activation(&mut self, context: Context<'_>, class: u32, wme_id: WmeId, wme: &Wme) {
+        self.classes[class as usize].count += 1;
+        let entered = self.wme_links[wme_id.index()].entered;
+        // The successors are listed first: an activation can link nodes into the list (a
+        // descendant reading the same class goes in before its ancestor, so it would not be
+        // reached in Soar's walk either).
         let start = self.scratch.len();
-        let mut node = self.alpha[memory.index()].first_successor;
+        let mut node = self.classes[class as usize].first_successor;
         while node != NONE {
             self.scratch.push(node);
             node = self.nodes[node as usize].next_successor;
         }
         for position in start..self.scratch.len() {
             let node = self.scratch[position];
-            self.right_activation(context, NodeId(node), wme_id, wme);
+            let state = &self.nodes[node as usize];
+            if !state.right_linked {
+                continue;
+            }
+            if state.tag == Tag::Join && !state.left_linked {
+                // Back into its group; with no token above, out of the class again.
+                self.link_left(node);
+                if self.nodes[self.nodes[node as usize].parent as usize].active_count == 0 {
+                    self.unlink_right(node);
+                    continue;
+                }
+            }
+            if self.alpha[self.nodes[node as usize].memory as usize].stamp == entered {
+                self.right_activation(context, NodeId(node), wme_id, wme);
+            }
         }
         self.scratch.truncate(start);
     }
@@ -491,10 +606,18 @@ impl Matcher {
     #[cfg(test)]
     fn linked_children(&self, node: u32) -> SmallVec<[u32; 8]> {
         let mut list = SmallVec::new();
-        let mut child = self.nodes[node as usize].first_linked_child;
-        while child != NONE {
-            list.push(child);
-            child = self.nodes[child as usize].next_linked;
+        let mut entry = self.nodes[node as usize].first_entry;
+        while entry != NONE {
+            if entry & GROUP != 0 {
+                let mut child = self.groups[(entry & !GROUP) as usize].first_linked;
+                while child != NONE {
+                    list.push(child);
+                    child = self.nodes[child as usize].next_linked;
+                }
+            } else {
+                list.push(entry);
+            }
+            entry = self.entry_next(entry);
         }
         list
     }
@@ -513,7 +636,6 @@ impl Matcher {
         }
         let state = &mut self.alpha[memory as usize];
         state.count -= 1;
-        let now_empty = state.count == 0;
         let indexed = state.indexed;
         let wme_data = *context.memory.wme(WmeId(wme));
         for field in Field::ALL {
@@ -523,9 +645,6 @@ impl Matcher {
         }
         self.free_items.push(item);
         self.stats.alpha_items -= 1;
-        if now_empty {
-            self.unlink_readers_left(AlphaMemId(memory));
-        }
     }
 
     // =========================================================================================
@@ -637,21 +756,17 @@ impl Matcher {
         let state = &self.nodes[node as usize];
         match state.tag {
             Tag::Join => {
-                let (level, memory, hash_test) =
-                    (state.level, state.memory, self.test_sets[state.test_set as usize].hash);
-                // The alpha memory's items are walked in place: a new token's activations
-                // never add an item to an alpha memory or take one away.
-                let (mut item, field) =
-                    self.first_item_to_join(context, memory, hash_test, parent_token, level);
-                while item != NONE {
-                    let (wme_id, next) =
-                        (self.items[item as usize].wme, self.next_item(item, field));
-                    let wme = *context.memory.wme(WmeId(wme_id));
-                    if self.tests_pass(context, node, parent_token, &wme, level) {
-                        self.make_token(context, node, parent_token, wme_id);
+                if !state.right_linked {
+                    // Back into its class's successors; with nothing to join, out of its
+                    // group instead.
+                    self.link_right(node);
+                    let class = self.alpha[self.nodes[node as usize].memory as usize].class;
+                    if self.classes[class as usize].count == 0 {
+                        self.unlink_left(node);
+                        return;
                     }
-                    item = next;
                 }
+                self.join_tokens(context, node, parent_token);
             }
             Tag::Negative => {
                 let (level, memory, hash_test) =
@@ -712,6 +827,25 @@ impl Matcher {
                 self.tokens[token as usize].match_id = slot;
             }
             Tag::Root => unreachable!("the root has no parent"),
+        }
+    }
+
+    /// Joins a parent token with the WMEs of a join's alpha memory.
+    fn join_tokens(&mut self, context: Context<'_>, node: u32, parent_token: u32) {
+        let state = &self.nodes[node as usize];
+        let (level, memory, hash_test) =
+            (state.level, state.memory, self.test_sets[state.test_set as usize].hash);
+        // The alpha memory's items are walked in place: a new token's activations never add an
+        // item to an alpha memory or take one away.
+        let (mut item, field) =
+            self.first_item_to_join(context, memory, hash_test, parent_token, level);
+        while item != NONE {
+            let (wme_id, next) = (self.items[item as usize].wme, self.next_item(item, field));
+            let wme = *context.memory.wme(WmeId(wme_id));
+            if self.tests_pass(context, node, parent_token, &wme, level) {
+                self.make_token(context, node, parent_token, wme_id);
+            }
+            item = next;
         }
     }
 
@@ -833,24 +967,29 @@ impl Matcher {
         self.activate_token(context, token);
     }
 
-    /// Counts a token as passed on, relinks what that enables, and left-activates the
-    /// node's linked children with it.
+    /// Counts a token as passed on and left-activates the node's children with it, entry by
+    /// entry, a group's linked joins in their order.
     fn activate_token(&mut self, context: Context<'_>, token: u32) {
         self.tokens[token as usize].active = true;
         let node = self.tokens[token as usize].node;
-        let state = &mut self.nodes[node as usize];
-        state.active_count += 1;
-        if state.active_count == 1 {
-            self.relink_children_right(node);
-        }
-        // The list of linked children does not change while they are activated (a node is
-        // left-linked or unlinked only when its alpha memory fills or empties, which no
-        // activation does), so it is walked in place.
-        let mut child = self.nodes[node as usize].first_linked_child;
-        while child != NONE {
-            let next = self.nodes[child as usize].next_linked;
-            self.left_activation(context, child, token);
-            child = next;
+        self.nodes[node as usize].active_count += 1;
+        // The entries do not change while they are activated (only rules coming and going
+        // change them). A join may leave its group's list when activated, so the next one is
+        // read first.
+        let mut entry = self.nodes[node as usize].first_entry;
+        while entry != NONE {
+            let next_entry = self.entry_next(entry);
+            if entry & GROUP != 0 {
+                let mut child = self.groups[(entry & !GROUP) as usize].first_linked;
+                while child != NONE {
+                    let next = self.nodes[child as usize].next_linked;
+                    self.left_activation(context, child, token);
+                    child = next;
+                }
+            } else {
+                self.left_activation(context, entry, token);
+            }
+            entry = next_entry;
         }
     }
 
@@ -1276,73 +1415,45 @@ impl Matcher {
     }
 
     // =========================================================================================
-    // Unlinking
+    // Unlinking, and the lists that order activations
     // =========================================================================================
 
-    /// The alpha memory got its first WME: its joins go back into their parents' lists, and
-    /// into the memory's successors where the parent has tokens.
-    fn relink_readers_left(&mut self, memory: AlphaMemId) {
-        for index in 0..self.alpha[memory.index()].readers.len() {
-            let node = self.alpha[memory.index()].readers[index];
-            if self.nodes[node.index()].tag != Tag::Join {
-                continue;
+    /// The class lost its last WME: the joins among its successors leave their groups (Soar
+    /// left-unlinks the positive nodes attached to an alpha memory that empties).
+    fn unlink_class_left(&mut self, class: u32) {
+        let mut node = self.classes[class as usize].first_successor;
+        while node != NONE {
+            if self.nodes[node as usize].tag == Tag::Join {
+                self.unlink_left(node);
             }
-            let parent = self.nodes[node.index()].parent;
-            self.link_left(node.0, parent);
-            if self.nodes[parent as usize].active_count > 0 {
-                self.link_right(node.0);
-            }
+            node = self.nodes[node as usize].next_successor;
         }
     }
 
-    /// The alpha memory lost its last WME: its joins leave their parents' lists and its
-    /// successor list.
-    fn unlink_readers_left(&mut self, memory: AlphaMemId) {
-        for index in 0..self.alpha[memory.index()].readers.len() {
-            let node = self.alpha[memory.index()].readers[index];
-            if !self.nodes[node.index()].left_linked {
-                continue;
-            }
-            // Only joins are ever left-unlinked; negative nodes stay in their parents' lists.
-            if self.nodes[node.index()].tag == Tag::Join {
-                self.unlink_left(node.0);
-                self.unlink_right(node.0);
-            }
-        }
-    }
-
-    /// The node got its first token that it passes on: its linked join children can now be
-    /// reached from their alpha memories.
-    fn relink_children_right(&mut self, node: u32) {
-        // Right (un)linking leaves the list of linked children as it is.
-        let mut child = self.nodes[node as usize].first_linked_child;
-        while child != NONE {
-            if self.nodes[child as usize].tag == Tag::Join {
-                self.link_right(child);
-            }
-            child = self.nodes[child as usize].next_linked;
-        }
-    }
-
-    /// The node passes on no token any more: its join children leave their alpha memories'
-    /// successor lists.
+    /// The node passes on no token any more: the linked joins of its groups leave their
+    /// classes' successors (Soar right-unlinks the children of a beta memory that empties).
     fn unlink_children_right(&mut self, node: u32) {
-        // Right (un)linking leaves the list of linked children as it is.
-        let mut child = self.nodes[node as usize].first_linked_child;
-        while child != NONE {
-            if self.nodes[child as usize].tag == Tag::Join {
-                self.unlink_right(child);
+        let mut entry = self.nodes[node as usize].first_entry;
+        while entry != NONE {
+            if entry & GROUP != 0 {
+                let mut child = self.groups[(entry & !GROUP) as usize].first_linked;
+                while child != NONE {
+                    self.unlink_right(child);
+                    child = self.nodes[child as usize].next_linked;
+                }
             }
-            child = self.nodes[child as usize].next_linked;
+            entry = self.entry_next(entry);
         }
     }
 
-    fn link_left(&mut self, node: u32, parent: u32) {
+    /// Puts a join first among its group's linked joins.
+    fn link_left(&mut self, node: u32) {
         if self.nodes[node as usize].left_linked {
             return;
         }
-        let head = self.nodes[parent as usize].first_linked_child;
-        self.nodes[parent as usize].first_linked_child = node;
+        let group = self.nodes[node as usize].aux;
+        let head = self.groups[group as usize].first_linked;
+        self.groups[group as usize].first_linked = node;
         let state = &mut self.nodes[node as usize];
         state.next_linked = head;
         state.prev_linked = NONE;
@@ -1358,10 +1469,9 @@ impl Matcher {
             return;
         }
         state.left_linked = false;
-        let (next, prev) = (state.next_linked, state.prev_linked);
-        let parent = state.parent;
+        let (next, prev, group) = (state.next_linked, state.prev_linked, state.aux);
         if prev == NONE {
-            self.nodes[parent as usize].first_linked_child = next;
+            self.groups[group as usize].first_linked = next;
         } else {
             self.nodes[prev as usize].next_linked = next;
         }
@@ -1370,19 +1480,36 @@ impl Matcher {
         }
     }
 
+    /// Puts a join or negative node among its class's successors as Soar relinks one: just
+    /// before its nearest ancestor of the same class that is linked, or last. So a node is
+    /// activated before its ancestors of the class, and a WME never reaches a node twice.
     fn link_right(&mut self, node: u32) {
         if self.nodes[node as usize].right_linked {
             return;
         }
-        let memory = self.nodes[node as usize].memory;
-        let head = self.alpha[memory as usize].first_successor;
-        self.alpha[memory as usize].first_successor = node;
+        let class = self.alpha[self.nodes[node as usize].memory as usize].class;
+        let mut ancestor = self.nodes[node as usize].ancestor;
+        while ancestor != NONE && !self.nodes[ancestor as usize].right_linked {
+            ancestor = self.nodes[ancestor as usize].ancestor;
+        }
+        let (prev, next) = if ancestor == NONE {
+            (self.classes[class as usize].last_successor, NONE)
+        } else {
+            (self.nodes[ancestor as usize].prev_successor, ancestor)
+        };
         let state = &mut self.nodes[node as usize];
-        state.next_successor = head;
-        state.prev_successor = NONE;
+        state.next_successor = next;
+        state.prev_successor = prev;
         state.right_linked = true;
-        if head != NONE {
-            self.nodes[head as usize].prev_successor = node;
+        if prev == NONE {
+            self.classes[class as usize].first_successor = node;
+        } else {
+            self.nodes[prev as usize].next_successor = node;
+        }
+        if next == NONE {
+            self.classes[class as usize].last_successor = node;
+        } else {
+            self.nodes[next as usize].prev_successor = node;
         }
     }
 
@@ -1393,14 +1520,103 @@ impl Matcher {
         }
         state.right_linked = false;
         let (next, prev) = (state.next_successor, state.prev_successor);
-        let memory = state.memory;
+        let class = self.alpha[state.memory as usize].class;
         if prev == NONE {
-            self.alpha[memory as usize].first_successor = next;
+            self.classes[class as usize].first_successor = next;
         } else {
             self.nodes[prev as usize].next_successor = next;
         }
-        if next != NONE {
+        if next == NONE {
+            self.classes[class as usize].last_successor = prev;
+        } else {
             self.nodes[next as usize].prev_successor = prev;
         }
+    }
+
+    /// The entry after `entry` among its parent's entries.
+    fn entry_next(&self, entry: u32) -> u32 {
+        if entry & GROUP != 0 {
+            self.groups[(entry & !GROUP) as usize].next_entry
+        } else {
+            self.nodes[entry as usize].next_linked
+        }
+    }
+
+    fn entry_prev(&self, entry: u32) -> u32 {
+        if entry & GROUP != 0 {
+            self.groups[(entry & !GROUP) as usize].prev_entry
+        } else {
+            self.nodes[entry as usize].prev_linked
+        }
+    }
+
+    fn set_entry_links(&mut self, entry: u32, prev: u32, next: u32) {
+        if entry & GROUP != 0 {
+            let group = &mut self.groups[(entry & !GROUP) as usize];
+            group.prev_entry = prev;
+            group.next_entry = next;
+        } else {
+            let node = &mut self.nodes[entry as usize];
+            node.prev_linked = prev;
+            node.next_linked = next;
+        }
+    }
+
+    fn set_entry_next(&mut self, entry: u32, next: u32) {
+        if entry & GROUP != 0 {
+            self.groups[(entry & !GROUP) as usize].next_entry = next;
+        } else {
+            self.nodes[entry as usize].next_linked = next;
+        }
+    }
+
+    fn set_entry_prev(&mut self, entry: u32, prev: u32) {
+        if entry & GROUP != 0 {
+            self.groups[(entry & !GROUP) as usize].prev_entry = prev;
+        } else {
+            self.nodes[entry as usize].prev_linked = prev;
+        }
+    }
+
+    /// Puts an entry first among a node's entries (Soar puts a new child first).
+    fn insert_entry_first(&mut self, parent: u32, entry: u32) {
+        let head = self.nodes[parent as usize].first_entry;
+        self.set_entry_links(entry, NONE, head);
+        if head != NONE {
+            self.set_entry_prev(head, entry);
+        }
+        self.nodes[parent as usize].first_entry = entry;
+    }
+
+    /// Puts an entry right after another of the same parent.
+    fn insert_entry_after(&mut self, after: u32, entry: u32) {
+        let next = self.entry_next(after);
+        self.set_entry_links(entry, after, next);
+        self.set_entry_next(after, entry);
+        if next != NONE {
+            self.set_entry_prev(next, entry);
+        }
+    }
+
+    fn remove_entry(&mut self, parent: u32, entry: u32) {
+        let (prev, next) = (self.entry_prev(entry), self.entry_next(entry));
+        if prev == NONE {
+            self.nodes[parent as usize].first_entry = next;
+        } else {
+            self.set_entry_next(prev, next);
+        }
+        if next != NONE {
+            self.set_entry_prev(next, prev);
+        }
+        self.set_entry_links(entry, NONE, NONE);
+    }
+
+    /// Moves an entry to the front of its parent's entries.
+    fn move_entry_first(&mut self, parent: u32, entry: u32) {
+        if self.nodes[parent as usize].first_entry == entry {
+            return;
+        }
+        self.remove_entry(parent, entry);
+        self.insert_entry_first(parent, entry);
     }
 }

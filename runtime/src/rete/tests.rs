@@ -296,10 +296,13 @@ fn a_join_whose_alpha_memory_is_empty_is_left_unlinked_and_relinked() {
     assert!(world.matcher.linked_children_of(parent).contains(&present));
     assert!(
         !world.matcher.linked_children_of(parent).contains(&absent),
-        "a join whose alpha memory is empty is not among its parent's linked children"
+        "a join that found its alpha memory empty is not among its parent's linked children"
     );
-    assert!(!world.matcher.successors_of(world.alpha_of(absent)).contains(&absent));
-    // Its memory gets a WME: the join is relinked, on both sides, and matches.
+    assert!(
+        world.matcher.successors_of(world.alpha_of(absent)).contains(&absent),
+        "a join is never unlinked on both sides: it waits for a WME among the successors"
+    );
+    // Its memory gets a WME: the join is relinked and matches.
     let never = world.add("S1", "never", "2");
     assert!(world.matcher.linked_children_of(parent).contains(&absent));
     assert!(world.matcher.successors_of(world.alpha_of(absent)).contains(&absent));
@@ -307,7 +310,7 @@ fn a_join_whose_alpha_memory_is_empty_is_left_unlinked_and_relinked() {
     // And unlinked again when the memory empties.
     world.remove(never);
     assert!(!world.matcher.linked_children_of(parent).contains(&absent));
-    assert!(!world.matcher.successors_of(world.alpha_of(absent)).contains(&absent));
+    assert!(world.matcher.successors_of(world.alpha_of(absent)).contains(&absent));
     assert_eq!(world.matches(rules[0]), 1);
 }
 
@@ -387,7 +390,7 @@ fn thresholds_are_indexed_so_a_wme_visits_only_the_memories_it_passes() {
     let wme = world.add("S1", "count", "10");
     let wme = *world.memory.wme(wme);
     let mut candidates = Vec::new();
-    world.matcher.dispatch.candidates(&wme, &world.symbols, &mut candidates);
+    world.matcher.dispatch.candidates(&wme, &world.symbols, &mut candidates, &mut Vec::new());
     // `> k` for k in 0..10 and `<= k` for k in 10..1000 pass; nothing else is visited.
     assert_eq!(candidates.len(), 10 + 990);
     assert_eq!(world.matcher.stats().alpha_items, 1_000);
@@ -395,17 +398,22 @@ fn thresholds_are_indexed_so_a_wme_visits_only_the_memories_it_passes() {
     let low = world.add("S1", "count", "-5");
     let low = *world.memory.wme(low);
     candidates.clear();
-    world.matcher.dispatch.candidates(&low, &world.symbols, &mut candidates);
+    world.matcher.dispatch.candidates(&low, &world.symbols, &mut candidates, &mut Vec::new());
     assert_eq!(candidates.len(), 1_000, "only the `<= k` memories");
     let high = world.add("S1", "count", "5000");
     let high = *world.memory.wme(high);
     candidates.clear();
-    world.matcher.dispatch.candidates(&high, &world.symbols, &mut candidates);
+    world.matcher.dispatch.candidates(&high, &world.symbols, &mut candidates, &mut Vec::new());
     assert_eq!(candidates.len(), 1_000, "only the `> k` memories");
     let text_value = world.add("S1", "count", "many");
     let text_value = *world.memory.wme(text_value);
     candidates.clear();
-    world.matcher.dispatch.candidates(&text_value, &world.symbols, &mut candidates);
+    world.matcher.dispatch.candidates(
+        &text_value,
+        &world.symbols,
+        &mut candidates,
+        &mut Vec::new(),
+    );
     assert!(candidates.is_empty(), "a string passes no numeric threshold");
 }
 
@@ -561,12 +569,15 @@ impl Matcher {
         self.linked_children(node.0).into_iter().map(NodeId).collect()
     }
 
-    /// The nodes a WME added to `memory` right-activates.
+    /// The nodes reading `memory` that a WME of its class right-activates, in order.
     fn successors_of(&self, memory: AlphaMemId) -> Vec<NodeId> {
         let mut list = Vec::new();
-        let mut node = self.alpha[memory.index()].first_successor;
+        let class = self.alpha[memory.index()].class;
+        let mut node = self.classes[class as usize].first_successor;
         while node != NONE {
-            list.push(NodeId(node));
+            if self.nodes[node as usize].memory == memory.0 {
+                list.push(NodeId(node));
+            }
             node = self.nodes[node as usize].next_successor;
         }
         list
