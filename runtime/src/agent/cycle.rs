@@ -679,25 +679,38 @@ impl Agent {
         })
     }
 
-    /// Puts the wave's new preferences into preference memory (the last fired first), then
-    /// applies persistent rejects, which remove every preference for their value.
+    /// Puts the wave's new preferences into preference memory (the last fired first), after
+    /// applying its persistent rejects, each of which removes every preference for its value
+    /// that was there before the wave (Soar 9.6.3 is built with `O_REJECTS_FIRST`: a value
+    /// the wave both rejects and proposes again stays, and the rejects' slots change first).
     fn assert_new_preferences(&mut self, newly: &[InstId]) {
         let mut rejects: SmallVec<[PrefId; 4]> = SmallVec::new();
+        for &instantiation in newly.iter().rev() {
+            let Some(inst) = self.instantiations.get(instantiation.0) else { continue };
+            for &preference in inst.preferences.iter().rev() {
+                let record = self.pref(preference);
+                if record.o_supported && record.kind == PreferenceKind::Reject {
+                    rejects.push(preference);
+                }
+            }
+        }
+        if !rejects.is_empty() {
+            self.apply_persistent_rejects(&rejects);
+        }
         for &instantiation in newly.iter().rev() {
             let Some(inst) = self.instantiations.get(instantiation.0) else { continue };
             let preferences: SmallVec<[PrefId; 4]> = SmallVec::from_slice(&inst.preferences);
             for &preference in preferences.iter().rev() {
                 let record = self.pref(preference);
-                if record.o_supported && record.kind == PreferenceKind::Reject {
-                    rejects.push(preference);
-                } else {
+                if !(record.o_supported && record.kind == PreferenceKind::Reject) {
                     self.add_preference(preference);
                 }
             }
         }
-        if rejects.is_empty() {
-            return;
-        }
+    }
+
+    /// Removes, for each persistent reject in turn, its slot's preferences for its value.
+    fn apply_persistent_rejects(&mut self, rejects: &[PrefId]) {
         // Each reject removes its slot's preferences for its value, of every kind; a value
         // rejected twice goes with the first reject. A slot is read once for all the rejects on
         // it, not once per reject (a wave that rejects many values of one wide slot was
