@@ -341,11 +341,13 @@ struct Bindings {
     /// Relational tests on variables not bound when their condition was joined: they are
     /// checked, turned around, where the variable gets bound.
     pending: Vec<(VarId, Relation, Location)>,
-    /// The rule's `state` and `impasse` tests, by the variable they test. The ordering may
-    /// bind a state's variable in a condition other than the one written with `state`; the
-    /// test goes on the condition that binds it, as Soar moves it, so that the first join
-    /// looks only at states' WMEs.
-    states: SmallVec<[(VarId, ConstantTest); 1]>,
+    /// The rule's `state` and `impasse` tests, by the variable they test, and whether the
+    /// test has been placed. The ordering may bind a state's variable in a condition other
+    /// than the one written with `state`; the test goes on the first condition, in match
+    /// order, whose identifier is that variable, and only there, as Soar's reorderer moves it
+    /// (so that the first join looks only at states' WMEs, and later conditions share their
+    /// nodes with rules that do not test `state`, as in Soar).
+    states: SmallVec<[(VarId, ConstantTest, bool); 1]>,
 }
 
 impl Network {
@@ -472,7 +474,7 @@ impl Network {
                     FieldTest::Variable(var) => Some(*var),
                     _ => None,
                 }) {
-                    bindings.states.push((var, state_test.clone()));
+                    bindings.states.push((var, state_test.clone(), false));
                 }
             }
         }
@@ -626,12 +628,16 @@ impl Network {
                 }
             }
         }
-        for &(var, here) in &newly_bound {
-            if here.field == Field::Id {
-                for (state_var, test) in &bindings.states {
-                    if *state_var == var {
-                        filters.push(AlphaFilter { field: Field::Id, test: test.clone() });
-                    }
+        // A positive condition on a state's variable takes the state's test if no condition
+        // before it did; a negative one keeps what it was written with.
+        let id_var = triple.variable_in(Field::Id);
+        let moved_state_test =
+            !negative && id_var.is_some_and(|var| bindings.states.iter().any(|s| s.0 == var));
+        if moved_state_test {
+            for (state_var, test, placed) in &mut bindings.states {
+                if Some(*state_var) == id_var && !*placed {
+                    *placed = true;
+                    filters.push(AlphaFilter { field: Field::Id, test: test.clone() });
                 }
             }
         }
@@ -658,12 +664,13 @@ impl Network {
                         field,
                         test: ConstantTest::Disjunction(symbols.clone()),
                     }),
-                    FieldTest::Goal => {
+                    FieldTest::Goal if !moved_state_test => {
                         filters.push(AlphaFilter { field, test: ConstantTest::Goal })
                     }
-                    FieldTest::Impasse => {
+                    FieldTest::Impasse if !moved_state_test => {
                         filters.push(AlphaFilter { field, test: ConstantTest::Impasse })
                     }
+                    FieldTest::Goal | FieldTest::Impasse => {}
                     FieldTest::IsLti => {
                         filters.push(AlphaFilter { field, test: ConstantTest::IsLti })
                     }
