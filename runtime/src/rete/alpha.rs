@@ -107,7 +107,7 @@ impl Group {
 /// What an equality key leads to. Most keys have one memory without a threshold, which is
 /// kept in the hash map's own slot, so that dispatching a WME to it reads no other memory.
 #[derive(Debug, Clone, Copy)]
-enum KeyEntry {
+pub(crate) enum KeyEntry {
     /// The key's only memory, whether it has filters to check, and the key's class.
     One(AlphaMemId, bool, u32),
     /// An index into the groups.
@@ -126,6 +126,8 @@ enum Placement {
 pub(crate) struct AlphaDispatch {
     /// How many memories use each (shape, acceptable) combination; index `shape * 2 + acc`.
     shape_counts: [u32; 16],
+    /// For WMEs without and with `acceptable`, the shapes whose count is not zero, a bit each.
+    shape_masks: [u8; 2],
     keys: KeyTable,
     groups: Vec<Group>,
     free_groups: Vec<u32>,
@@ -137,10 +139,6 @@ pub(crate) struct AlphaDispatch {
 
 /// A candidate memory for a WME, with whether its filters must still be checked.
 pub(crate) type Candidate = (AlphaMemId, bool);
-
-/// A class a WME belongs to, with the end of its memories among the candidates (they are the
-/// candidates after the previous class's end).
-pub(crate) type ClassRun = (u32, u32);
 
 /// What registering a memory did to its key's class.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -164,7 +162,7 @@ impl AlphaDispatch {
             None => Placement::Linear,
         };
         self.placements.insert(id, placement);
-        self.shape_counts[shape_slot(&memory.key)] += 1;
+        self.count_shape(&memory.key, 1);
         let existing = self.keys.get(&memory.key);
         let registered = match existing {
             Some(KeyEntry::One(_, _, class)) => Registered { class, new_class: false },
@@ -219,7 +217,7 @@ impl AlphaDispatch {
     /// free from then on).
     pub(crate) fn unregister(&mut self, id: AlphaMemId, memory: &AlphaMemory) -> Option<u32> {
         let placement = self.placements.remove(&id)?;
-        self.shape_counts[shape_slot(&memory.key)] -= 1;
+        self.count_shape(&memory.key, -1);
         let group = match self.keys.get(&memory.key).as_ref() {
             Some(KeyEntry::One(_, _, class)) => {
                 self.keys.remove(&memory.key);
@@ -257,13 +255,26 @@ impl AlphaDispatch {
         None
     }
 
-    /// The entry of the key of one shape (the fields it fixes: id = 1, attr = 2, value = 4)
-    /// that a WME matches, if a memory has that key.
+    /// The shapes (the fields a key fixes: id = 1, attr = 2, value = 4) some memory of WMEs
+    /// with this `acceptable` uses, one bit each: bit `shape` is set. Soar visits a WME's alpha
+    /// memories by shape in increasing order: none fixed first, then identifier, attribute,
+    /// both, value, ...
     #[inline]
-    fn key_entry(&self, wme: &Wme, shape: u8) -> Option<KeyEntry> {
-        if self.shape_counts[usize::from(shape) * 2 + usize::from(wme.acceptable)] == 0 {
-            return None;
-        }
+    pub(crate) fn shapes_in_use(&self, acceptable: bool) -> u8 {
+        self.shape_masks[usize::from(acceptable)]
+    }
+
+    fn count_shape(&mut self, key: &AlphaKey, delta: i32) {
+        let slot = shape_slot(key);
+        self.shape_counts[slot] = self.shape_counts[slot].wrapping_add_signed(delta);
+        let bit = 1u8 << key.shape();
+        let mask = &mut self.shape_masks[usize::from(key.acceptable)];
+        if self.shape_counts[slot] > 0 { *mask |= bit } else { *mask &= !bit }
+    }
+
+    /// The entry of the key of one shape that a WME matches, if a memory has that key.
+    #[inline]
+    pub(crate) fn key_entry(&self, wme: &Wme, shape: u8) -> Option<KeyEntry> {
         let key = AlphaKey {
             id: (shape & 1 != 0).then_some(wme.id),
             attr: (shape & 2 != 0).then_some(wme.attr),
@@ -273,47 +284,39 @@ impl AlphaDispatch {
         self.keys.get(&key)
     }
 
-    /// The classes a WME belongs to, in the order Soar visits its alpha memories: by the
-    /// fields the key fixes, none first, then identifier, attribute, both, value, ... (the
-    /// shape's bits).
-    pub(crate) fn classes_of(&self, wme: &Wme, into: &mut Vec<u32>) {
+    /// The memories whose equality key matches the WME and whose threshold (if any) it
+    /// passes, each with whether the caller must check its filters.
+    #[cfg(test)]
+    pub(crate) fn candidates(&self, wme: &Wme, symbols: &SymbolTable, into: &mut Vec<Candidate>) {
         for shape in 0..8u8 {
+            if self.shapes_in_use(wme.acceptable) & (1 << shape) == 0 {
+                continue;
+            }
             match self.key_entry(wme, shape) {
                 None => {}
-                Some(KeyEntry::One(_, _, class)) => into.push(class),
-                Some(KeyEntry::Group(group)) => into.push(self.groups[group as usize].class),
+                Some(KeyEntry::One(id, filtered, _)) => into.push((id, filtered)),
+                Some(KeyEntry::Group(group)) => {
+                    self.group_candidates(group, wme, symbols, into);
+                }
             }
         }
     }
 
-    /// The memories whose equality key matches the WME and whose threshold (if any) it
-    /// passes, each with whether the caller must check its filters, and the classes of those
-    /// keys in Soar's order, each with the end of its memories among the candidates (a class
-    /// may have none the WME passes).
-    pub(crate) fn candidates(
+    /// The memories of a key's group that a WME may go to (all but those whose threshold it
+    /// fails), appended to `into`; returns the key's class.
+    pub(crate) fn group_candidates(
         &self,
+        group: u32,
         wme: &Wme,
         symbols: &SymbolTable,
         into: &mut Vec<Candidate>,
-        classes: &mut Vec<ClassRun>,
-    ) {
-        let end = |into: &Vec<Candidate>| u32::try_from(into.len()).expect("too many candidates");
-        for shape in 0..8u8 {
-            let Some(entry) = self.key_entry(wme, shape) else { continue };
-            let group = match entry {
-                KeyEntry::One(id, filtered, class) => {
-                    into.push((id, filtered));
-                    classes.push((class, end(into)));
-                    continue;
-                }
-                KeyEntry::Group(group) => &self.groups[group as usize],
-            };
-            into.extend(group.linear.iter().copied());
-            if group.has_thresholds() {
-                self.passed_thresholds(group, wme, symbols, into);
-            }
-            classes.push((group.class, end(into)));
+    ) -> u32 {
+        let group = &self.groups[group as usize];
+        into.extend(group.linear.iter().copied());
+        if group.has_thresholds() {
+            self.passed_thresholds(group, wme, symbols, into);
         }
+        group.class
     }
 
     fn passed_thresholds(

@@ -81,8 +81,9 @@ impl Matcher {
             .collect();
         if registered.new_class {
             let count = u32::try_from(of_key.len()).expect("too many WMEs");
+            let generation = self.classes[class as usize].generation;
             self.classes[class as usize] =
-                ClassState { count, created: self.entered, ..EMPTY_CLASS };
+                ClassState { count, generation, created: self.entered, ..EMPTY_CLASS };
         }
         // Soar fills a new alpha memory from the WMEs already there, newest first, each put
         // first: it holds them oldest first, the reverse of what arrives later (newest first).
@@ -95,12 +96,14 @@ impl Matcher {
         });
         for (wme_id, _) in of_key {
             let wme = *context.memory.wme(wme_id);
+            if self.wme_links.len() <= wme_id.index() {
+                self.wme_links.resize(wme_id.index() + 1, super::EMPTY_WME_LINKS);
+            }
             if passes_filters(&definition.filters, &wme, context.symbols) {
-                if self.wme_links.len() <= wme_id.index() {
-                    self.wme_links.resize(wme_id.index() + 1, super::EMPTY_WME_LINKS);
-                }
                 // No node reads the memory yet, so adding the item activates nothing.
                 self.add_item(memory, wme_id, &wme);
+            } else if registered.new_class {
+                self.add_orphan(wme_id.0, class);
             }
         }
     }
@@ -562,8 +565,12 @@ impl Matcher {
             self.nodes[node.index()] = EMPTY_NODE;
         }
         for (memory, definition) in &excised.removed_alpha_memories {
-            if let Some(class) = self.dispatch.unregister(*memory, definition) {
-                self.classes[class as usize] = EMPTY_CLASS;
+            let class = self.alpha[memory.index()].class;
+            let freed = self.dispatch.unregister(*memory, definition).is_some();
+            if freed {
+                // Records of the class made before are stale from now on.
+                let generation = self.classes[class as usize].generation.wrapping_add(1);
+                self.classes[class as usize] = ClassState { generation, ..EMPTY_CLASS };
             }
             // Its readers are gone; take its WMEs out quietly.
             let mut item = self.alpha[memory.index()].first_item;
@@ -571,6 +578,10 @@ impl Matcher {
                 let next = self.items[item as usize].next_in_memory;
                 let wme = self.items[item as usize].wme;
                 self.unlink_item_from_wme(item, wme);
+                // A WME the class keeps without an item in it belongs to it all the same.
+                if !freed && !self.has_item_of_class(wme, class) {
+                    self.add_orphan(wme, class);
+                }
                 let wme_data = *context.memory.wme(WmeId(wme));
                 for field in tern_compiler::ir::Field::ALL {
                     if self.alpha[memory.index()].indexed[field as usize] > 0 {
@@ -583,6 +594,18 @@ impl Matcher {
             }
             self.alpha[memory.index()] = EMPTY_ALPHA;
         }
+    }
+
+    fn has_item_of_class(&self, wme: u32, class: u32) -> bool {
+        let mut item = self.wme_links[wme as usize].first_item;
+        while item != NONE {
+            let record = &self.items[item as usize];
+            if self.alpha[record.memory as usize].class == class {
+                return true;
+            }
+            item = record.next_of_wme;
+        }
+        false
     }
 
     fn unlink_item_from_wme(&mut self, item: u32, wme: u32) {

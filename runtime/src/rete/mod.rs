@@ -59,7 +59,7 @@ use tern_grammar::ast::Relation;
 use crate::symbols::SymbolTable;
 use crate::wm::{Wme, WmeId, WorkingMemory};
 
-use alpha::{AlphaDispatch, Candidate, ClassRun, passes_filters, relation_holds};
+use alpha::{AlphaDispatch, Candidate, KeyEntry, passes_filters, relation_holds};
 
 const NONE: u32 = u32::MAX;
 
@@ -179,12 +179,30 @@ struct WmeLinks {
     first_item: u32,
     first_token: u32,
     first_result: u32,
+    /// The classes the WME belongs to without being in any of their memories (it passes
+    /// none of their filters); the classes of its items are found through them.
+    first_orphan: u32,
     /// When the WME entered the matcher (a count of the WMEs added before it).
     entered: u64,
 }
 
-const EMPTY_WME_LINKS: WmeLinks =
-    WmeLinks { first_item: NONE, first_token: NONE, first_result: NONE, entered: 0 };
+const EMPTY_WME_LINKS: WmeLinks = WmeLinks {
+    first_item: NONE,
+    first_token: NONE,
+    first_result: NONE,
+    first_orphan: NONE,
+    entered: 0,
+};
+
+/// A class a WME belongs to although no memory of the class holds it.
+#[derive(Debug, Clone, Copy)]
+struct Orphan {
+    class: u32,
+    /// The class's generation when the record was made: a record of a class since freed
+    /// (and perhaps given to another key) is stale.
+    generation: u32,
+    next: u32,
+}
 
 #[derive(Debug, Clone)]
 // One state per cache line: an activation reads a node's or memory's state with one miss.
@@ -217,13 +235,24 @@ struct ClassState {
     /// The right-linked join and negative nodes, in the order a WME activates them.
     first_successor: u32,
     last_successor: u32,
+    /// How many times the class number was freed.
+    generation: u32,
     /// The `entered` count when the class was made: the WMEs that entered before are held in
     /// the order Soar's new alpha memory holds them (see `create_alpha_memory`).
     created: u64,
+    /// The `entered` count of the last WME taken out of the class, so that a WME with items
+    /// in several of its memories leaves it once.
+    left: u64,
 }
 
-const EMPTY_CLASS: ClassState =
-    ClassState { count: 0, first_successor: NONE, last_successor: NONE, created: 0 };
+const EMPTY_CLASS: ClassState = ClassState {
+    count: 0,
+    first_successor: NONE,
+    last_successor: NONE,
+    generation: 0,
+    created: 0,
+    left: 0,
+};
 
 /// Soar's beta memory: the joins below one node that hash on the same place of its tokens.
 #[derive(Debug, Clone)]
@@ -427,11 +456,10 @@ pub struct Matcher {
     /// list on top, walks it by position and truncates it back, so nested activations share
     /// the room without allocating.
     scratch: Vec<u32>,
-    /// The alpha memories a WME being added goes to, and their classes (kept for their
-    /// room).
+    /// The memories of a key's group a WME being added may go to (kept for its room).
     candidates: Vec<Candidate>,
-    class_runs: Vec<ClassRun>,
-    class_list: Vec<u32>,
+    orphans: Vec<Orphan>,
+    free_orphans: Vec<u32>,
 }
 
 impl Matcher {
@@ -465,60 +493,89 @@ impl Matcher {
         self.entered += 1;
         let entered = self.entered;
         self.wme_links[wme_id.index()] = WmeLinks { entered, ..EMPTY_WME_LINKS };
-        let mut candidates = std::mem::take(&mut self.candidates);
-        let mut class_runs = std::mem::take(&mut self.class_runs);
-        candidates.clear();
-        class_runs.clear();
-        self.dispatch.candidates(&wme, context.symbols, &mut candidates, &mut class_runs);
         // Class by class, as Soar adds a WME to one alpha memory and activates its successors
         // before the next: first into each of the class's memories whose filters it passes,
         // then to the class's successors.
-        let mut start = 0;
-        for &(class, end) in &class_runs {
-            for &(memory, filtered) in &candidates[start..end as usize] {
-                if !filtered
-                    || passes_filters(
-                        &context.network.alpha_memory(memory).filters,
+        let mut shapes = self.dispatch.shapes_in_use(wme.acceptable);
+        while shapes != 0 {
+            let shape = shapes.trailing_zeros() as u8;
+            shapes &= shapes - 1;
+            let class = match self.dispatch.key_entry(&wme, shape) {
+                None => continue,
+                Some(KeyEntry::One(memory, filtered, class)) => {
+                    if !self.take_into(context, memory, filtered, wme_id, &wme) {
+                        self.add_orphan(wme_id.0, class);
+                    }
+                    class
+                }
+                Some(KeyEntry::Group(group)) => {
+                    let mut candidates = std::mem::take(&mut self.candidates);
+                    candidates.clear();
+                    let class = self.dispatch.group_candidates(
+                        group,
                         &wme,
                         context.symbols,
-                    )
-                {
-                    self.add_item(memory, wme_id, &wme);
-                    self.alpha[memory.index()].stamp = entered;
+                        &mut candidates,
+                    );
+                    let mut taken = false;
+                    for &(memory, filtered) in &candidates {
+                        taken |= self.take_into(context, memory, filtered, wme_id, &wme);
+                    }
+                    self.candidates = candidates;
+                    if !taken {
+                        self.add_orphan(wme_id.0, class);
+                    }
+                    class
                 }
-            }
-            start = end as usize;
+            };
             self.class_activation(context, class, wme_id, &wme);
         }
-        self.candidates = candidates;
-        self.class_runs = class_runs;
+    }
+
+    /// Adds a WME to a memory if it passes the memory's filters (when it has any to check).
+    #[inline]
+    fn take_into(
+        &mut self,
+        context: Context<'_>,
+        memory: AlphaMemId,
+        filtered: bool,
+        wme_id: WmeId,
+        wme: &Wme,
+    ) -> bool {
+        if filtered
+            && !passes_filters(&context.network.alpha_memory(memory).filters, wme, context.symbols)
+        {
+            return false;
+        }
+        self.add_item(memory, wme_id, wme);
+        self.alpha[memory.index()].stamp = self.wme_links[wme_id.index()].entered;
+        true
     }
 
     /// Unmatches a WME that is about to be removed from working memory (it must still be
     /// there).
     pub fn remove_wme(&mut self, context: Context<'_>, wme_id: WmeId) {
         let Some(links) = self.wme_links.get(wme_id.index()).cloned() else { return };
-        // Out of every alpha memory first, so nothing joins with it while its tokens go.
+        // Out of every alpha memory first, so nothing joins with it while its tokens go; and
+        // out of every class, once, where one it leaves empty left-unlinks its joins.
         let mut item = links.first_item;
         while item != NONE {
             let next = self.items[item as usize].next_of_wme;
+            let class = self.alpha[self.items[item as usize].memory as usize].class;
             self.remove_alpha_item(context, item);
+            self.leave_class(class, links.entered);
             item = next;
         }
         self.wme_links[wme_id.index()].first_item = NONE;
-        // A class it leaves empty left-unlinks the joins that read it.
-        let wme = *context.memory.wme(wme_id);
-        let mut classes = std::mem::take(&mut self.class_list);
-        classes.clear();
-        self.dispatch.classes_of(&wme, &mut classes);
-        for &class in &classes {
-            let state = &mut self.classes[class as usize];
-            state.count -= 1;
-            if state.count == 0 {
-                self.unlink_class_left(class);
+        let mut orphan = links.first_orphan;
+        while orphan != NONE {
+            let Orphan { class, generation, next } = self.orphans[orphan as usize];
+            if self.classes[class as usize].generation == generation {
+                self.leave_class(class, links.entered);
             }
+            self.free_orphans.push(orphan);
+            orphan = next;
         }
-        self.class_list = classes;
         // Then the tokens that contain it, with their descendants.
         loop {
             let token = self.wme_links[wme_id.index()].first_token;
@@ -544,7 +601,42 @@ impl Matcher {
         self.wme_links[wme_id.index()] = EMPTY_WME_LINKS;
     }
 
+    /// A WME (entered at `entered`) leaves a class, unless it already did.
+    #[inline]
+    fn leave_class(&mut self, class: u32, entered: u64) {
+        let state = &mut self.classes[class as usize];
+        if state.left == entered {
+            return;
+        }
+        state.left = entered;
+        state.count -= 1;
+        if state.count == 0 {
+            self.unlink_class_left(class);
+        }
+    }
+
+    /// Records that a WME belongs to a class none of whose memories holds it.
+    fn add_orphan(&mut self, wme: u32, class: u32) {
+        let record = Orphan {
+            class,
+            generation: self.classes[class as usize].generation,
+            next: self.wme_links[wme as usize].first_orphan,
+        };
+        let id = match self.free_orphans.pop() {
+            Some(id) => {
+                self.orphans[id as usize] = record;
+                id
+            }
+            None => {
+                self.orphans.push(record);
+                (self.orphans.len() - 1) as u32
+            }
+        };
+        self.wme_links[wme as usize].first_orphan = id;
+    }
+
     /// Puts a WME in an alpha memory (activating nothing).
+    #[inline]
     fn add_item(&mut self, memory: AlphaMemId, wme_id: WmeId, wme: &Wme) {
         let item = self.alloc_item(wme_id.0, memory.0);
         let state = &mut self.alpha[memory.index()];
@@ -570,37 +662,33 @@ impl Matcher {
 
     /// A WME of the class arrived: each right-linked node of the class hears of it, in the
     /// list's order; those whose memory took it join it.
+    #[inline]
     fn class_activation(&mut self, context: Context<'_>, class: u32, wme_id: WmeId, wme: &Wme) {
         self.classes[class as usize].count += 1;
         let entered = self.wme_links[wme_id.index()].entered;
-        // The successors are listed first: an activation can link nodes into the list (a
-        // descendant reading the same class goes in before its ancestor, so it would not be
-        // reached in Soar's walk either).
-        let start = self.scratch.len();
+        // The list is walked as Soar walks it, reading the next node first: an activation may
+        // unlink the node activated, and may link nodes into the list, but only just before
+        // an ancestor of the same class, which is not after the node activated (so Soar's walk
+        // does not reach them either); a node after it is not its descendant, so nothing it
+        // does unlinks that one.
         let mut node = self.classes[class as usize].first_successor;
         while node != NONE {
-            self.scratch.push(node);
-            node = self.nodes[node as usize].next_successor;
-        }
-        for position in start..self.scratch.len() {
-            let node = self.scratch[position];
             let state = &self.nodes[node as usize];
-            if !state.right_linked {
-                continue;
-            }
+            let next = state.next_successor;
             if state.tag == Tag::Join && !state.left_linked {
                 // Back into its group; with no token above, out of the class again.
                 self.link_left(node);
                 if self.nodes[self.nodes[node as usize].parent as usize].active_count == 0 {
                     self.unlink_right(node);
+                    node = next;
                     continue;
                 }
             }
             if self.alpha[self.nodes[node as usize].memory as usize].stamp == entered {
                 self.right_activation(context, NodeId(node), wme_id, wme);
             }
+            node = next;
         }
-        self.scratch.truncate(start);
     }
 
     #[cfg(test)]
@@ -652,6 +740,7 @@ impl Matcher {
     // =========================================================================================
 
     /// A WME arrived in the alpha memory of `node`.
+    #[inline]
     fn right_activation(&mut self, context: Context<'_>, node: NodeId, wme_id: WmeId, wme: &Wme) {
         let state = &self.nodes[node.index()];
         let (tag, parent, level, hash_test) =

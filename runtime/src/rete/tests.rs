@@ -390,7 +390,7 @@ fn thresholds_are_indexed_so_a_wme_visits_only_the_memories_it_passes() {
     let wme = world.add("S1", "count", "10");
     let wme = *world.memory.wme(wme);
     let mut candidates = Vec::new();
-    world.matcher.dispatch.candidates(&wme, &world.symbols, &mut candidates, &mut Vec::new());
+    world.matcher.dispatch.candidates(&wme, &world.symbols, &mut candidates);
     // `> k` for k in 0..10 and `<= k` for k in 10..1000 pass; nothing else is visited.
     assert_eq!(candidates.len(), 10 + 990);
     assert_eq!(world.matcher.stats().alpha_items, 1_000);
@@ -398,22 +398,17 @@ fn thresholds_are_indexed_so_a_wme_visits_only_the_memories_it_passes() {
     let low = world.add("S1", "count", "-5");
     let low = *world.memory.wme(low);
     candidates.clear();
-    world.matcher.dispatch.candidates(&low, &world.symbols, &mut candidates, &mut Vec::new());
+    world.matcher.dispatch.candidates(&low, &world.symbols, &mut candidates);
     assert_eq!(candidates.len(), 1_000, "only the `<= k` memories");
     let high = world.add("S1", "count", "5000");
     let high = *world.memory.wme(high);
     candidates.clear();
-    world.matcher.dispatch.candidates(&high, &world.symbols, &mut candidates, &mut Vec::new());
+    world.matcher.dispatch.candidates(&high, &world.symbols, &mut candidates);
     assert_eq!(candidates.len(), 1_000, "only the `> k` memories");
     let text_value = world.add("S1", "count", "many");
     let text_value = *world.memory.wme(text_value);
     candidates.clear();
-    world.matcher.dispatch.candidates(
-        &text_value,
-        &world.symbols,
-        &mut candidates,
-        &mut Vec::new(),
-    );
+    world.matcher.dispatch.candidates(&text_value, &world.symbols, &mut candidates);
     assert!(candidates.is_empty(), "a string passes no numeric threshold");
 }
 
