@@ -370,6 +370,57 @@ fn many_unlinked_joins_are_not_visited() {
     assert_eq!(world.matcher.linked_children_of(parent), [world.path(rules[7])[1]]);
 }
 
+/// Soar's lists under churn: WMEs come and go, rules with filters of every kind are added and
+/// excised, and after every step each class counts the WMEs of its key (whatever the filters
+/// of its memories), a join is never unlinked on both sides, and each list holds exactly the
+/// nodes that say they are linked into it.
+#[test]
+fn classes_count_their_wmes_and_the_lists_stay_whole_under_churn() {
+    let mut world = World::new();
+    let texts = [
+        "sp {a (state <s> ^count > 3 ^item <i>) (<i> ^color red) --> (<s> ^a <i>)}",
+        "sp {b (state <s> ^count < 5 ^item <i>) -(<i> ^color blue) --> (<s> ^b <i>)}",
+        "sp {c (state <s> ^item <i>) (<i> ^color << red green >>) --> (<s> ^c <i>)}",
+        "sp {d (state <s> ^item <i>) -{ (<i> ^part <p>) (<p> ^color red) } --> (<s> ^d <i>)}",
+        "sp {e (state <s> ^<attr> red) --> (<s> ^e <attr>)}",
+        "sp {f (state <s> ^item <i> ^count <c>) (<i> ^size > <c>) --> (<s> ^f <i>)}",
+        "sp {g (state <s> ^item <i>) (<i> ^item <j>) (<j> ^item <k>) --> (<s> ^g <k>)}",
+    ];
+    let mut live: Vec<Option<ProductionId>> = vec![None; texts.len()];
+    let ids = ["S1", "I1", "I2", "P1"];
+    let attrs = ["count", "item", "color", "part", "size"];
+    let values = ["1", "4", "7", "red", "blue", "green", "I1", "I2", "P1"];
+    let mut wmes: Vec<WmeId> = Vec::new();
+    let mut state = 7_u32;
+    let mut next = |bound: usize| {
+        state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+        (state >> 8) as usize % bound
+    };
+    for step in 0..3_000 {
+        match next(10) {
+            0 => {
+                let rule = next(texts.len());
+                match live[rule].take() {
+                    Some(production) => world.excise(production),
+                    None => live[rule] = Some(world.rule(texts[rule])),
+                }
+            }
+            1..=4 if !wmes.is_empty() => {
+                let wme = wmes.swap_remove(next(wmes.len()));
+                world.remove(wme);
+            }
+            _ => {
+                let (id, attr, value) = (ids[next(4)], attrs[next(5)], values[next(9)]);
+                let wme = world.add_wme(id, attr, value, next(8) == 0);
+                wmes.push(wme);
+            }
+        }
+        let context =
+            Context { network: &world.network, memory: &world.memory, symbols: &world.symbols };
+        world.matcher.check_order_lists(context, step);
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // The threshold index
 // ---------------------------------------------------------------------------------------------
@@ -564,7 +615,80 @@ impl Matcher {
         self.linked_children(node.0).into_iter().map(NodeId).collect()
     }
 
-    /// The nodes reading `memory` that a WME of its class right-activates, in order.
+    /// The invariants of the lists that order activations (see
+    /// `classes_count_their_wmes_and_the_lists_stay_whole_under_churn`).
+    fn check_order_lists(&self, context: Context<'_>, step: usize) {
+        for (memory, definition) in context.network.alpha_memories() {
+            let class = self.alpha[memory.index()].class;
+            let key = definition.key;
+            let of_key = context
+                .memory
+                .iter()
+                .filter(|(_, wme)| {
+                    wme.acceptable == key.acceptable
+                        && key.id.is_none_or(|id| id == wme.id)
+                        && key.attr.is_none_or(|attr| attr == wme.attr)
+                        && key.value.is_none_or(|value| value == wme.value)
+                })
+                .count();
+            assert_eq!(self.classes[class as usize].count as usize, of_key, "step {step}");
+            let mut listed: Vec<u32> = Vec::new();
+            let mut node = self.classes[class as usize].first_successor;
+            let mut previous = NONE;
+            while node != NONE {
+                let state = &self.nodes[node as usize];
+                assert!(state.right_linked, "step {step}: a listed node says it is linked");
+                assert_eq!(self.alpha[state.memory as usize].class, class, "step {step}");
+                assert_eq!(state.prev_successor, previous, "step {step}");
+                listed.push(node);
+                previous = node;
+                node = state.next_successor;
+            }
+            assert_eq!(self.classes[class as usize].last_successor, previous, "step {step}");
+            // A node comes before its linked ancestors of the class, so that a WME reaches it
+            // before the tokens its ancestors make from the same WME do.
+            for (position, &node) in listed.iter().enumerate() {
+                let mut ancestor = self.nodes[node as usize].ancestor;
+                while ancestor != NONE {
+                    if let Some(at) = listed.iter().position(|&other| other == ancestor) {
+                        assert!(at > position, "step {step}: an ancestor comes after");
+                    }
+                    ancestor = self.nodes[ancestor as usize].ancestor;
+                }
+            }
+            let listed = listed.len();
+            let linked = context
+                .network
+                .nodes()
+                .filter(|(node, _)| {
+                    let state = &self.nodes[node.index()];
+                    matches!(state.tag, Tag::Join | Tag::Negative)
+                        && state.right_linked
+                        && self.alpha[state.memory as usize].class == class
+                })
+                .count();
+            assert_eq!(listed, linked, "step {step}: every linked node is listed once");
+        }
+        for (node, _) in context.network.nodes() {
+            let state = &self.nodes[node.index()];
+            if state.tag != Tag::Join {
+                continue;
+            }
+            assert!(state.left_linked || state.right_linked, "step {step}: never both unlinked");
+            let group = &self.groups[state.aux as usize];
+            let mut member = group.first_linked;
+            let mut found = false;
+            while member != NONE {
+                assert!(self.nodes[member as usize].left_linked, "step {step}");
+                assert_eq!(self.nodes[member as usize].aux, state.aux, "step {step}");
+                found |= member == node.0;
+                member = self.nodes[member as usize].next_linked;
+            }
+            assert_eq!(found, state.left_linked, "step {step}: in its group's list iff linked");
+        }
+    }
+
+    /// The nodes reading `memory` that a WME of its class right-activates, in order.    /// The nodes reading `memory` that a WME of its class right-activates, in order.
     fn successors_of(&self, memory: AlphaMemId) -> Vec<NodeId> {
         let mut list = Vec::new();
         let class = self.alpha[memory.index()].class;
