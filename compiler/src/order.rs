@@ -24,8 +24,10 @@
 //!   condition whose attribute (then value) is the constant interned latest, conditions
 //!   without a constant there last, and then to the condition written last. Soar breaks
 //!   them the same way with its symbols' creation order; Tern's constant table interns in
-//!   first-appearance order too, but without Soar's built-in symbols, so a tie between an
-//!   attribute Soar predefines (`float`, `name`) and a user's may go the other way.
+//!   first-appearance order too, after Soar's built-in symbols ([`SOAR_PREDEFINED`], which
+//!   the runtime's table interns first), so a tie between an attribute Soar predefines
+//!   (`name`, `type`) and a user's goes the same way (`(<o> ^name compute ^step 1)` joins
+//!   `^step` first).
 //!
 //! Relational tests, disjunctions and `state` do not count as binding anything: like Soar,
 //! the estimate looks at equality tests only. The order depends only on the rule, the
@@ -46,6 +48,88 @@ const DISCONNECTED: u64 = u64::MAX - 1;
 /// A look-ahead with no condition left after the candidate.
 const NOTHING_LEFT: u64 = u64::MAX;
 
+/// The symbolic constants Soar 9.6.3 creates when an agent is made, in the order it creates
+/// them. Its reorderer breaks a tie between two conditions by their constants' creation
+/// order, the newest first, so a condition on one of these (`^name`, `^goal`, `^value`,
+/// `^yes`) goes after one on a constant of the agent's own. A constant table that interns
+/// them first, in this order, ranks them as Soar does (the runtime's does).
+pub const SOAR_PREDEFINED: &[&str] = &[
+    "@",
+    "problem-space",
+    "state",
+    "operator",
+    "superstate",
+    "io",
+    "object",
+    "attribute",
+    "impasse",
+    "choices",
+    "none",
+    "constraint-failure",
+    "no-change",
+    "multiple",
+    "item-count",
+    "non-numeric-count",
+    "conflict",
+    "tie",
+    "item",
+    "non-numeric",
+    "quiescence",
+    "t",
+    "nil",
+    "type",
+    "goal",
+    "name",
+    "input-link",
+    "output-link",
+    "reward-link",
+    "reward",
+    "value",
+    "epmem",
+    "command",
+    "result",
+    "retrieved",
+    "status",
+    "match-score",
+    "cue-size",
+    "normalized-match-score",
+    "match-cardinality",
+    "memory-id",
+    "present-id",
+    "no-memory",
+    "graph-match",
+    "mapping",
+    "node",
+    "cue",
+    "success",
+    "failure",
+    "bad-cmd",
+    "retrieve",
+    "next",
+    "previous",
+    "query",
+    "neg-query",
+    "before",
+    "after",
+    "prohibit",
+    "yes",
+    "no",
+    "smem",
+    "depth-retrieved",
+    "depth",
+    "store-new",
+    "link-to-new-ltm",
+    "link-to-ltm",
+    "store",
+    "math-query",
+    "less",
+    "greater",
+    "less-or-equal",
+    "greater-or-equal",
+    "max",
+    "min",
+];
+
 /// What the ordering is told from outside a rule: the multi-valued attributes declared with
 /// `multi-attributes` (`production optimize-attribute`).
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -54,22 +138,11 @@ pub struct OrderOptions {
     /// declared first (the order Soar lists them in). Agents declare a handful, so a scan
     /// finds one faster than a hash map would.
     multi_attributes: Vec<(Symbol, u32)>,
-    /// Constants that rank below every other in the canonical order, first lowest: the
-    /// symbols Soar creates before any rule is loaded, for ordering a learned rule as Soar
-    /// orders it. Empty for the rules an agent is given, whose order stays Tern's.
-    predefined: Vec<Symbol>,
 }
 
 impl OrderOptions {
     /// The number of values `multi-attributes ATTR` declares when no number is given.
     pub const DEFAULT_VALUES: u32 = 10;
-
-    /// The same options, with `predefined` ranking below every other constant when costs
-    /// tie (see `predefined`).
-    pub fn with_predefined(mut self, predefined: Vec<Symbol>) -> OrderOptions {
-        self.predefined = predefined;
-        self
-    }
 
     /// Declares an attribute to have about `values` values (at least 1). A second
     /// declaration of the same attribute changes its number and keeps its place.
@@ -341,7 +414,7 @@ impl<'a> Orderer<'a> {
         else {
             return false;
         };
-        let rank = |tests: &[FieldTest]| canonical_rank(tests, &self.options.predefined);
+        let rank = |tests: &[FieldTest]| canonical_rank(tests);
         let key = |triple: &Triple| (rank(&triple.attr), rank(&triple.value));
         key(a) > key(b)
     }
@@ -413,19 +486,14 @@ fn is_simple(tests: &[FieldTest]) -> bool {
         && !tests.iter().any(|test| matches!(test, FieldTest::IsLti | FieldTest::IsNotLti))
 }
 
-/// A field's place in the canonical order when the field is a single constant: its place
-/// among the `predefined` constants (plus one), else its position in the constant table
-/// after all of those; 0 for a field that is not a single constant.
-fn canonical_rank(tests: &[FieldTest], predefined: &[Symbol]) -> u64 {
+/// A field's place in the canonical order when the field is a single constant: its position
+/// in the constant table plus one (Soar's constants first, when the table interned them
+/// first: see [`SOAR_PREDEFINED`]); 0 for a field that is not a single constant.
+fn canonical_rank(tests: &[FieldTest]) -> u64 {
     let mut kept = kept_tests(tests);
     match (kept.next(), kept.next()) {
         (Some(FieldTest::Constant(symbol)), None) => {
-            if let Some(place) = predefined.iter().position(|known| known == symbol) {
-                return place as u64 + 1;
-            }
-            symbol
-                .constant_index()
-                .map_or(0, |index| u64::from(index) + 1 + predefined.len() as u64)
+            symbol.constant_index().map_or(0, |index| u64::from(index) + 1)
         }
         _ => 0,
     }

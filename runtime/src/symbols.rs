@@ -200,8 +200,15 @@ pub struct SymbolTable {
 }
 
 impl SymbolTable {
+    /// A table whose first constants are the ones Soar 9.6.3 creates with an agent, in its
+    /// order, so that a tie in the order of a rule's conditions goes as in Soar (see
+    /// `tern_compiler::order::SOAR_PREDEFINED`).
     pub fn new() -> SymbolTable {
-        SymbolTable::default()
+        let mut table = SymbolTable::default();
+        for name in tern_compiler::order::SOAR_PREDEFINED {
+            table.constants.symbol(name);
+        }
+        table
     }
 
     pub fn constant(&self, symbol: Symbol) -> Option<&Constant> {

@@ -736,15 +736,11 @@ impl Agent {
         if rule.conditions.len() != pieces.len() {
             return pieces;
         }
-        let predefined: Vec<Symbol> = formation::SOAR_PREDEFINED
-            .iter()
-            .filter_map(|name| self.symbols.constants.find_symbol(name))
-            .collect();
-        let options = self.network.ordering().clone().with_predefined(predefined);
+        // The constant table ranks Soar's own constants first, as Soar's reorderer does.
         let order = tern_compiler::order::order_conditions(
             &rule.conditions,
             &tern_compiler::order::VarSet::default(),
-            &options,
+            self.network.ordering(),
         );
         let mut slots: Vec<Option<ast::Condition>> = pieces.drain(..).map(Some).collect();
         let mut ordered: Vec<ast::Condition> = order

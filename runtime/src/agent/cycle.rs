@@ -695,6 +695,9 @@ impl Agent {
             }
         }
         if !rejects.is_empty() {
+            // Soar buffers the rejects, each put first, and applies them from the first: the
+            // first fired first, each firing's in the order of its actions.
+            rejects.reverse();
             self.apply_persistent_rejects(&rejects);
         }
         for &instantiation in newly.iter().rev() {
