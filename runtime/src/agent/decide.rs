@@ -617,13 +617,20 @@ impl Agent {
                 .copied()
                 .partition(|&(value, _)| wanted.contains(value));
             let had: ValueSet = kept.iter().map(|&(value, _)| value).collect();
-            let mut deselect = false;
             if !gone.is_empty() {
                 self.slot_mut(slot).acceptable_wmes = kept;
-                for &(value, wme) in &gone {
-                    self.remove_wme(wme);
+                // Newest first, as Soar keeps them; the selected operator (and the states
+                // below it) goes before its acceptable WME does, as in Soar.
+                for &(value, wme) in gone.iter().rev() {
                     let selected = self.goals[level - 1].selected;
-                    deselect |= selected.is_some_and(|(selected, _)| selected == value);
+                    if selected.is_some_and(|(selected, _)| selected == value) {
+                        self.deselect_operator(level as u32);
+                        self.remove_goals_below(
+                            level as u32,
+                            "its superstate's operator was removed",
+                        );
+                    }
+                    self.remove_wme(wme);
                 }
             }
             let (id, attr) = (self.slot_ref(slot).id, self.slot_ref(slot).attr);
@@ -632,10 +639,6 @@ impl Agent {
                     let wme = self.add_wme(id, attr, value, true, WmeOrigin::Acceptable(slot));
                     self.slot_mut(slot).acceptable_wmes.push((value, wme));
                 }
-            }
-            if deselect {
-                self.deselect_operator(level as u32);
-                self.remove_goals_below(level as u32, "its superstate's operator was removed");
             }
         }
     }
