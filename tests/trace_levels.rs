@@ -22,21 +22,12 @@ const LINES: usize = 400;
 
 const KNOWN_DIFFERENCES: &[(&str, &str)] = &[
     (
-        "04-tests.5",
-        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
-    ),
-    (
         "07-tie-chunking.5",
-        "a chunk that fires twice in one wave lists its preferences in the other order (the matcher's order of matches), and a removed goal's preferences for a result and for the goal's own objects leave in another order",
+        "a chunk that fires twice in one wave lists its preferences in the other order; a removed goal's preferences are listed in another order than Soar's (Soar takes them from its goal's list, oldest first; the cause of the difference is not found yet)",
     ),
     (
         "09-substates.5",
-        "rules that match in one wave fire in another order than Soar's, so a removed goal's \
-         preferences, which leave in the order they came, are listed in another order",
-    ),
-    (
-        "11-rhs-functions.5",
-        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
+        "a removed goal's preferences are listed in another order than Soar's (Soar takes them from its goal's list, oldest first; the cause of the difference is not found yet)",
     ),
     (
         "12-smem.5",
@@ -47,47 +38,21 @@ const KNOWN_DIFFERENCES: &[(&str, &str)] = &[
         "the empty symbol: the recording's Python bindings print it as nothing, Soar's CLI and Tern as `||` (tests/differential/README.md)",
     ),
     (
-        "17-join-order.5",
-        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
-    ),
-    (
         "18-older-forms.5",
         "Tern reports the forms Soar only warns about as its own diagnostics (W1020 and others, with the rule's source), not in Soar's words",
     ),
     ("19-commands.5", "as 07-tie-chunking: the same agent"),
     (
-        "20-gds-removal.3",
-        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
-    ),
-    (
         "20-gds-removal.5",
-        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
-    ),
-    (
-        "21-support-flags.5",
-        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
-    ),
-    (
-        "22-numeric-modes.5",
-        "the acceptable preferences' WMEs of a removed operator slot leave in another order",
+        "a removed goal's preferences are listed in another order than Soar's (Soar takes them from its goal's list, oldest first; the cause of the difference is not found yet); its WMEs leave in another order too",
     ),
     (
         "23-binary-preferences.5",
-        "instantiations that lose their match in one wave are retracted in another order than \
-         Soar's",
-    ),
-    (
-        "26-structure-printing.5",
-        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches)",
-    ),
-    (
-        "27-excise-and-source.5",
-        "rules that match in one wave fire in another order than Soar's (the matcher's order of new matches; see NOT_EXACT in tests/chunk_soar.rs)",
+        "instantiations that lose their match in one wave are retracted in another order than Soar's (the matcher's order of removed matches)",
     ),
     (
         "29-reject-and-requeue.5",
-        "instantiations that lose their match in one wave are retracted in another order than \
-         Soar's",
+        "instantiations that lose their match in one wave are retracted in another order than Soar's (the matcher's order of removed matches)",
     ),
     (
         "31-result-support.5",
