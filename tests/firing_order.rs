@@ -5,7 +5,8 @@
 //! `tests/fixtures/firing-order/` shows one thing that order comes from (its header says
 //! which): the order of an alpha memory's successors, lazy unlinking, beta memories below a
 //! join, the `state` test's place, the order a WME visits its alpha memories, negations, rules
-//! added or excised while running, a tie impasse, persistent rejects applied first. Each
+//! added or excised while running, a tie impasse, persistent rejects applied first, the order
+//! matches retract in when a WME goes (the tokens Soar keeps per child of a join). Each
 //! agent's `Firing` and `Retracting` lines at `watch 3` must be the ones Soar printed, which
 //! `tests/fixtures/firing-order/record.sh` recorded in `soar/NAME.txt` with Soar 9.6.3's
 //! command line.
@@ -43,7 +44,7 @@ fn rules_fire_in_soars_order() {
         .filter(|path| path.extension().is_some_and(|extension| extension == "soar"))
         .collect();
     agents.sort();
-    assert!(agents.len() >= 10, "the agents are there");
+    assert!(agents.len() >= 11, "the agents are there");
     for path in agents {
         let name = path.file_stem().and_then(|stem| stem.to_str()).expect("a UTF-8 name");
         let recorded = folder().join(format!("soar/{name}.txt"));

@@ -147,6 +147,13 @@ impl Matcher {
             state.test_set = self.intern_tests(&unhashed, spec.hash_test().copied());
         }
         self.nodes[node.index()] = state;
+        if !matches!(definition.kind, NodeKind::Join(_)) {
+            if self.node_born.len() <= node.index() {
+                self.node_born.resize(node.index() + 1, 0);
+            }
+            self.node_born[node.index()] = self.next_birth();
+            self.note_entry(parent);
+        }
 
         match &definition.kind {
             NodeKind::Join(spec) => {
@@ -322,6 +329,19 @@ impl Matcher {
         }
     }
 
+    /// Notes that `parent` got an entry just now: the WMEs of its tokens, made before it, have
+    /// tokens that Soar would remove in another order than the newest first.
+    fn note_entry(&mut self, parent: u32) {
+        let mut token = self.nodes[parent as usize].first_token;
+        while token != NONE {
+            let record = &self.tokens[token as usize];
+            if record.wme != NONE {
+                self.wme_links[record.wme as usize].late_entries = true;
+            }
+            token = record.next_in_node;
+        }
+    }
+
     /// Puts a new join in its parent's group of its key: a group that gets its second join
     /// moves to the front of the parent's entries (Soar splits its merged memory node), a new
     /// group goes first.
@@ -342,7 +362,9 @@ impl Matcher {
                     members: 1,
                     next_entry: NONE,
                     prev_entry: NONE,
+                    born: self.next_birth(),
                 };
+                self.note_entry(parent);
                 let group = match self.free_groups.pop() {
                     Some(group) => {
                         self.groups[group as usize] = record;

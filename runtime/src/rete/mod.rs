@@ -66,6 +66,12 @@ const NONE: u32 = u32::MAX;
 /// Marks an entry of a node's children that is a group, not a node.
 const GROUP: u32 = 1 << 31;
 
+/// (Token, entry) pairs in the order Soar removes its tokens for them, the newest first: by
+/// how long ago Soar made its token (in entries made since), then by the token's place among
+/// the WME's (the newest first; an entry made after the token, after them), then by the
+/// entry's place among the node's entries (the last first).
+type SoarGroups = SmallVec<[(u32, u32, std::cmp::Reverse<u32>, u32, u32); 8]>;
+
 /// A token: a partial match, one WME per positive condition above it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct TokenId(pub u32);
@@ -106,11 +112,14 @@ struct Token {
     first_result: u32,
     /// The head of the token's index entries.
     first_entry: u32,
-    /// Production nodes: the match.
+    /// Production nodes: the match. Any other node: when the token was made, in the count of
+    /// entries made (`births`).
     match_id: u32,
     dying: bool,
     /// Counted in its node's `active_count`: passed on to the node's children.
     active: bool,
+    /// It has had children of more than one node, so perhaps of more than one entry.
+    mixed: bool,
 }
 
 const EMPTY_TOKEN: Token = Token {
@@ -130,6 +139,7 @@ const EMPTY_TOKEN: Token = Token {
     match_id: NONE,
     dying: false,
     active: false,
+    mixed: false,
 };
 
 /// A token's entry in one of its node's hash indexes.
@@ -184,6 +194,9 @@ struct WmeLinks {
     first_orphan: u32,
     /// When the WME entered the matcher (a count of the WMEs added before it).
     entered: u64,
+    /// One of its tokens got an entry of its node made after it (see `note_entry`): its
+    /// tokens' children are removed by `order_removal_of_tokens`.
+    late_entries: bool,
 }
 
 const EMPTY_WME_LINKS: WmeLinks = WmeLinks {
@@ -192,6 +205,7 @@ const EMPTY_WME_LINKS: WmeLinks = WmeLinks {
     first_result: NONE,
     first_orphan: NONE,
     entered: 0,
+    late_entries: false,
 };
 
 /// A class a WME belongs to although no memory of the class holds it.
@@ -265,6 +279,8 @@ struct GroupState {
     /// This group in its parent's entries.
     next_entry: u32,
     prev_entry: u32,
+    /// When it was made, in the count of entries made.
+    born: u32,
 }
 
 /// Where a group's joins look up their parent's tokens: the place of the token their
@@ -426,6 +442,12 @@ pub struct Matcher {
     /// Soar's alpha memories, by class number.
     classes: Vec<ClassState>,
     nodes: Vec<NodeState>,
+    /// When each node that is an entry of its parent (not a join) was made, in the count of
+    /// entries made.
+    node_born: Vec<u32>,
+    /// How many entries were made. A token made before an entry of its node came is removed
+    /// after that entry's children, as Soar would have made the entry's own token for it later.
+    births: u32,
     groups: Vec<GroupState>,
     free_groups: Vec<u32>,
     /// The group of each (parent node, key).
@@ -503,7 +525,7 @@ impl Matcher {
             let class = match self.dispatch.key_entry(&wme, shape) {
                 None => continue,
                 Some(KeyEntry::One(memory, filtered, class)) => {
-                    if !self.take_into(context, memory, filtered, wme_id, &wme) {
+                    if !self.take_into(context, memory, filtered, wme_id, &wme, entered) {
                         self.add_orphan(wme_id.0, class);
                     }
                     class
@@ -519,7 +541,7 @@ impl Matcher {
                     );
                     let mut taken = false;
                     for &(memory, filtered) in &candidates {
-                        taken |= self.take_into(context, memory, filtered, wme_id, &wme);
+                        taken |= self.take_into(context, memory, filtered, wme_id, &wme, entered);
                     }
                     self.candidates = candidates;
                     if !taken {
@@ -541,6 +563,7 @@ impl Matcher {
         filtered: bool,
         wme_id: WmeId,
         wme: &Wme,
+        entered: u64,
     ) -> bool {
         if filtered
             && !passes_filters(&context.network.alpha_memory(memory).filters, wme, context.symbols)
@@ -548,7 +571,7 @@ impl Matcher {
             return false;
         }
         self.add_item(memory, wme_id, wme);
-        self.alpha[memory.index()].stamp = self.wme_links[wme_id.index()].entered;
+        self.alpha[memory.index()].stamp = entered;
         true
     }
 
@@ -576,7 +599,11 @@ impl Matcher {
             self.free_orphans.push(orphan);
             orphan = next;
         }
-        // Then the tokens that contain it, with their descendants.
+        // Then the tokens that contain it, with their descendants: with several, their
+        // children go in the order Soar's tokens of the WME would (see `remove_children`).
+        if self.wme_links[wme_id.index()].late_entries {
+            self.order_removal_of_tokens(context, self.wme_links[wme_id.index()].first_token);
+        }
         loop {
             let token = self.wme_links[wme_id.index()].first_token;
             if token == NONE {
@@ -1109,8 +1136,10 @@ impl Matcher {
     // Token bookkeeping
     // =========================================================================================
 
+    // Inlined into its callers: the call was a fifth of what making a token cost count-step.
+    #[inline(always)]
     fn alloc_token(&mut self, node: u32, parent: u32, wme: u32) -> u32 {
-        let token = Token { parent, wme, node, ..EMPTY_TOKEN };
+        let token = Token { parent, wme, node, match_id: self.births, ..EMPTY_TOKEN };
         let id = match self.free_tokens.pop() {
             Some(id) => {
                 self.tokens[id as usize] = token;
@@ -1125,7 +1154,11 @@ impl Matcher {
             let head = self.tokens[parent as usize].first_child;
             self.tokens[id as usize].next_sibling = head;
             if head != NONE {
-                self.tokens[head as usize].prev_sibling = id;
+                let head_record = &mut self.tokens[head as usize];
+                head_record.prev_sibling = id;
+                if head_record.node != node {
+                    self.tokens[parent as usize].mixed = true;
+                }
             }
             self.tokens[parent as usize].first_child = id;
         }
@@ -1287,12 +1320,24 @@ impl Matcher {
             }
             Tag::Root | Tag::Join => {}
         }
-        self.tokens[token as usize] = EMPTY_TOKEN;
+        // (A freed token is written whole again when it is allocated.)
         self.free_tokens.push(token);
         self.stats.tokens -= 1;
     }
 
+    /// Removes a token's children, as Soar removes them. Soar's join keeps no tokens: each of
+    /// its children (a beta memory, a negative node, a production node) makes its own token
+    /// for a match, in the order of the join's children when the match passed, and Soar removes
+    /// the newest first. So the children go entry by entry, the last entry first, each
+    /// entry's newest first (an entry added or moved since the token passed is taken where it
+    /// is now).
+    // Inlined into `remove_token`, which it recurses through: a call a token was a tenth of
+    // count-step's removals.
+    #[inline(always)]
     fn remove_children(&mut self, context: Context<'_>, token: u32) {
+        if self.tokens[token as usize].mixed {
+            self.remove_several_children(context, token);
+        }
         loop {
             let child = self.tokens[token as usize].first_child;
             if child == NONE {
@@ -1300,6 +1345,103 @@ impl Matcher {
             }
             self.remove_token(context, child);
         }
+    }
+
+    /// `remove_children` for a token with several children: those of more than one entry go
+    /// entry by entry.
+    #[inline(never)]
+    fn remove_several_children(&mut self, context: Context<'_>, token: u32) {
+        let first = self.tokens[token as usize].first_child;
+        if first == NONE {
+            return;
+        }
+        let entry = self.entry_of(self.tokens[first as usize].node);
+        let mut child = self.tokens[first as usize].next_sibling;
+        while child != NONE && self.entry_of(self.tokens[child as usize].node) == entry {
+            child = self.tokens[child as usize].next_sibling;
+        }
+        if child != NONE {
+            let mut groups = SoarGroups::new();
+            self.add_child_groups(token, 0, &mut groups);
+            self.remove_groups(context, &mut groups);
+        }
+    }
+
+    /// The entries of a token's node, each with when Soar would have made its own token for
+    /// this one: an entry made after the token made it when it was filled; the others made
+    /// theirs as the token passed, in their order (an entry moved since is taken where it is
+    /// now).
+    fn add_child_groups(&self, token: u32, rank: u32, groups: &mut SoarGroups) {
+        let (node, born) = (self.tokens[token as usize].node, self.tokens[token as usize].match_id);
+        let mut entry = self.nodes[node as usize].first_entry;
+        let mut position = 0;
+        while entry != NONE {
+            let entry_born = self.entry_born(entry);
+            let later = entry_born > born;
+            let (made, rank, place) =
+                if later { (entry_born, u32::MAX, 0) } else { (born, rank, position) };
+            let age = self.births - made;
+            groups.push((age, rank, std::cmp::Reverse(place), token, entry));
+            position += 1;
+            entry = self.entry_next(entry);
+        }
+    }
+
+    /// Removes the children of each (token, entry) of `groups`, the group Soar made last
+    /// first, each group's children newest first.
+    fn remove_groups(&mut self, context: Context<'_>, groups: &mut SoarGroups) {
+        groups.sort_unstable();
+        for &(_, _, _, token, entry) in groups.iter() {
+            let start = self.scratch.len();
+            let mut child = self.tokens[token as usize].first_child;
+            while child != NONE {
+                if self.entry_of(self.tokens[child as usize].node) == entry {
+                    self.scratch.push(child);
+                }
+                child = self.tokens[child as usize].next_sibling;
+            }
+            for position in start..self.scratch.len() {
+                let child = self.scratch[position];
+                self.remove_token(context, child);
+            }
+            self.scratch.truncate(start);
+        }
+    }
+
+    /// Removes the children of a WME's tokens (`first` and those after it in the WME's list)
+    /// in Soar's order, for a WME one of whose tokens got an entry made after it: that
+    /// entry's children may have to go before those of newer tokens.
+    #[cold]
+    #[inline(never)]
+    fn order_removal_of_tokens(&mut self, context: Context<'_>, first: u32) {
+        let mut groups = SoarGroups::new();
+        let (mut token, mut rank) = (first, 0);
+        while token != NONE {
+            self.add_child_groups(token, rank, &mut groups);
+            token = self.tokens[token as usize].next_of_wme;
+            rank += 1;
+        }
+        self.remove_groups(context, &mut groups);
+    }
+
+    fn next_birth(&mut self) -> u32 {
+        self.births += 1;
+        self.births
+    }
+
+    /// When an entry was made.
+    fn entry_born(&self, entry: u32) -> u32 {
+        if entry & GROUP != 0 {
+            self.groups[(entry & !GROUP) as usize].born
+        } else {
+            self.node_born.get(entry as usize).copied().unwrap_or(0)
+        }
+    }
+
+    /// The entry of a node's parent that the node is, or is in (a join's group).
+    fn entry_of(&self, node: u32) -> u32 {
+        let state = &self.nodes[node as usize];
+        if state.tag == Tag::Join { state.aux | GROUP } else { node }
     }
 
     fn insert_token_in_bucket(&mut self, token: u32, key: TokenKey) {
