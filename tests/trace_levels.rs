@@ -47,14 +47,6 @@ const KNOWN_DIFFERENCES: &[(&str, &str)] = &[
         "a removed goal's preferences are listed in another order than Soar's (Soar takes them from its goal's list, oldest first; the cause of the difference is not found yet); its WMEs leave in another order too",
     ),
     (
-        "23-binary-preferences.5",
-        "instantiations that lose their match in one wave are retracted in another order than Soar's (the matcher's order of removed matches)",
-    ),
-    (
-        "29-reject-and-requeue.5",
-        "instantiations that lose their match in one wave are retracted in another order than Soar's (the matcher's order of removed matches)",
-    ),
-    (
         "31-result-support.5",
         "a justification keeps the substate rule's persistent reject among its results, where Soar's leaves it out, and a removed goal's preferences leave in another order",
     ),
