@@ -9,20 +9,18 @@
 //! literalization, constraints, rule formation, ...), live in `tests/fixtures/ebc/` and are
 //! snapshotted the same way as `tests/snapshots/ebc-NAME.snap`.
 
+#[path = "support/fixtures.rs"]
+#[allow(dead_code, reason = "only the fixture list is used here")]
+mod fixture_files;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 use tern_session::{OutputFormat, Session, SessionOptions, SharedOutput, SourceText};
 
+/// The `.soar` fixtures of `tests/fixtures/FOLDER`, sorted by name.
 fn fixtures(folder: &str) -> Vec<PathBuf> {
-    let directory = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(folder);
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(&directory)
-        .expect("the fixture directory exists")
-        .map(|entry| entry.expect("a readable directory entry").path())
-        .filter(|path| path.extension().is_some_and(|extension| extension == "soar"))
-        .collect();
-    paths.sort();
-    paths
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    fixture_files::fixtures(root, folder).into_iter().map(|(_, path, _)| path).collect()
 }
 
 /// Takes what was written to the buffer so far.

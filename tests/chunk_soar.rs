@@ -10,6 +10,9 @@
 //! so that the list stays true. The chunks of conformance cases 07, 08 and 14 (recorded in
 //! their `expected.txt`) are checked exactly too.
 
+#[path = "support/fixtures.rs"]
+#[allow(dead_code, reason = "only the fixture list is used here")]
+mod fixture_files;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
@@ -22,15 +25,9 @@ fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The `.soar` fixtures of `tests/fixtures/FOLDER`, sorted by name.
 fn fixtures(folder: &str) -> Vec<PathBuf> {
-    let directory = root().join("tests/fixtures").join(folder);
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(&directory)
-        .expect("the fixture directory exists")
-        .map(|entry| entry.expect("a readable directory entry").path())
-        .filter(|path| path.extension().is_some_and(|extension| extension == "soar"))
-        .collect();
-    paths.sort();
-    paths
+    fixture_files::fixtures(root(), folder).into_iter().map(|(_, path, _)| path).collect()
 }
 
 /// The `sp {chunk...}` blocks of a printout, each with its closing brace.

@@ -289,21 +289,18 @@ impl TraceSink for RenderingSink {
             },
             OutputFormat::Text => {
                 let mut text = render_text(&event);
-                // The wave banners are the trace lines that start without a newline of their
-                // own; like Soar's, they begin on a fresh line after `Firing ...`. So do the
-                // assertion messages (after a decision line).
-                let fresh_line = matches!(
-                    event,
+                // The lines Soar starts on a fresh line (a newline only if the last one is
+                // open): preference lines, the assertion messages, the chunker's messages, and
+                // a rule's error, except after a decision's line, whose text Soar's output
+                // does not count, so that the error is glued to it.
+                let fresh_line = match event {
                     TraceEvent::MatchAsserted { .. }
-                        | TraceEvent::InstantiationAsserted { .. }
-                        | TraceEvent::Preference { .. }
-                        | TraceEvent::LearningMessage { .. }
-                );
-                // A rule's error starts a fresh line too, except after a decision's line:
-                // Soar's output does not count that line's text, and glues the error to it.
-                let fresh_line = fresh_line
-                    || (matches!(event, TraceEvent::Error { rule: Some(_), .. })
-                        && !self.after_decision);
+                    | TraceEvent::InstantiationAsserted { .. }
+                    | TraceEvent::Preference { .. }
+                    | TraceEvent::LearningMessage { .. } => true,
+                    TraceEvent::Error { rule: Some(_), .. } => !self.after_decision,
+                    _ => false,
+                };
                 if fresh_line && self.open_line.is_open() {
                     text.insert(0, '\n');
                 }

@@ -208,7 +208,6 @@ impl Agent {
     /// Runs the current phase.
     pub fn do_one_phase(&mut self) {
         let phase = self.phase;
-        let goal_depth_before = self.cycle.stop_reason == Some(StopReason::GoalDepth);
         match phase {
             Phase::Input => self.input_phase(),
             Phase::Propose => self.propose_phase(),
@@ -232,11 +231,7 @@ impl Agent {
         self.stats.wm_size_samples += 1;
         self.stats.wm_size_total += size;
         self.stats.wm_size_max = self.stats.wm_size_max.max(size);
-        // Soar halts the agent when max-goal-depth is passed and says `System halted.`; its
-        // command interface lets the agent run again, and so does Tern (the agent is not
-        // halted: the run stops).
-        let goal_depth_now = self.cycle.stop_reason == Some(StopReason::GoalDepth);
-        if self.halted || (goal_depth_now && !goal_depth_before) {
+        if self.halted {
             self.emit(TraceEvent::Halted);
         }
     }
@@ -303,6 +298,7 @@ impl Agent {
     fn decision_phase(&mut self) {
         self.phase_banner(Phase::Decide, false);
         self.stats.decisions += 1;
+        let past_goal_depth = self.cycle.stop_reason == Some(StopReason::GoalDepth);
         self.decide_context_slots();
         self.do_buffered_changes();
         self.decide_changed_slots();
@@ -314,6 +310,12 @@ impl Agent {
         }
         self.cycle.e_cycles_this_d_cycle = 0;
         self.phase_banner(Phase::Decide, true);
+        // Soar halts the agent when a no-change impasse passes max-goal-depth and says
+        // `System halted.`; its command interface lets the agent run again, and so does Tern
+        // (the agent is not halted: the run stops).
+        if !past_goal_depth && self.cycle.stop_reason == Some(StopReason::GoalDepth) {
+            self.emit(TraceEvent::Halted);
+        }
         // With `epmem --set phase selection`, episodic memory records and answers here, after
         // the selection, as Soar's does; otherwise at the end of the output phase.
         self.process_episodic_memory_in_selection();

@@ -1071,25 +1071,25 @@ impl Agent {
                     }
                 }
             }
-            // The impasse WMEs, the newest first; the state's links to the reward and the
-            // memories stay for garbage collection. The superstate is not a candidate for
-            // it: it is a goal that stays, or one removed in its turn.
-            let superstate_attr = self.symbols.constants.symbol("superstate");
+            // The impasse WMEs (those of the state's own whose value is a constant or the
+            // superstate), the newest first; the state's links to the reward and the memories
+            // stay for garbage collection. The superstate is not a candidate for it: it is a
+            // goal that stays, or one removed in its turn.
+            let is_goal = |symbol: Symbol| self.symbols.identifiers.is_goal(symbol);
             let mut impasse_wmes: Vec<WmeId> = goal
                 .architecture_wmes
                 .iter()
                 .copied()
                 .filter(|&wme| {
                     let data = self.memory.wme(wme);
-                    data.id == goal.id && !data.value.is_identifier()
-                        || data.attr == superstate_attr
+                    data.id == goal.id && (!data.value.is_identifier() || is_goal(data.value))
                 })
                 .collect();
             impasse_wmes.sort_by_key(|&wme| std::cmp::Reverse(self.memory.wme(wme).timetag));
             for wme in impasse_wmes {
-                let unlinked = self.buffer.unlinked.len();
+                let (value, unlinked) = (self.memory.wme(wme).value, self.buffer.unlinked.len());
                 self.remove_wme(wme);
-                if self.memory.wme(wme).attr == superstate_attr {
+                if self.symbols.identifiers.is_goal(value) {
                     self.buffer.unlinked.truncate(unlinked);
                 }
             }

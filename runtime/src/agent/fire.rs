@@ -461,7 +461,9 @@ impl Agent {
             }
             self.emit(TraceEvent::Error { rule: Some(rule_name.to_string()), message });
         }
-        if written < output.len() {
+        if written == 0 && !output.is_empty() {
+            self.emit(TraceEvent::Write { text: output });
+        } else if written < output.len() {
             self.emit(TraceEvent::Write { text: output[written..].to_owned() });
         }
         for message in messages {

@@ -281,7 +281,7 @@ impl Agent {
                 continue;
             }
             if self.link_count(id) == 0 || !self.reaches_a_state(id) {
-                // An identifier met twice is collected once.
+                // An identifier met a second time, with no WME left and no slot, is skipped.
                 if self.memory.of_id(id).all(|wme| self.is_being_removed(wme))
                     && self.slots_of_id.get(&id).is_none()
                 {

@@ -311,23 +311,11 @@ impl Agent {
         }
     }
 
-    /// `(S1 ^operator O2 +)`, as the preference trace prints it.
+    /// `(S1 ^operator O2 +)  :O `, as the backtracing trace prints a result preference.
     pub(crate) fn preference_text(&self, preference: PrefId) -> String {
-        let record = self.pref(preference);
-        let mut text = String::from("(");
-        self.symbols.write_symbol(&mut text, record.id);
-        text.push_str(" ^");
-        self.symbols.write_symbol(&mut text, record.attr);
-        text.push(' ');
-        self.symbols.write_symbol(&mut text, record.value);
-        text.push(' ');
-        text.push_str(record.kind.symbol());
-        if let Some(referent) = record.referent {
-            text.push(' ');
-            self.symbols.write_symbol(&mut text, referent);
-        }
+        let mut text = self.preference_body(preference);
         text.push(')');
-        if record.o_supported {
+        if self.pref(preference).o_supported {
             text.push_str("  :O ");
         }
         text
@@ -338,6 +326,23 @@ impl Agent {
     /// parentheses.
     pub(crate) fn preference_trace_text(&self, preference: PrefId) -> String {
         let record = self.pref(preference);
+        let mut text = self.preference_body(preference);
+        if record.o_supported {
+            text.push_str("  :O ");
+        }
+        text.push(')');
+        if record.level > 1 {
+            text.push_str(&format!(" [level {}]", record.level));
+        }
+        if let Some(inst) = self.instantiations.get(record.instantiation.0) {
+            text.push_str(&format!(" ({})", inst.rule));
+        }
+        text
+    }
+
+    /// `(S1 ^operator O2 > O3`: a preference up to its closing parenthesis.
+    fn preference_body(&self, preference: PrefId) -> String {
+        let record = self.pref(preference);
         let mut text = String::from("(");
         self.symbols.write_symbol(&mut text, record.id);
         text.push_str(" ^");
@@ -349,16 +354,6 @@ impl Agent {
         if let Some(referent) = record.referent {
             text.push(' ');
             self.symbols.write_symbol(&mut text, referent);
-        }
-        if record.o_supported {
-            text.push_str("  :O ");
-        }
-        text.push(')');
-        if record.level > 1 {
-            text.push_str(&format!(" [level {}]", record.level));
-        }
-        if let Some(inst) = self.instantiations.get(record.instantiation.0) {
-            text.push_str(&format!(" ({})", inst.rule));
         }
         text
     }

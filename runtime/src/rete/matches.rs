@@ -7,7 +7,7 @@
 
 use tern_compiler::network::{Network, NodeId, ProductionId};
 
-use super::{MatchId, MatchSlot, MatchState, Matcher, NONE, Retraction, Tag, TokenId};
+use super::{MatchId, MatchSlot, MatchState, Matcher, NONE, Retraction, Tag, TokenId, allocate};
 use crate::wm::WmeId;
 
 impl Matcher {
@@ -21,16 +21,7 @@ impl Matcher {
             log_index: self.created.len() as u32,
             filed: false,
         };
-        let id = match self.free_matches.pop() {
-            Some(id) => {
-                self.matches[id as usize] = slot;
-                id
-            }
-            None => {
-                self.matches.push(slot);
-                (self.matches.len() - 1) as u32
-            }
-        };
+        let id = allocate(&mut self.matches, &mut self.free_matches, slot);
         if self.first_new != NONE {
             self.matches[self.first_new as usize].prev_new = id;
         }

@@ -63,6 +63,21 @@ use alpha::{AlphaDispatch, Candidate, KeyEntry, passes_filters, relation_holds};
 
 const NONE: u32 = u32::MAX;
 
+/// Puts `value` in a pool of records addressed by index, in a freed place if there is one.
+#[inline(always)]
+fn allocate<T>(pool: &mut Vec<T>, free: &mut Vec<u32>, value: T) -> u32 {
+    match free.pop() {
+        Some(id) => {
+            pool[id as usize] = value;
+            id
+        }
+        None => {
+            pool.push(value);
+            (pool.len() - 1) as u32
+        }
+    }
+}
+
 /// Marks an entry of a node's children that is a group, not a node.
 const GROUP: u32 = 1 << 31;
 
@@ -649,16 +664,7 @@ impl Matcher {
             generation: self.classes[class as usize].generation,
             next: self.wme_links[wme as usize].first_orphan,
         };
-        let id = match self.free_orphans.pop() {
-            Some(id) => {
-                self.orphans[id as usize] = record;
-                id
-            }
-            None => {
-                self.orphans.push(record);
-                (self.orphans.len() - 1) as u32
-            }
-        };
+        let id = allocate(&mut self.orphans, &mut self.free_orphans, record);
         self.wme_links[wme as usize].first_orphan = id;
     }
 
@@ -1140,16 +1146,7 @@ impl Matcher {
     #[inline(always)]
     fn alloc_token(&mut self, node: u32, parent: u32, wme: u32) -> u32 {
         let token = Token { parent, wme, node, match_id: self.births, ..EMPTY_TOKEN };
-        let id = match self.free_tokens.pop() {
-            Some(id) => {
-                self.tokens[id as usize] = token;
-                id
-            }
-            None => {
-                self.tokens.push(token);
-                (self.tokens.len() - 1) as u32
-            }
-        };
+        let id = allocate(&mut self.tokens, &mut self.free_tokens, token);
         if parent != NONE {
             let head = self.tokens[parent as usize].first_child;
             self.tokens[id as usize].next_sibling = head;
@@ -1452,16 +1449,7 @@ impl Matcher {
             prev_in_bucket: NONE,
             next_of_token: self.tokens[token as usize].first_entry,
         };
-        let id = match self.free_entries.pop() {
-            Some(id) => {
-                self.entries[id as usize] = entry;
-                id
-            }
-            None => {
-                self.entries.push(entry);
-                (self.entries.len() - 1) as u32
-            }
-        };
+        let id = allocate(&mut self.entries, &mut self.free_entries, entry);
         self.tokens[token as usize].first_entry = id;
         let head = self.token_buckets.insert(key, id).unwrap_or(NONE);
         self.entries[id as usize].next_in_bucket = head;
@@ -1542,16 +1530,7 @@ impl Matcher {
             next_of_wme: self.wme_links[wme as usize].first_result,
             prev_of_wme: NONE,
         };
-        let id = match self.free_results.pop() {
-            Some(id) => {
-                self.results[id as usize] = result;
-                id
-            }
-            None => {
-                self.results.push(result);
-                (self.results.len() - 1) as u32
-            }
-        };
+        let id = allocate(&mut self.results, &mut self.free_results, result);
         let owner_head = self.tokens[owner as usize].first_result;
         if owner_head != NONE {
             self.results[owner_head as usize].prev_of_owner = id;
@@ -1602,16 +1581,7 @@ impl Matcher {
             next_in_bucket: [NONE; 3],
             prev_in_bucket: [NONE; 3],
         };
-        match self.free_items.pop() {
-            Some(id) => {
-                self.items[id as usize] = item;
-                id
-            }
-            None => {
-                self.items.push(item);
-                (self.items.len() - 1) as u32
-            }
-        }
+        allocate(&mut self.items, &mut self.free_items, item)
     }
 
     fn insert_item_in_bucket(&mut self, item: u32, field: Field, value: Symbol) {
